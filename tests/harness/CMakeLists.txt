@@ -1,0 +1,2 @@
+# Tests of the harness.
+add_subdirectory(radio)

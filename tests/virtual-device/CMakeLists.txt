@@ -1,0 +1,2 @@
+add_subdirectory(rtl)
+add_subdirectory(analog)

@@ -1,0 +1,1 @@
+# Tests of the SAR ADC RTL and its wrapper.
