@@ -3,3 +3,18 @@
 # The PC side of the radio protocol (docs/radio-protocol.md).
 add_library(hil_radio STATIC src/radio_decoder.cpp)
 target_include_directories(hil_radio PUBLIC include)
+
+# Scenarios, the lockstep coordinator, the receiver and the run's outputs.
+add_library(hil_harness STATIC
+  src/config.cpp
+  src/receiver.cpp
+  src/runner.cpp)
+target_include_directories(hil_harness PUBLIC include)
+target_link_libraries(hil_harness
+  PUBLIC hil_radio hil_transport hil_device hil_rig nlohmann_json::nlohmann_json
+  PRIVATE fw_hal_host fw_core yaml-cpp OpenSSL::Crypto)
+
+add_executable(hil src/main.cpp)
+target_link_libraries(hil PRIVATE hil_harness CLI11::CLI11)
+# `hil run` starts the nodes from its own folder: build them with it.
+add_dependencies(hil hil-rig hil-device hil-firmware)

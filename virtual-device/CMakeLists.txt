@@ -8,3 +8,20 @@ add_library(hil_analog STATIC
   src/analog_chain.cpp)
 target_include_directories(hil_analog PUBLIC include)
 target_link_libraries(hil_analog PUBLIC hil_proto Eigen3::Eigen)
+
+# The device node: analog chains + Verilated ADC + DAC + radio modem, stepped in lockstep.
+add_library(hil_device STATIC
+  src/radio_modem.cpp
+  src/device_node.cpp)
+target_include_directories(hil_device PUBLIC include)
+target_link_libraries(hil_device PUBLIC hil_analog hil_sar_adc hil_transport)
+
+add_executable(hil-device src/main.cpp)
+target_link_libraries(hil-device PRIVATE hil_device)
+
+# Device profiles, beside the executables so that `hil` finds them by name.
+file(GLOB HIL_PROFILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/profiles/*.yaml)
+foreach(profile ${HIL_PROFILES})
+  get_filename_component(profile_name ${profile} NAME)
+  configure_file(${profile} ${CMAKE_BINARY_DIR}/share/hil/profiles/${profile_name} COPYONLY)
+endforeach()

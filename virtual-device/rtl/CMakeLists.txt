@@ -1,1 +1,30 @@
-# Filled in by the ADC work: hil_adc_rtl + hil_sar_adc.
+# The SAR ADC: SystemVerilog RTL Verilated into its own static library (hil_adc_rtl) and a C++
+# wrapper (hil_sar_adc) that owns the model and the analog half (sample-and-hold, comparator,
+# reference DAC). Users link hil_sar_adc only; Verilator headers stay private to it.
+# verilate() comes from the verilator package found in scripts/cmake/HilDependencies.cmake.
+
+add_library(hil_adc_rtl STATIC)
+verilate(hil_adc_rtl
+  PREFIX Vsar_adc
+  TOP_MODULE sar_adc
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sar_adc.sv
+  # The model is clocked ~20k times per simulated second: optimise, and take the X shortcuts
+  # (the RTL resets every register, so X handling never shows).
+  VERILATOR_ARGS -Wall -O3 --x-assign fast --x-initial fast --noassert
+  OPT_FAST -O2)
+# Generated code and Verilator's runtime are not ours to fix: their warnings must not fail a
+# build that promotes warnings to errors. VERILATOR_CFLAGS is the flag set verilator-config
+# probes for this compiler (it does not apply it itself).
+target_compile_options(hil_adc_rtl PRIVATE ${VERILATOR_CFLAGS} -w)
+# Consumers include the Verilator runtime headers as system headers (no warnings from them).
+set_target_properties(hil_adc_rtl PROPERTIES SYSTEM ON)
+# The runtime's thread support needs pthreads even in a single-threaded model.
+target_link_libraries(hil_adc_rtl PUBLIC Threads::Threads)
+
+add_library(hil_sar_adc STATIC src/sar_adc.cpp)
+target_include_directories(hil_sar_adc PUBLIC include)
+# PRIVATE: the public header has no Verilator types; static linking still carries the library.
+target_link_libraries(hil_sar_adc PRIVATE hil_adc_rtl)
+# verilate() defines these only for its own target; verilated.h tests them.
+target_compile_definitions(hil_sar_adc PRIVATE
+  VM_COVERAGE=0 VM_SC=0 VM_TRACE=0 VM_TRACE_VCD=0 VM_TRACE_FST=0)

@@ -1,1 +1,10 @@
-# host HAL backend (fw_hal_host) and build/bin/hil-firmware
+# fw_hal_host: the HAL backed by the virtual device over the harness's lockstep link.
+# The firmware core never sees it: the backend is chosen at link time.
+add_library(fw_hal_host STATIC hal_host.cpp)
+target_include_directories(fw_hal_host PUBLIC include ${PROJECT_SOURCE_DIR}/firmware-under-test/include)
+target_link_libraries(fw_hal_host PUBLIC hil_transport)
+
+# build/bin/hil-firmware: the firmware as its own executable.
+add_executable(hil-firmware main.cpp)
+# The backend first: its one object defines every hal_* and calls fw_main from the core.
+target_link_libraries(hil-firmware PRIVATE fw_hal_host fw_core)

@@ -1,1 +1,2 @@
-# Tests of the SAR ADC RTL and its wrapper.
+# The SAR ADC: Verilated RTL driven through its C++ wrapper (analog half included).
+hil_add_test(sar_adc_test SOURCES sar_adc_test.cpp LIBS hil_sar_adc)

@@ -1,0 +1,11 @@
+// hil-firmware: the firmware-under-test as its own process, its HAL backed by the virtual device.
+#include "hil/firmware_host/hal_host.hpp"
+#include "hil/transport/node.hpp"
+
+int main(int argc, char** argv) {
+  const auto args = hil::transport::parse_node_args(argc, argv, "firmware");
+  hil::transport::exit_with_parent(args.parent_pid);
+  hil::transport::Context context;
+  hil::firmware_host::attach(hil::transport::Link::connect(context, args.connect), args.name);
+  return hil::firmware_host::run_firmware();
+}

@@ -1,0 +1,43 @@
+// Scenario and device-profile files (YAML). Every error names the file, the line and the field.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "hil/v1/frames.pb.h"
+
+namespace hil::harness {
+
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(const std::filesystem::path& file, int line, const std::string& field, const std::string& message);
+  const std::string& field() const { return field_; }
+  int line() const { return line_; }
+
+ private:
+  std::string field_;
+  int line_;
+};
+
+struct Scenario {
+  std::filesystem::path file;
+  std::string name;
+  double duration_s = 0;
+  uint64_t seed = 0;
+  int64_t quantum_ns = 10'000'000;     // lockstep quantum (docs/protocol.md)
+  double truth_rate_hz = 1000;         // rate of truth.csv
+  hil::v1::RigConfig rig;
+  std::filesystem::path profile_file;
+  hil::v1::DeviceProfile profile;
+};
+
+// Where named profiles live: <directory of the executables>/../share/hil/profiles.
+std::filesystem::path default_profiles_dir();
+
+hil::v1::DeviceProfile load_profile(const std::filesystem::path& file);
+// `profile:` is a name (looked up in profiles_dir) or a path relative to the scenario file.
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir);
+
+}  // namespace hil::harness

@@ -1,0 +1,124 @@
+// PC side of the radio packet format v1 (docs/radio-protocol.md): a streaming decoder of the byte
+// stream that comes out of the radio modem, and parsers of the two payload types.
+//
+// Written from the specification alone; it shares no code with the firmware's encoder, so that tests
+// comparing the two check the specification and not one implementation against itself.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace hil::harness {
+
+inline constexpr std::uint8_t kRadioSyncByte0 = 0xEB;
+inline constexpr std::uint8_t kRadioSyncByte1 = 0x90;
+inline constexpr std::uint8_t kRadioFormatVersion = 1;
+inline constexpr std::size_t kRadioHeaderBytes = 10;  // sync .. device time
+inline constexpr std::size_t kRadioCrcBytes = 2;
+inline constexpr std::size_t kRadioMaxPacketBytes = kRadioHeaderBytes + 255 + kRadioCrcBytes;
+inline constexpr std::size_t kRadioChannels = 7;       // acc x,y,z, gyro x,y,z, temperature
+inline constexpr std::size_t kRadioStatusPayloadBytes = 18;
+inline constexpr std::size_t kRadioMaxScansPerPacket = 24;  // the largest that fits 255 payload bytes
+
+enum class RadioPacketType : std::uint8_t { samples = 1, status = 2 };
+
+// Payload bytes of a sample packet with scan_count scans: 3 + ceil(7 * scan_count * 12 / 8).
+constexpr std::size_t radio_sample_payload_bytes(std::size_t scan_count) {
+  return 3 + (scan_count * kRadioChannels * 3 + 1) / 2;
+}
+
+// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0); pass a previous result as
+// crc to continue over more bytes.
+std::uint16_t radio_crc16(std::span<const std::uint8_t> bytes, std::uint16_t crc = 0xFFFF);
+
+struct DecodedPacket {
+  RadioPacketType type = RadioPacketType::samples;
+  std::uint16_t sequence = 0;
+  std::int64_t device_time_us = 0;   // unwrapped: continues past 2^32 us instead of wrapping
+  std::vector<std::uint8_t> payload;  // the N payload bytes
+  std::uint64_t stream_offset = 0;    // offset of the packet's first sync byte in the fed stream
+
+  bool operator==(const DecodedPacket&) const = default;
+};
+
+// Invariant after finish(): bytes_in = (bytes of accepted packets, duplicates included) + bytes_skipped.
+struct RadioCounters {
+  std::uint64_t bytes_in = 0;         // every byte fed
+  std::uint64_t packets_ok = 0;       // CRC-valid packets delivered by take_packets()
+  std::uint64_t crc_rejected = 0;     // a well-formed header whose CRC did not match
+  std::uint64_t header_rejected = 0;  // sync found, but bad version, type or length for the type
+  std::uint64_t sequence_gaps = 0;    // sequence numbers missing between accepted packets
+  std::uint64_t duplicates = 0;       // CRC-valid packets repeating or older than the last accepted
+  std::uint64_t bytes_skipped = 0;    // bytes not part of a CRC-valid packet (sync hunting, finish())
+
+  bool operator==(const RadioCounters&) const = default;
+};
+
+// A streaming decoder: bytes go in in chunks of any size, packets come out in stream order.
+// feed() is O(bytes) and allocates only when its buffer or the packet list grows, and once per packet.
+class RadioDecoder {
+ public:
+  RadioDecoder();
+
+  // Takes the next bytes of the stream; every complete packet in it is decoded now.
+  void feed(std::span<const std::uint8_t> bytes);
+
+  // End of stream: a packet still incomplete is rejected, packets after a false sync inside it are
+  // still found, and the bytes left over are counted in bytes_skipped. Feeding may go on afterwards.
+  void finish();
+
+  // Packets decoded since the last call, in stream order. Duplicates are counted, not delivered.
+  std::vector<DecodedPacket> take_packets();
+
+  const RadioCounters& counters() const { return counters_; }
+
+ private:
+  enum class Step { consumed, need_more_bytes };
+  Step decode_at_read_position(bool end_of_stream);
+  void skip_bytes(std::size_t count);
+  void accept(std::size_t packet_bytes);
+  void decode_buffered(bool end_of_stream);
+
+  std::vector<std::uint8_t> buffer_;  // bytes not yet decided on start at read_index_
+  std::size_t read_index_ = 0;
+  std::uint64_t buffer_stream_offset_ = 0;  // stream offset of buffer_[0]
+  std::vector<DecodedPacket> packets_;
+  RadioCounters counters_;
+
+  bool have_previous_ = false;          // an accepted packet anchors sequence and time
+  std::uint16_t previous_sequence_ = 0;
+  std::uint32_t previous_time_raw_us_ = 0;
+  std::int64_t previous_time_us_ = 0;
+};
+
+struct SamplePayload {
+  std::uint8_t scan_count = 0;
+  std::uint16_t scan_period_us = 0;
+  // Codes in mux order; scan i was taken at device_time_us + i * scan_period_us.
+  std::vector<std::array<std::uint16_t, kRadioChannels>> scans;
+
+  bool operator==(const SamplePayload&) const = default;
+};
+
+struct StatusPayload {
+  std::uint32_t packets_sent = 0;   // packets the firmware enqueued before this one
+  std::uint32_t tx_overflows = 0;   // packets dropped whole in the firmware: its transmit queue was full
+  std::uint32_t adc_overruns = 0;   // scans lost or flagged overrun in the firmware
+  std::uint16_t fault_flags = 0;    // 0 in v1 (all bits reserved)
+  std::uint16_t last_temperature_code = 0;
+  std::uint8_t firmware_version_major = 0;
+  std::uint8_t firmware_version_minor = 0;
+
+  bool operator==(const StatusPayload&) const = default;
+};
+
+// nullopt if the packet is not of that type or its payload disagrees with itself (a scan count that
+// does not match the length).
+std::optional<SamplePayload> parse_samples(const DecodedPacket& packet);
+std::optional<StatusPayload> parse_status(const DecodedPacket& packet);
+
+}  // namespace hil::harness

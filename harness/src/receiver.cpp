@@ -1,0 +1,184 @@
+#include "hil/harness/receiver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+namespace hil::harness {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+}
+
+Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv) {
+  channels_.reserve(profile.channels_size());
+  std::vector<const hil::v1::AnalogChannel*> by_mux(7, nullptr);
+  for (const auto& c : profile.channels()) by_mux[c.mux_input()] = &c;
+  for (const auto* c : by_mux) {
+    Channel channel{c->name(), "", c->kind(), std::max(0, static_cast<int>(c->axis()) - 1), 1.0,
+                    hil::device::NominalConversion(*c, profile), {}, {}};
+    switch (c->kind()) {
+      case hil::v1::CHANNEL_KIND_ACCELEROMETER: channel.unit = "m_s2"; break;
+      case hil::v1::CHANNEL_KIND_GYROSCOPE:
+        channel.unit = "deg_s";
+        channel.display_scale = kRadToDeg;
+        break;
+      default: channel.unit = "c"; break;
+    }
+    channels_.push_back(std::move(channel));
+  }
+  filter_lag_s_ = 1.0 / (profile.filter_q() * 2.0 * std::numbers::pi * profile.filter_cutoff_hz());
+  if (!samples_csv.empty()) {
+    std::vector<std::string> columns = {"t_s", "sequence"};
+    for (const auto& c : channels_) columns.push_back(c.name + "_code");
+    for (const auto& c : channels_) columns.push_back(c.name + "_" + c.unit);
+    csv_ = CsvWriter(samples_csv, columns);
+  }
+}
+
+void Receiver::add_truth(const hil::v1::RigStateBatch& batch, uint32_t index) {
+  const int i = static_cast<int>(index);
+  truth_t_s_.push_back(static_cast<double>(batch.t_first_ns() + i * batch.sample_period_ns()) * 1e-9);
+  for (auto& channel : channels_) {
+    double value = 0;
+    if (channel.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
+      value = batch.specific_force_m_s2(3 * i + channel.axis);
+    } else if (channel.kind == hil::v1::CHANNEL_KIND_GYROSCOPE) {
+      value = batch.angular_velocity_rad_s(3 * i + channel.axis) * kRadToDeg;
+    } else {
+      value = batch.temperature_c(i);
+    }
+    channel.truth.push_back(value);
+  }
+}
+
+void Receiver::on_radio(const hil::v1::RadioChunk& chunk) {
+  decoder_.feed(std::span(reinterpret_cast<const uint8_t*>(chunk.data().data()), chunk.data().size()));
+  on_packets();
+}
+
+void Receiver::finish() {
+  decoder_.finish();
+  on_packets();
+  csv_.close();
+}
+
+void Receiver::on_packets() {
+  for (const DecodedPacket& packet : decoder_.take_packets()) {
+    if (packet.type == RadioPacketType::status) {
+      ++status_packets_;
+      if (auto status = parse_status(packet)) last_status_ = *status;
+      continue;
+    }
+    const auto samples = parse_samples(packet);
+    if (!samples) continue;
+    ++sample_packets_;
+    for (size_t s = 0; s < samples->scans.size(); ++s) {
+      const double t_s = static_cast<double>(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us) * 1e-6;
+      decoded_t_s_.push_back(t_s);
+      const auto& codes = samples->scans[s];
+      if (csv_.is_open()) {
+        csv_.add(t_s).add(static_cast<int64_t>(packet.sequence));
+        for (uint16_t code : codes) csv_.add(static_cast<int64_t>(code));
+      }
+      for (size_t m = 0; m < channels_.size(); ++m) {
+        const double value = channels_[m].conversion.code_to_unit(codes[m]) * channels_[m].display_scale;
+        channels_[m].decoded.push_back(value);
+        if (csv_.is_open()) csv_.add(value);
+      }
+      if (csv_.is_open()) csv_.end_row();
+    }
+  }
+}
+
+void Receiver::report(nlohmann::json& summary) const {
+  nlohmann::json channels = nlohmann::json::array();
+  for (const auto& c : channels_) {
+    nlohmann::json entry = {{"name", c.name}, {"unit", c.unit}, {"samples", c.decoded.size()}};
+    if (!c.decoded.empty()) {
+      double sum = 0, lo = c.decoded.front(), hi = c.decoded.front();
+      for (double v : c.decoded) {
+        sum += v;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      entry["mean"] = sum / static_cast<double>(c.decoded.size());
+      entry["min"] = lo;
+      entry["max"] = hi;
+    }
+    // Error against the truth delayed by the filter's lag, linearly interpolated on the truth grid.
+    double sum_sq = 0, max_abs = 0;
+    size_t compared = 0;
+    for (size_t k = 0; k < c.decoded.size(); ++k) {
+      const double t = decoded_t_s_[k] - filter_lag_s_;
+      if (truth_t_s_.size() < 2 || t < truth_t_s_.front() || t > truth_t_s_.back()) continue;
+      const auto it = std::upper_bound(truth_t_s_.begin(), truth_t_s_.end(), t);
+      const size_t j = std::min<size_t>(static_cast<size_t>(it - truth_t_s_.begin()), truth_t_s_.size() - 1);
+      const size_t i = j - 1;
+      const double u = (t - truth_t_s_[i]) / (truth_t_s_[j] - truth_t_s_[i]);
+      const double truth = c.truth[i] + u * (c.truth[j] - c.truth[i]);
+      const double e = c.decoded[k] - truth;
+      sum_sq += e * e;
+      max_abs = std::max(max_abs, std::abs(e));
+      ++compared;
+    }
+    if (compared > 0) {
+      entry["rms_error"] = std::sqrt(sum_sq / static_cast<double>(compared));
+      entry["max_error"] = max_abs;
+      entry["compared_samples"] = compared;
+    }
+    entry["lsb"] = c.conversion.lsb_unit() * c.display_scale;
+    channels.push_back(entry);
+  }
+  summary["channels"] = channels;
+  summary["filter_lag_s"] = filter_lag_s_;
+  summary["radio"]["sample_packets"] = sample_packets_;
+  summary["radio"]["status_packets"] = status_packets_;
+  if (last_status_) {
+    summary["firmware_status"] = {{"packets_sent", last_status_->packets_sent},
+                                  {"tx_overflows", last_status_->tx_overflows},
+                                  {"adc_overruns", last_status_->adc_overruns},
+                                  {"fault_flags", last_status_->fault_flags},
+                                  {"last_temperature_code", last_status_->last_temperature_code},
+                                  {"firmware_version", std::to_string(last_status_->firmware_version_major) + "." +
+                                                           std::to_string(last_status_->firmware_version_minor)}};
+  }
+}
+
+std::string format_table(const nlohmann::json& s) {
+  std::ostringstream out;
+  auto num = [](const nlohmann::json& j, const char* key, int precision) {
+    std::ostringstream v;
+    if (j.contains(key)) v << std::setprecision(precision) << j[key].get<double>();
+    else v << "-";
+    return v.str();
+  };
+  out << "scenario " << s.value("scenario", "") << "  seed " << s.value("seed", 0) << "  transport "
+      << s.value("transport", "") << "  status " << s.value("status", "") << "\n";
+  out << std::fixed << std::setprecision(3) << "device time " << s.value("device_time_s", 0.0) << " s, wall "
+      << s.value("wall_time_s", 0.0) << " s, " << std::setprecision(1) << s.value("realtime_factor", 0.0)
+      << "x real time\n";
+  if (s.contains("error")) out << "error: " << s["error"].value("what", "") << "\n";
+  const auto& r = s["radio"];
+  out << "radio: " << r.value("packets_sent", 0) << " packets sent, " << r.value("packets_received", 0)
+      << " received, " << r.value("crc_rejected", 0) << " CRC rejects, " << r.value("sequence_gaps", 0)
+      << " sequence gaps, " << r.value("bytes_sent", 0) << " bytes\n";
+  out << "\n" << std::left << std::setw(8) << "channel" << std::setw(7) << "unit" << std::right << std::setw(11)
+      << "mean" << std::setw(11) << "min" << std::setw(11) << "max" << std::setw(12) << "rms error" << std::setw(12)
+      << "max error" << std::setw(10) << "lsb" << "\n";
+  if (s.contains("channels")) {
+    for (const auto& c : s["channels"]) {
+      out << std::left << std::setw(8) << c.value("name", "") << std::setw(7) << c.value("unit", "") << std::right
+          << std::setw(11) << num(c, "mean", 4) << std::setw(11) << num(c, "min", 4) << std::setw(11)
+          << num(c, "max", 4) << std::setw(12) << num(c, "rms_error", 3) << std::setw(12) << num(c, "max_error", 3)
+          << std::setw(10) << num(c, "lsb", 2) << "\n";
+    }
+  }
+  out << "(errors against the truth delayed by the filter lag of " << std::setprecision(2)
+      << s.value("filter_lag_s", 0.0) * 1e3 << " ms)\n";
+  return out.str();
+}
+
+}  // namespace hil::harness

@@ -1,0 +1,88 @@
+// A lockstep link between the harness and one node, carrying hil.v1.Frame messages over ZeroMQ.
+// The harness listens (one link per node); a node connects. ZeroMQ is an implementation detail.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "hil/v1/frames.pb.h"
+
+namespace hil::transport {
+
+enum class Kind { inproc, ipc, tcp };
+
+// "inproc" | "ipc" | "tcp"; throws std::invalid_argument naming the accepted values.
+Kind parse_kind(std::string_view text);
+std::string_view to_string(Kind kind);
+
+// A broken link (not a timeout: "no message yet" is not an error).
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Owns the ZeroMQ context. inproc links must share one Context; process nodes each make their own.
+class Context {
+ public:
+  Context();
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+  // Makes every blocking receive on links of this context fail with TransportError (used to stop
+  // in-process nodes when a run is aborted).
+  void shutdown();
+  void* native();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A private folder for ipc endpoints, removed with its sockets when destroyed, so parallel runs never collide.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+class Link {
+ public:
+  // Harness side: binds a fresh endpoint for node `name`. tcp binds 127.0.0.1 on a port chosen by the
+  // system; ipc binds a socket file in `scratch`; inproc a name unique in this process.
+  static Link listen(Context& context, Kind kind, const std::string& name, const ScratchDir* scratch);
+  // Node side.
+  static Link connect(Context& context, const std::string& endpoint);
+
+  Link(Link&&) noexcept;
+  Link& operator=(Link&&) noexcept;
+  ~Link();
+
+  const std::string& endpoint() const;
+  void send(const hil::v1::Frame& frame);
+  // Waits at most `timeout` for a frame. nullopt when none came; throws TransportError when the link is
+  // broken or the context was shut down, and when a frame cannot be parsed.
+  std::optional<hil::v1::Frame> receive(std::chrono::milliseconds timeout);
+
+  uint64_t frames_sent() const;
+  uint64_t frames_received() const;
+  uint64_t bytes_sent() const;
+  uint64_t bytes_received() const;
+
+ private:
+  struct Impl;
+  explicit Link(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hil::transport

@@ -1,0 +1,146 @@
+#include "hil/transport/link.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <system_error>
+#include <unistd.h>
+#include <zmq.hpp>
+
+namespace hil::transport {
+
+Kind parse_kind(std::string_view text) {
+  if (text == "inproc") return Kind::inproc;
+  if (text == "ipc") return Kind::ipc;
+  if (text == "tcp") return Kind::tcp;
+  throw std::invalid_argument("transport must be one of inproc, ipc, tcp (got '" + std::string(text) + "')");
+}
+
+std::string_view to_string(Kind kind) {
+  switch (kind) {
+    case Kind::inproc: return "inproc";
+    case Kind::ipc: return "ipc";
+    case Kind::tcp: return "tcp";
+  }
+  return "?";
+}
+
+struct Context::Impl {
+  zmq::context_t context{1};
+};
+
+Context::Context() : impl_(std::make_unique<Impl>()) {}
+Context::~Context() = default;
+void Context::shutdown() { impl_->context.shutdown(); }
+void* Context::native() { return &impl_->context; }
+
+ScratchDir::ScratchDir() {
+  const char* tmp = std::getenv("TMPDIR");
+  std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/hil-XXXXXX";
+  if (::mkdtemp(pattern.data()) == nullptr) {
+    throw TransportError("cannot create a private folder for ipc endpoints from '" + pattern +
+                         "': " + std::generic_category().message(errno));
+  }
+  path_ = pattern;
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+struct Link::Impl {
+  zmq::socket_t socket;
+  std::string endpoint;
+  uint64_t frames_sent = 0, frames_received = 0, bytes_sent = 0, bytes_received = 0;
+  explicit Impl(zmq::context_t& context) : socket(context, zmq::socket_type::dealer) {
+    socket.set(zmq::sockopt::linger, 0);
+    // Lockstep keeps at most a few frames in flight; never drop one because of a high-water mark.
+    socket.set(zmq::sockopt::sndhwm, 0);
+    socket.set(zmq::sockopt::rcvhwm, 0);
+  }
+};
+
+Link::Link(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Link::Link(Link&&) noexcept = default;
+Link& Link::operator=(Link&&) noexcept = default;
+Link::~Link() = default;
+
+Link Link::listen(Context& context, Kind kind, const std::string& name, const ScratchDir* scratch) {
+  auto impl = std::make_unique<Impl>(*static_cast<zmq::context_t*>(context.native()));
+  std::string endpoint;
+  switch (kind) {
+    case Kind::inproc: {
+      static std::atomic<uint64_t> counter{0};
+      endpoint = "inproc://hil-" + name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+      break;
+    }
+    case Kind::ipc:
+      if (scratch == nullptr) throw std::invalid_argument("ipc links need a scratch folder");
+      endpoint = "ipc://" + (scratch->path() / (name + ".sock")).string();
+      break;
+    case Kind::tcp:
+      endpoint = "tcp://127.0.0.1:*";  // the system picks a free port: parallel runs never collide
+      break;
+  }
+  try {
+    impl->socket.bind(endpoint);
+    impl->endpoint = impl->socket.get(zmq::sockopt::last_endpoint);
+  } catch (const zmq::error_t& e) {
+    throw TransportError("cannot bind " + endpoint + " for node '" + name + "': " + e.what());
+  }
+  return Link(std::move(impl));
+}
+
+Link Link::connect(Context& context, const std::string& endpoint) {
+  auto impl = std::make_unique<Impl>(*static_cast<zmq::context_t*>(context.native()));
+  try {
+    impl->socket.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    throw TransportError("cannot connect to " + endpoint + ": " + e.what());
+  }
+  impl->endpoint = endpoint;
+  return Link(std::move(impl));
+}
+
+const std::string& Link::endpoint() const { return impl_->endpoint; }
+
+void Link::send(const hil::v1::Frame& frame) {
+  const size_t size = frame.ByteSizeLong();
+  zmq::message_t message(size);
+  if (!frame.SerializeToArray(message.data(), static_cast<int>(size))) {
+    throw TransportError("cannot serialise a frame for " + impl_->endpoint);
+  }
+  try {
+    impl_->socket.send(message, zmq::send_flags::none);
+  } catch (const zmq::error_t& e) {
+    throw TransportError("send on " + impl_->endpoint + " failed: " + e.what());
+  }
+  ++impl_->frames_sent;
+  impl_->bytes_sent += size;
+}
+
+std::optional<hil::v1::Frame> Link::receive(std::chrono::milliseconds timeout) {
+  try {
+    zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLIN, 0};
+    if (zmq::poll(&item, 1, timeout) == 0) return std::nullopt;
+    zmq::message_t message;
+    if (!impl_->socket.recv(message, zmq::recv_flags::dontwait)) return std::nullopt;
+    hil::v1::Frame frame;
+    if (!frame.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
+      throw TransportError("malformed frame of " + std::to_string(message.size()) + " bytes on " +
+                           impl_->endpoint);
+    }
+    ++impl_->frames_received;
+    impl_->bytes_received += message.size();
+    return frame;
+  } catch (const zmq::error_t& e) {
+    throw TransportError("receive on " + impl_->endpoint + " failed: " + e.what());
+  }
+}
+
+uint64_t Link::frames_sent() const { return impl_->frames_sent; }
+uint64_t Link::frames_received() const { return impl_->frames_received; }
+uint64_t Link::bytes_sent() const { return impl_->bytes_sent; }
+uint64_t Link::bytes_received() const { return impl_->bytes_received; }
+
+}  // namespace hil::transport

@@ -1,0 +1,134 @@
+#include "hil/transport/node.hpp"
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+#include <sys/prctl.h>
+#include <thread>
+#include <unistd.h>
+
+namespace hil::transport {
+
+using namespace std::chrono_literals;
+
+void FaultPlan::load(const google::protobuf::RepeatedPtrField<hil::v1::NodeFault>& faults) {
+  faults_.assign(faults.begin(), faults.end());
+}
+
+bool FaultPlan::due(int64_t step_end_ns) {
+  for (const auto& fault : faults_) {
+    if (step_end_ns < fault.at_t_ns()) continue;
+    if (fault.kind() == hil::v1::NodeFault::KIND_CRASH) std::abort();
+    if (fault.kind() == hil::v1::NodeFault::KIND_HANG) return true;
+  }
+  return false;
+}
+
+void handshake(Link& link, const NodeIdentity& identity, std::chrono::milliseconds timeout) {
+  hil::v1::Frame hello;
+  auto* h = hello.mutable_hello();
+  h->set_protocol_version(hil::v1::PROTOCOL_VERSION_CURRENT);
+  h->set_kind(identity.kind);
+  h->set_node_name(identity.name);
+  h->set_pid(static_cast<uint32_t>(::getpid()));
+  link.send(hello);
+  auto reply = link.receive(timeout);
+  if (!reply) throw TransportError("no HelloAck from the harness on " + link.endpoint());
+  if (!reply->has_hello_ack()) throw TransportError("expected HelloAck from the harness");
+  if (!reply->hello_ack().accepted()) {
+    throw TransportError("the harness refused node '" + identity.name + "': " + reply->hello_ack().reason());
+  }
+}
+
+hil::v1::Frame error_frame(const std::string& node_name, int32_t code, const std::string& what, int64_t t_ns) {
+  hil::v1::Frame frame;
+  auto* e = frame.mutable_error();
+  e->set_node_name(node_name);
+  e->set_code(code);
+  e->set_what(what);
+  e->set_t_ns(t_ns);
+  return frame;
+}
+
+namespace {
+
+int64_t end_time_of(const hil::v1::Frame& frame) {
+  switch (frame.body_case()) {
+    case hil::v1::Frame::kRigStep: return frame.rig_step().t_end_ns();
+    case hil::v1::Frame::kDeviceStep: return frame.device_step().t_end_ns();
+    case hil::v1::Frame::kFirmwareStep: return frame.firmware_step().t_end_ns();
+    case hil::v1::Frame::kDrain: return frame.drain().t_ns();
+    default: return 0;
+  }
+}
+
+// Blocks for the next frame; a harness that has gone away ends the node.
+hil::v1::Frame next_frame(Link& link) {
+  for (;;) {
+    if (auto frame = link.receive(1000ms)) return std::move(*frame);
+  }
+}
+
+}  // namespace
+
+int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler) {
+  try {
+    handshake(link, identity, 30s);
+    FaultPlan faults;
+    bool hung = false;
+    for (;;) {
+      hil::v1::Frame frame = next_frame(link);
+      if (hung) continue;  // an injected hang: keep the link open, answer nothing
+      if (frame.has_stop()) {
+        hil::v1::Frame stopped;
+        stopped.mutable_stopped()->set_t_ns(handler.time_ns());
+        link.send(stopped);
+        return 0;
+      }
+      try {
+        if (frame.has_configure()) {
+          faults.load(frame.configure().faults());
+          link.send(handler.configure(frame.configure()));
+          continue;
+        }
+        if (faults.due(end_time_of(frame))) {
+          hung = true;
+          continue;
+        }
+        link.send(handler.step(frame));
+      } catch (const TransportError&) {
+        throw;
+      } catch (const std::exception& e) {
+        link.send(error_frame(identity.name, -1, e.what(), handler.time_ns()));
+        return 1;
+      }
+    }
+  } catch (const TransportError& e) {
+    // The harness stopped the run (context shut down) or went away: nothing left to answer.
+    return 1;
+  }
+}
+
+NodeArgs parse_node_args(int argc, char** argv, const std::string& default_name) {
+  NodeArgs args;
+  args.name = default_name;
+  CLI::App app{"hil node '" + default_name + "': started by `hil run`, not by hand"};
+  app.add_option("--connect", args.connect, "endpoint of the harness (ipc://... or tcp://...)")->required();
+  app.add_option("--name", args.name, "node name used in reports");
+  app.add_option("--parent-pid", args.parent_pid, "exit when this process (the harness) ends");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e) == 0 ? 0 : 2);
+  }
+  return args;
+}
+
+void exit_with_parent(int parent_pid) {
+  if (parent_pid <= 0) return;
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent_pid) std::exit(1);  // the harness already went away before prctl
+}
+
+}  // namespace hil::transport

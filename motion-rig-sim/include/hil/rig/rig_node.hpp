@@ -1,0 +1,26 @@
+// The rig as a lockstep node: answers RigStep with the truth on its sample grid.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "hil/rig/motion_law.hpp"
+#include "hil/transport/node.hpp"
+
+namespace hil::rig {
+
+class RigNode : public hil::transport::NodeHandler {
+ public:
+  hil::v1::Frame configure(const hil::v1::Configure& configure) override;
+  // Every grid point t with t <= t_end_ns not yet published (the first batch starts at t = 0).
+  hil::v1::Frame step(const hil::v1::Frame& frame) override;
+  int64_t time_ns() const override { return time_ns_; }
+
+ private:
+  hil::v1::RigConfig config_;
+  std::optional<MotionLawModel> law_;
+  int64_t next_sample_ns_ = 0;
+  int64_t time_ns_ = 0;
+};
+
+}  // namespace hil::rig

@@ -1,0 +1,11 @@
+// hil-rig: the motion rig as its own process. Started by `hil run`.
+#include "hil/rig/rig_node.hpp"
+
+int main(int argc, char** argv) {
+  const auto args = hil::transport::parse_node_args(argc, argv, "rig");
+  hil::transport::exit_with_parent(args.parent_pid);
+  hil::transport::Context context;
+  auto link = hil::transport::Link::connect(context, args.connect);
+  hil::rig::RigNode node;
+  return hil::transport::serve(link, {hil::v1::NODE_KIND_RIG, args.name}, node);
+}

@@ -1,0 +1,92 @@
+#include "fake_hal.hpp"
+
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+namespace fake_hal {
+
+Scan pattern_scan(std::uint32_t scan_index) {
+  Scan scan{};
+  for (std::size_t channel = 0; channel < scan.size(); ++channel) {
+    scan[channel] = static_cast<std::uint16_t>((scan_index * 97u + channel * 613u + 0x5A5u) & 0xFFFu);
+  }
+  return scan;
+}
+
+namespace {
+Device the_device;
+}
+
+Device& device() { return the_device; }
+
+Device& reset() {
+  the_device = Device{};
+  return the_device;
+}
+
+void Device::deliver_scan(std::uint32_t flags) {
+  ASSERT_NE(isr, nullptr) << "a scan before hal_adc_start_scan";
+  now_ns += std::uint64_t{scan_period_us} * 1000u;
+  const Scan codes = scan_codes(scans_delivered++);
+  scan_times_ns.push_back(now_ns);
+  isr(codes.data(), flags);
+}
+
+}  // namespace fake_hal
+
+
+extern "C" {
+
+hal_status_t hal_init(void) {
+  ++fake_hal::device().init_calls;
+  return fake_hal::device().init_status;
+}
+
+uint64_t hal_time_ns(void) { return fake_hal::device().now_ns; }
+
+hal_status_t hal_adc_start_scan(uint32_t period_us, hal_adc_scan_isr_t isr) {
+  fake_hal::device().scan_period_us = period_us;
+  fake_hal::device().isr = isr;
+  return HAL_OK;
+}
+
+hal_status_t hal_adc_stop(void) { return HAL_OK; }
+
+hal_status_t hal_dac_write(uint8_t channel, uint8_t code) {
+  fake_hal::device().dac_writes.emplace_back(channel, code);
+  return fake_hal::device().dac_status;
+}
+
+size_t hal_uart_write(const uint8_t* data, size_t len) {
+  auto& d = fake_hal::device();
+  const size_t taken = std::min(len, d.uart_fifo_bytes - d.uart_fifo_level);
+  d.uart_bytes.insert(d.uart_bytes.end(), data, data + taken);
+  d.uart_fifo_level += taken;
+  return taken;
+}
+
+size_t hal_uart_tx_free(void) {
+  auto& d = fake_hal::device();
+  return d.uart_fifo_bytes - d.uart_fifo_level;
+}
+
+uint32_t hal_uart_baud(void) { return 57600; }
+
+hal_status_t hal_wait_for_event(void) {
+  auto& d = fake_hal::device();
+  if (d.events >= d.events_before_stop) {
+    return d.final_status;
+  }
+  d.uart_fifo_level -= std::min(d.uart_fifo_level, d.uart_drain_bytes_per_event);
+  d.on_event(d, d.events++);
+  return HAL_OK;
+}
+
+void hal_assert_failed(const char* file, int line, const char* expression) {
+  auto& d = fake_hal::device();
+  d.assert_failures.push_back(std::string(file) + ":" + std::to_string(line) + ": " + expression);
+  ADD_FAILURE() << "FW_ASSERT failed: " << d.assert_failures.back();
+}
+
+}  // extern "C"

@@ -1,0 +1,78 @@
+// The device's 12-bit SAR ADC: the Verilated scan controller / SAR register (sar_adc.sv) clocked
+// on virtual time, with the analog half (mux input voltage, sample-and-hold, comparator,
+// reference DAC) modelled here in C++ and evaluated once per clock. See docs/adc.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+namespace hil::device {
+
+class SarAdc {
+ public:
+  // Cycle counts fixed by the RTL (sar_adc.sv, ACQUIRE_CYCLES = 2, 12 bits).
+  static constexpr unsigned kMuxInputs = 7;
+  static constexpr unsigned kCodeBits = 12;
+  static constexpr unsigned kAcquireCycles = 2;
+  static constexpr unsigned kCyclesPerChannel = kAcquireCycles + kCodeBits;  // 14
+  static constexpr uint16_t kMaxCode = (1u << kCodeBits) - 1;                // 4095
+
+  struct Params {
+    double clock_hz = 1.0e6;   // ADC clock; a whole number of Hz, 1 Hz .. 1 GHz
+    double reference_v = 5.0;  // Vref
+    unsigned channels = 7;     // mux inputs converted per scan, 1..7 (the RTL supports 7)
+  };
+
+  // Analog value at mux input `mux_input` at virtual time t_ns (called at the sample-and-hold
+  // instant, once per converted channel).
+  using InputFn = std::function<double(unsigned mux_input, int64_t t_ns)>;
+
+  struct Scan {
+    int64_t trigger_t_ns = 0;               // time passed to trigger()
+    int64_t done_t_ns = 0;                  // time of the end-of-sequence pulse
+    std::array<uint16_t, 7> codes{};        // by mux input; 0 for inputs not converted
+    std::array<int64_t, 7> sample_t_ns{};   // sample-and-hold instant of each channel
+    bool overrun = false;                   // a trigger was ignored while this scan converted
+  };
+
+  // Throws std::invalid_argument for parameters outside the ranges above.
+  explicit SarAdc(const Params& params);
+  ~SarAdc();
+  SarAdc(const SarAdc&) = delete;
+  SarAdc& operator=(const SarAdc&) = delete;
+
+  // Clocks the RTL up to (and including edges at) t_ns, skipping idle cycles (when not busy and
+  // no trigger is due, time jumps without clocking). Completed scans are appended to
+  // `completed`. A t_ns earlier than a previous call does nothing.
+  void run_until(int64_t t_ns, const InputFn& input, std::vector<Scan>& completed);
+
+  // Raises the timer trigger at t_ns (the caller has called run_until(t_ns) first). It is seen at
+  // the first rising edge at or after t_ns that has not been clocked yet. If a scan is still
+  // converting there, the RTL ignores it and flags overrun on the scan being converted.
+  void trigger(int64_t t_ns);
+
+  // True while a scan converts, or when a trigger is waiting for its edge (the scan will start).
+  bool busy() const;
+  uint64_t clock_cycles() const;      // cycles actually clocked (idle ones skipped)
+  int64_t scan_duration_ns() const;   // trigger edge to scan_done edge
+  int64_t clock_period_ns() const;    // nominal period, 1e9 / clock_hz rounded down
+  const Params& params() const;
+
+  // Time of rising edge k: floor(k * 1e9 / clock_hz) ns.
+  int64_t edge_time_ns(int64_t edge_index) const;
+  // Index of the first rising edge at or after t_ns.
+  int64_t first_edge_at_or_after(int64_t t_ns) const;
+
+  // floor(v / Vref * 4096) clipped to 0..4095, with the thresholds computed exactly as the
+  // comparator model does (code k <=> v >= k * Vref / 4096); NaN gives 0.
+  static int64_t ideal_code(double v, double reference_v);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hil::device

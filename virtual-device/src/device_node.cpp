@@ -1,0 +1,197 @@
+#include "hil/device/device_node.hpp"
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace hil::device {
+
+void validate_profile(const hil::v1::DeviceProfile& p) {
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(p.channels_size() == 7, "channels: the device has 7 analog chains, the profile has " +
+                                      std::to_string(p.channels_size()));
+  require(p.analog_step_ns() > 0 && p.analog_step_ns() <= 100'000, "analog_step_ns: must be in (0, 100000] (>= 10 kHz)");
+  require(p.adc_reference_v() > 0, "adc.reference_v: must be > 0");
+  require(p.adc_clock_hz() > 0, "adc.clock_hz: must be > 0");
+  require(p.adc_bits() == 12, "adc.bits: the RTL converts 12 bits");
+  require(p.uart_baud() > 0, "uart_baud: must be > 0");
+  require(p.radio_bit_rate_bps() > 0, "radio.bit_rate_bps: must be > 0");
+  require(p.modem_buffer_bytes() > 0, "radio.modem_buffer_bytes: must be > 0");
+  std::set<uint32_t> mux;
+  for (const auto& c : p.channels()) {
+    require(c.mux_input() < 7, "channels." + c.name() + ".mux_input: must be 0..6");
+    require(mux.insert(c.mux_input()).second, "channels." + c.name() + ".mux_input: used twice");
+    require(c.dac_channel() < 3, "channels." + c.name() + ".dac_channel: must be -1..2");
+  }
+}
+
+hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
+  if (!configure.has_device()) throw std::invalid_argument("device node: Configure carries no DeviceConfig");
+  profile_ = configure.device().profile();
+  validate_profile(profile_);
+  const uint64_t seed = configure.device().seed();
+  chains_.clear();
+  chain_of_mux_.assign(7, -1);
+  for (int i = 0; i < profile_.channels_size(); ++i) {
+    chains_.emplace_back(profile_.channels(i), profile_, seed);
+    chain_of_mux_[profile_.channels(i).mux_input()] = i;
+  }
+  SarAdc::Params adc_params;
+  adc_params.clock_hz = profile_.adc_clock_hz();
+  adc_params.reference_v = profile_.adc_reference_v();
+  adc_params.channels = 7;
+  adc_ = std::make_unique<SarAdc>(adc_params);
+  modem_.emplace(profile_.uart_baud(), profile_.radio_bit_rate_bps(), profile_.modem_buffer_bytes());
+  history_v_.assign(chains_.size(), {});
+  analog_started_ = false;
+  adc_enabled_ = false;
+  time_ns_ = 0;
+  adc_scans_ = adc_overruns_ = dac_writes_ = analog_steps_ = 0;
+  hil::v1::Frame ready;
+  ready.mutable_ready();
+  return ready;
+}
+
+void DeviceNode::apply_firmware(const hil::v1::FirmwareOutput& firmware, int64_t t_begin_ns,
+                                hil::v1::DeviceOutput& out) {
+  for (const auto& write : firmware.dac()) {
+    ++dac_writes_;
+    // The 8-bit DAC moves the amplifier reference of the chains it trims: code 128 is no trim.
+    const double trim_v = (static_cast<double>(write.code()) - 128.0) * profile_.dac_trim_span_v() / 256.0;
+    for (size_t i = 0; i < chains_.size(); ++i) {
+      if (profile_.channels(static_cast<int>(i)).dac_channel() == static_cast<int32_t>(write.channel())) {
+        chains_[i].set_dac_trim_v(trim_v);
+      }
+    }
+  }
+  for (const auto& config : firmware.adc_config()) {
+    adc_enabled_ = config.enabled();
+    if (!adc_enabled_) continue;
+    if (config.scan_period_ns() <= 0) throw std::invalid_argument("AdcConfig.scan_period_ns: must be > 0");
+    adc_period_ns_ = config.scan_period_ns();
+    // The timer's first update event is one period after it was started; a configuration that reaches
+    // the device late (one quantum) keeps the timer's phase.
+    next_trigger_ns_ = config.t_ns() + adc_period_ns_;
+    if (next_trigger_ns_ < t_begin_ns) {
+      next_trigger_ns_ += (t_begin_ns - next_trigger_ns_ + adc_period_ns_ - 1) / adc_period_ns_ * adc_period_ns_;
+    }
+  }
+  for (const auto& chunk : firmware.uart()) modem_->on_uart(chunk, *out.mutable_radio());
+}
+
+void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
+  const int64_t step_ns = profile_.analog_step_ns();
+  if (rig.sample_count() == 0) return;
+  if (rig.sample_period_ns() != step_ns) {
+    throw std::invalid_argument("RigStateBatch.sample_period_ns: " + std::to_string(rig.sample_period_ns()) +
+                                " differs from the profile's analog_step_ns " + std::to_string(step_ns));
+  }
+  const auto input_of = [&rig](const hil::v1::AnalogChannel& c, uint32_t i) {
+    const int axis = std::max(0, static_cast<int>(c.axis()) - 1);
+    switch (c.kind()) {
+      case hil::v1::CHANNEL_KIND_ACCELEROMETER: return rig.specific_force_m_s2(static_cast<int>(3 * i) + axis);
+      case hil::v1::CHANNEL_KIND_GYROSCOPE: return rig.angular_velocity_rad_s(static_cast<int>(3 * i) + axis);
+      default: return rig.temperature_c(static_cast<int>(i));
+    }
+  };
+  uint32_t first = 0;
+  for (size_t c = 0; c < chains_.size(); ++c) {
+    auto& history = history_v_[c];
+    const auto& channel = profile_.channels(static_cast<int>(c));
+    if (!analog_started_) {
+      history.clear();
+      chains_[c].reset_steady(input_of(channel, 0));
+      history.push_back(chains_[c].output_v());
+    } else {
+      history.erase(history.begin(), history.end() - 1);  // keep the previous quantum's last point
+    }
+  }
+  if (!analog_started_) {
+    history_t0_ns_ = rig.t_first_ns();
+    first = 1;
+    analog_started_ = true;
+  } else {
+    history_t0_ns_ = rig.t_first_ns() - step_ns;
+  }
+  for (size_t c = 0; c < chains_.size(); ++c) {
+    const auto& channel = profile_.channels(static_cast<int>(c));
+    auto& history = history_v_[c];
+    for (uint32_t i = first; i < rig.sample_count(); ++i) history.push_back(chains_[c].step(input_of(channel, i)));
+  }
+  analog_steps_ += rig.sample_count() - first;
+}
+
+double DeviceNode::input_voltage(unsigned mux_input, int64_t t_ns) const {
+  const auto& history = history_v_[static_cast<size_t>(chain_of_mux_[mux_input])];
+  const int64_t step_ns = profile_.analog_step_ns();
+  const int64_t offset_ns = std::max<int64_t>(0, t_ns - history_t0_ns_);
+  const size_t index = static_cast<size_t>(offset_ns / step_ns);
+  if (index + 1 >= history.size()) return history.back();
+  const double fraction = static_cast<double>(offset_ns - static_cast<int64_t>(index) * step_ns) / static_cast<double>(step_ns);
+  return history[index] + fraction * (history[index + 1] - history[index]);
+}
+
+void DeviceNode::run_adc(int64_t t_end_ns, hil::v1::DeviceOutput& out) {
+  std::vector<SarAdc::Scan> completed;
+  const SarAdc::InputFn input = [this](unsigned mux_input, int64_t t_ns) { return input_voltage(mux_input, t_ns); };
+  if (adc_enabled_) {
+    for (; next_trigger_ns_ <= t_end_ns; next_trigger_ns_ += adc_period_ns_) {
+      adc_->run_until(next_trigger_ns_, input, completed);
+      adc_->trigger(next_trigger_ns_);
+    }
+  }
+  adc_->run_until(t_end_ns, input, completed);
+  for (const auto& scan : completed) {
+    auto* s = out.add_scans();
+    s->set_trigger_t_ns(scan.trigger_t_ns);
+    s->set_done_t_ns(scan.done_t_ns);
+    for (uint16_t code : scan.codes) s->add_codes(code);
+    s->set_overrun(scan.overrun);
+    ++adc_scans_;
+    if (scan.overrun) ++adc_overruns_;
+  }
+}
+
+void DeviceNode::fill_counters(hil::v1::DeviceOutput& out) const {
+  auto* c = out.mutable_counters();
+  c->set_adc_scans(adc_scans_);
+  c->set_adc_overruns(adc_overruns_);
+  c->set_adc_clock_cycles(adc_->clock_cycles());
+  c->set_uart_bytes_in(modem_->bytes_in());
+  c->set_radio_bytes_out(modem_->bytes_out());
+  c->set_modem_overflow_bytes(modem_->overflow_bytes());
+  c->set_modem_bytes_queued(modem_->queued_at(time_ns_));
+  c->set_dac_writes(dac_writes_);
+  c->set_analog_steps(analog_steps_);
+  uint64_t saturated = 0;
+  for (const auto& chain : chains_) saturated += chain.saturated_steps();
+  c->set_saturated_samples(saturated);
+}
+
+hil::v1::Frame DeviceNode::step(const hil::v1::Frame& frame) {
+  if (!adc_) throw std::logic_error("device node: step before Configure");
+  hil::v1::Frame reply;
+  auto* out = reply.mutable_device_output();
+  if (frame.has_drain()) {
+    // After the last quantum: the firmware's last bytes go through the modem and onto the air.
+    apply_firmware(frame.drain().firmware(), frame.drain().t_ns(), *out);
+    time_ns_ = frame.drain().t_ns();
+    out->set_t_end_ns(time_ns_);
+    fill_counters(*out);
+    return reply;
+  }
+  if (!frame.has_device_step()) throw std::invalid_argument("device node: expected DeviceStep or Drain");
+  const auto& step = frame.device_step();
+  apply_firmware(step.firmware(), step.t_begin_ns(), *out);
+  step_analog(step.rig());
+  run_adc(step.t_end_ns(), *out);
+  time_ns_ = step.t_end_ns();
+  out->set_t_end_ns(time_ns_);
+  fill_counters(*out);
+  return reply;
+}
+
+}  // namespace hil::device

@@ -1,0 +1,11 @@
+// hil-device: the virtual device as its own process. Started by `hil run`.
+#include "hil/device/device_node.hpp"
+
+int main(int argc, char** argv) {
+  const auto args = hil::transport::parse_node_args(argc, argv, "device");
+  hil::transport::exit_with_parent(args.parent_pid);
+  hil::transport::Context context;
+  auto link = hil::transport::Link::connect(context, args.connect);
+  hil::device::DeviceNode node;
+  return hil::transport::serve(link, {hil::v1::NODE_KIND_DEVICE, args.name}, node);
+}
