@@ -77,7 +77,8 @@ Kinematics MotionLawModel::at(double t_s) const {
   if (law_.kind() != hil::v1::MOTION_KIND_STATIC) {
     const double f = law_.frequency_hz();
     const double cycles = (t_s - law_.start_time_s()) * f;
-    const bool moving = cycles > 0.0 && (law_.periods() == 0 || cycles < static_cast<double>(law_.periods()));
+    // Right-continuous: the law's acceleration starts at start_time_s and stops when its last period ends.
+    const bool moving = cycles >= 0.0 && (law_.periods() == 0 || cycles < static_cast<double>(law_.periods()));
     ShapeSample s;  // still: at the start pose (every period ends there)
     if (moving) s = evaluate_shape(law_.shape(), cycles - std::floor(cycles));
     if (law_.kind() == hil::v1::MOTION_KIND_ROTATION) {

@@ -1,2 +1,3 @@
 add_subdirectory(rtl)
 add_subdirectory(analog)
+add_subdirectory(node)

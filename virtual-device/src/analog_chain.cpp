@@ -128,7 +128,7 @@ AnalogChain::AnalogChain(const hil::v1::AnalogChannel& channel, const hil::v1::D
   const double step_rate_hz = 1.0 / filter_.step_s();
   noise_sigma_per_step_v_ = channel.noise_rms_unit() * sensitivity_v_per_unit_ *
                             std::sqrt(step_rate_hz / (2.0 * filter_.noise_bandwidth_hz()));
-  reset_steady(std::clamp(0.0, range_min_unit_, range_max_unit_));
+  reset_steady(std::clamp(input_at_null_, range_min_unit_, range_max_unit_));
 }
 
 double AnalogChain::sensor_v(double input_unit) const {

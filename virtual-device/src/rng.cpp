@@ -5,6 +5,15 @@
 #include <limits>
 #include <stdexcept>
 
+// Bit-identical results need every a*b + c rounded twice, never fused into an FMA, whatever the target
+// and the project's flags (GCC and Clang contract by default in C++ where FMA exists). After the
+// includes, so that it applies to this file's functions only.
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#endif
+
 namespace hil::device {
 namespace {
 

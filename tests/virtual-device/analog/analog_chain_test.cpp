@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <functional>
 #include <numbers>
@@ -18,6 +18,13 @@
 
 namespace hil::device {
 namespace {
+
+// Test properties keep their digits (std::to_string would print small errors as 0.000000).
+std::string sci(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6e", value);
+  return text;
+}
 
 // Test values only (the device's profiles live elsewhere): a 5 V unit, mid-scale at 2.5 V.
 hil::v1::DeviceProfile test_profile(std::int64_t step_ns = 100'000) {
@@ -201,7 +208,7 @@ TEST(AnalogChain, FilteredNoiseRmsIsTheInBandFigureAtAnyStep) {
     const double ratio = run.rms_v / expected_v;
     std::printf("step %lld ns: filtered noise %.4e V RMS, expected %.4e V, ratio %.4f, mean %+.2e V\n",
                 static_cast<long long>(step_ns), run.rms_v, expected_v, ratio, run.mean_v);
-    RecordProperty("noise_ratio_" + std::to_string(step_ns) + "ns", std::to_string(ratio));
+    RecordProperty("noise_ratio_" + std::to_string(step_ns) + "ns", sci(ratio));
     EXPECT_NEAR(ratio, 1.0, 0.05) << step_ns;
   }
 }
@@ -278,7 +285,7 @@ TEST(NominalConversion, InvertsTheChainAtDcWithinHalfAnLsb) {
         EXPECT_NEAR(conversion.adc_v_to_unit(v, trim_v), input, 1e-9);
       }
       EXPECT_LE(worst_lsb, 0.5 + 1e-9) << channel.name();
-      RecordProperty("worst_lsb_" + channel.name(), std::to_string(worst_lsb));
+      RecordProperty("worst_lsb_" + channel.name(), sci(worst_lsb));
     }
     EXPECT_THROW(conversion.code_to_adc_v(4096), std::out_of_range);
     EXPECT_DOUBLE_EQ(conversion.code_to_adc_v(0), 0.5 * 5.0 / 4096.0);
@@ -365,18 +372,19 @@ TEST(AnalogChain, StepCostIsRecorded) {
   }
   constexpr long kSteps = 1'000'000;  // 100 simulated seconds
   double sink = 0.0;
-  const auto start = std::chrono::steady_clock::now();
+  // Processor time, not wall time: the figure should not depend on what else the machine runs.
+  const std::clock_t start = std::clock();
   for (long k = 0; k < kSteps; ++k) {
     const double input = (k & 1023) * 1e-3;
     for (auto& chain : chains) sink += chain.step(input);
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
   const double ns_per_step = seconds * 1e9 / (kSteps * 7.0);
   const double real_time_factor = (kSteps * 1e-4) / seconds;
   std::printf("chain step: %.2f ns; seven chains at 10 kHz run %.0fx real time (sink %g)\n", ns_per_step,
               real_time_factor, sink);
-  RecordProperty("ns_per_chain_step", std::to_string(ns_per_step));
-  RecordProperty("seven_chains_real_time_factor", std::to_string(real_time_factor));
+  RecordProperty("ns_per_chain_step", sci(ns_per_step));
+  RecordProperty("seven_chains_real_time_factor", sci(real_time_factor));
   EXPECT_TRUE(std::isfinite(sink));
 }
 

@@ -5,8 +5,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <complex>
 #include <cstdio>
 #include <numbers>
@@ -15,6 +15,13 @@
 
 namespace hil::device {
 namespace {
+
+// Test properties keep their digits (std::to_string would print small errors as 0.000000).
+std::string sci(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6e", value);
+  return text;
+}
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kButterworthQ = 1.0 / std::numbers::sqrt2;
@@ -161,8 +168,8 @@ TEST(SallenKeyLowPass, SineResponseMatchesAnalyticAt1And14And50Hz) {
                   static_cast<long long>(step_ns), f_hz, fit.gain, gain_error, phase_error_deg, gain_error_vs_foh,
                   phase_error_vs_foh_deg);
       const std::string key = "step_" + std::to_string(step_ns) + "ns_" + std::to_string(static_cast<int>(f_hz)) + "Hz";
-      RecordProperty(key + "_gain_error", std::to_string(gain_error));
-      RecordProperty(key + "_phase_error_deg", std::to_string(phase_error_deg));
+      RecordProperty(key + "_gain_error", sci(gain_error));
+      RecordProperty(key + "_phase_error_deg", sci(phase_error_deg));
       EXPECT_LT(std::abs(gain_error), 1e-4) << f_hz << " Hz";
       EXPECT_LT(std::abs(phase_error_deg), 0.01) << f_hz << " Hz";
       // The residual is entirely the interpolation's sinc²: against that prediction it is at rounding level.
@@ -198,7 +205,7 @@ TEST(SallenKeyLowPass, StepResponseOvershootIsButterworths) {
   EXPECT_NEAR(overshoot, 0.0432139, 1e-7);
   EXPECT_NEAR(peak - 1.0, overshoot, 1e-6);
   EXPECT_NEAR(peak_step * filter.step_s(), kPi / wd + filter.step_s() / 2.0, 1.0 * filter.step_s());
-  RecordProperty("overshoot", std::to_string(peak - 1.0));
+  RecordProperty("overshoot", sci(peak - 1.0));
 }
 
 // For a piecewise-linear input the discrete output is the continuous response at the grid points:
@@ -234,7 +241,7 @@ TEST(SallenKeyLowPass, ExactForPiecewiseLinearInput) {
     worst = std::max(worst, std::abs(filter.step(u[k + 1]) - y));
   }
   EXPECT_LT(worst, 1e-12);
-  RecordProperty("worst_vs_rk4", std::to_string(worst));
+  RecordProperty("worst_vs_rk4", sci(worst));
 }
 
 TEST(SallenKeyLowPass, NoiseBandwidthIsTheIntegralOfGainSquared) {
@@ -272,7 +279,7 @@ TEST(SallenKeyLowPass, DiscreteNoiseGainIsTwiceTheNoiseBandwidthOverStepRate) {
     }
     const double ratio = energy / filter.step_s() / (2.0 * filter.noise_bandwidth_hz());
     EXPECT_NEAR(ratio, 1.0, 1e-4) << step_ns;
-    RecordProperty("noise_gain_ratio_" + std::to_string(step_ns), std::to_string(ratio));
+    RecordProperty("noise_gain_ratio_" + std::to_string(step_ns), sci(ratio));
   }
 }
 
@@ -282,15 +289,16 @@ TEST(SallenKeyLowPass, StepCostIsRecorded) {
   for (auto& f : filters) f.reset_steady(0.0);
   constexpr long kSteps = 2'000'000;
   double sink = 0.0;
-  const auto start = std::chrono::steady_clock::now();
+  // Processor time, not wall time: the figure should not depend on what else the machine runs.
+  const std::clock_t start = std::clock();
   for (long k = 0; k < kSteps; ++k) {
     const double u = (k & 1023) * 1e-3;
     for (auto& f : filters) sink += f.step(u);
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
   const double ns_per_step = seconds * 1e9 / (kSteps * 7.0);
   std::printf("filter step: %.2f ns (sink %g)\n", ns_per_step, sink);
-  RecordProperty("ns_per_filter_step", std::to_string(ns_per_step));
+  RecordProperty("ns_per_filter_step", sci(ns_per_step));
   EXPECT_TRUE(std::isfinite(sink));
 }
 

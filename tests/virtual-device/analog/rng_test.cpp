@@ -6,13 +6,22 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <string>
 #include <vector>
 
 namespace hil::device {
 namespace {
+
+// Test properties keep their digits (std::to_string would print small errors as 0.000000).
+std::string sci(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6e", value);
+  return text;
+}
 
 // Vigna's published splitmix64 sequence for the seed 1234567.
 TEST(SplitMix64, MatchesReferenceVector) {
@@ -138,7 +147,7 @@ TEST(Rng, NormalHasUnitGaussianStatistics) {
     ks = std::max({ks, std::abs(cdf - i / n), std::abs((i + 1) / n - cdf)});
   }
   EXPECT_LT(ks, 1.95 / std::sqrt(n));
-  RecordProperty("ks_distance", std::to_string(ks));
+  RecordProperty("ks_distance", sci(ks));
 }
 
 TEST(Rng, StreamsAndSeedsAreIndependent) {
@@ -188,7 +197,7 @@ TEST(PortableMath, ExpAgreesWithTheCLibraryWithinFewUlps) {
     worst = std::max(worst, ulps_apart(portable_exp(x), std::exp(x)));
   }
   EXPECT_LE(worst, 4.0);
-  RecordProperty("exp_worst_ulps", std::to_string(worst));
+  RecordProperty("exp_worst_ulps", sci(worst));
   EXPECT_EQ(portable_exp(0.0), 1.0);
   EXPECT_EQ(portable_exp(-1000.0), 0.0);
   EXPECT_TRUE(std::isinf(portable_exp(1000.0)));
@@ -207,7 +216,7 @@ TEST(PortableMath, LogAgreesWithTheCLibraryWithinFewUlps) {
     worst = std::max(worst, ulps_apart(portable_log(x), std::log(x)));
   }
   EXPECT_LE(worst, 4.0);
-  RecordProperty("log_worst_ulps", std::to_string(worst));
+  RecordProperty("log_worst_ulps", sci(worst));
   EXPECT_EQ(portable_log(1.0), 0.0);
   EXPECT_NEAR(portable_log(std::numeric_limits<double>::denorm_min()), std::log(std::numeric_limits<double>::denorm_min()),
               1e-12);

@@ -6,9 +6,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -124,7 +127,8 @@ TEST(SarAdc, SweepMatchesIdealCode) {
     }
   }
   EXPECT_EQ(mismatches, 0u);
-  EXPECT_EQ(adc.clock_cycles(), scan_count * kCyclesPerScan);
+  // Each scan clocks its trigger edge plus 98 cycles up to and including the scan_done edge.
+  EXPECT_EQ(adc.clock_cycles(), scan_count * (kCyclesPerScan + 1));
 }
 
 TEST(SarAdc, ChannelsComeBackInMuxOrderWithTheirOwnInputs) {
@@ -295,7 +299,7 @@ TEST(SarAdc, SameInputsTwiceGiveIdenticalResults) {
     };
     std::vector<SarAdc::Scan> completed;
     // A 200 Hz timer with a few off-grid and colliding triggers thrown in.
-    for (int n = 0; n < 400; ++n) {
+    for (int64_t n = 0; n < 400; ++n) {
       const int64_t t_ns = n * 5'000'000 + (n % 3) * 333;
       adc.run_until(t_ns, input, completed);
       adc.trigger(t_ns);
@@ -353,7 +357,7 @@ TEST(SarAdc, ThroughputIsReported) {
   std::vector<SarAdc::Scan> completed;
   completed.reserve(2000);
   const auto wall_start = std::chrono::steady_clock::now();
-  for (int n = 0; n < 2000; ++n) {
+  for (int64_t n = 0; n < 2000; ++n) {
     const int64_t t_ns = n * 5'000'000;
     adc.run_until(t_ns, input, completed);
     adc.trigger(t_ns);

@@ -74,7 +74,8 @@ struct SarAdc::Impl {
   // Largest edge index whose time is <= t_ns (-1 if none).
   int64_t last_edge_at_or_before(int64_t t_ns) const {
     if (t_ns < 0) return -1;
-    return first_edge_at_or_after(t_ns + 1) - 1;
+    const int64_t k = first_edge_at_or_after(t_ns);
+    return edge_time_ns(k) > t_ns ? k - 1 : k;
   }
 
   bool has_pending() const { return pending_head < pending.size(); }

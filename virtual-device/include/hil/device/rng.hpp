@@ -3,8 +3,9 @@
 // Same (seed, stream) -> the same bits on every platform and compiler: the generators are integer
 // arithmetic, and normal() uses only IEEE-754 basic operations (+ - * / sqrt, exact frexp/ldexp), never
 // the standard library's distributions or libm's transcendental functions, whose results differ between
-// implementations. This holds as long as the build does not contract a*b+c into FMAs
-// (-ffp-contract=off) and does not enable -ffast-math; see docs/analog-chain.md.
+// implementations. rng.cpp keeps a*b + c from being fused into FMAs for itself; the guarantee holds unless
+// the build forces Clang's -ffp-contract=fast (which overrides that) or enables -ffast-math
+// (docs/analog-chain.md: determinism).
 #pragma once
 
 #include <array>

@@ -6,10 +6,11 @@
 
 namespace hil::transport {
 
-// End time of byte `index` of a back-to-back run that starts at start_ns. Exact integer arithmetic
-// (128-bit product), so long runs do not drift.
+// End time of byte `index` of a back-to-back run that starts at start_ns, rounded up to the next ns so
+// that the byte is complete at that time. Exact integer arithmetic (128-bit product): long runs do not drift.
 inline int64_t serial_byte_end_ns(int64_t start_ns, uint64_t index, uint32_t bits_per_s) {
-  const unsigned __int128 ns = static_cast<unsigned __int128>(index + 1) * 10'000'000'000ull / bits_per_s;
+  const unsigned __int128 bit_ns = static_cast<unsigned __int128>(index + 1) * 10'000'000'000ull;
+  const unsigned __int128 ns = (bit_ns + bits_per_s - 1) / bits_per_s;
   return start_ns + static_cast<int64_t>(ns);
 }
 

@@ -1,0 +1,74 @@
+// Runs build/bin/hil as a user would and reads what it wrote.
+#pragma once
+
+#include <openssl/evp.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace hil::test {
+
+inline std::string read_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+  double wall_s = 0;
+};
+
+// A fresh folder for one test's outputs.
+inline std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("hil-test-" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir.parent_path());
+  return dir;
+}
+
+inline CommandResult hil(const std::string& args, const std::filesystem::path& work) {
+  std::filesystem::create_directories(work.parent_path());
+  const auto out = work.string() + ".stdout", err = work.string() + ".stderr";
+  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + std::string(HIL_BIN_DIR) + "/hil run " + args +
+                              " >" + out + " 2>" + err + " </dev/null";
+  const auto start = std::chrono::steady_clock::now();
+  const int status = std::system(command.c_str());
+  CommandResult r;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
+}
+
+inline nlohmann::json summary(const std::filesystem::path& dir) {
+  return nlohmann::json::parse(read_file(dir / "summary.json"));
+}
+
+inline std::string sha256_of(const std::filesystem::path& file) {
+  const std::string data = read_file(file);
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int size = 0;
+  EVP_Digest(data.data(), data.size(), digest, &size, EVP_sha256(), nullptr);
+  std::ostringstream s;
+  for (unsigned int i = 0; i < size; ++i) s << std::hex << std::setw(2) << std::setfill('0') << int(digest[i]);
+  return s.str();
+}
+
+inline size_t line_count(const std::filesystem::path& file) {
+  const std::string text = read_file(file);
+  return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+}  // namespace hil::test
