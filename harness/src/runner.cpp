@@ -439,8 +439,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   summary["device_profile"] = scenario.profile.name();
   summary["transport"] = std::string(hil::transport::to_string(options.transport));
   summary["quantum_ns"] = quantum_ns;
-  summary["random"] = {{"generator", "xoshiro256** per channel, seeded by splitmix64 from (seed, channel index)"},
-                       {"seed", scenario.seed}};
+  summary["random"] = {
+      {"generator", "xoshiro256** seeded through splitmix64 from (seed, stream); normals by a 256-layer ziggurat"},
+      {"seed", scenario.seed},
+      {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m"}};
 
   hil::v1::DeviceOutput last_device;
   int64_t t_ns = 0;
@@ -496,6 +498,11 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         run.rig().t_reached_ns = t_next;
         if (t_next < end_ns) rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
         truth.record(rig_frame.rig_state(), receiver);
+        // The device models read only specific force, rate and temperature: the pose stays here.
+        auto* rig_state = rig_frame.mutable_rig_state();
+        rig_state->clear_position_m();
+        rig_state->clear_orientation_wxyz();
+        rig_state->clear_angular_acceleration_rad_s2();
 
         hil::v1::Frame device_frame;
         auto* step = device_frame.mutable_device_step();

@@ -16,7 +16,8 @@ ShapeSample evaluate_shape(hil::v1::MotionShape shape, double u) {
     case hil::v1::MOTION_SHAPE_ONE_MINUS_COS: {
       // s(u) = (1 - cos 2πu)/2: 0 → 1 → 0 with zero velocity at both ends.
       const double w = 2.0 * kPi;
-      return {0.5 * (1.0 - std::cos(w * u)), 0.5 * w * std::sin(w * u), 0.5 * w * w * std::cos(w * u)};
+      const double c = std::cos(w * u), s = std::sin(w * u);
+      return {0.5 * (1.0 - c), 0.5 * w * s, 0.5 * w * w * c};
     }
     default:
       throw std::invalid_argument("motion.shape: unsupported shape " + std::to_string(shape));
@@ -43,6 +44,7 @@ MotionLawModel::MotionLawModel(const hil::v1::MotionLaw& law, double gravity_m_s
     : law_(law), gravity_m_s2_(0.0, 0.0, -gravity_m_s2) {
   if (!(gravity_m_s2 >= 0.0)) throw std::invalid_argument("gravity_m_s2: must be >= 0");
   initial_rotation_ = rotation_from_ypr(law.initial_roll_rad(), law.initial_pitch_rad(), law.initial_yaw_rad());
+  initial_orientation_ = Eigen::Quaterniond(initial_rotation_);
   initial_position_m_ = {law.initial_position_x_m(), law.initial_position_y_m(), law.initial_position_z_m()};
   switch (law.kind()) {
     case hil::v1::MOTION_KIND_STATIC:
@@ -66,13 +68,15 @@ MotionLawModel::MotionLawModel(const hil::v1::MotionLaw& law, double gravity_m_s
 }
 
 Kinematics MotionLawModel::at(double t_s) const {
+  // Evaluated 10,000 times per simulated second: quaternions throughout, one sincos per trigonometric
+  // quantity, no matrices.
   Kinematics k;
   k.position_m = initial_position_m_;
   k.velocity_m_s.setZero();
   k.acceleration_m_s2.setZero();
   k.angular_velocity_rad_s.setZero();
   k.angular_acceleration_rad_s2.setZero();
-  Eigen::Matrix3d rotation = initial_rotation_;
+  k.orientation = initial_orientation_;
 
   if (law_.kind() != hil::v1::MOTION_KIND_STATIC) {
     const double f = law_.frequency_hz();
@@ -83,11 +87,12 @@ Kinematics MotionLawModel::at(double t_s) const {
     if (moving) s = evaluate_shape(law_.shape(), cycles - std::floor(cycles));
     if (law_.kind() == hil::v1::MOTION_KIND_ROTATION) {
       const double a = law_.amplitude_rad();
-      const double angle = a * s.value, rate = a * f * s.d1, accel = a * f * f * s.d2;
-      rotation = initial_rotation_ * Eigen::AngleAxisd(angle, axis_).toRotationMatrix();
+      const double half_angle = 0.5 * a * s.value;
+      const double c = std::cos(half_angle), sn = std::sin(half_angle);
+      k.orientation = initial_orientation_ * Eigen::Quaterniond(c, sn * axis_.x(), sn * axis_.y(), sn * axis_.z());
       // A rotation about a device-fixed axis: ω and α in the device frame are along that axis.
-      k.angular_velocity_rad_s = rate * axis_;
-      k.angular_acceleration_rad_s2 = accel * axis_;
+      k.angular_velocity_rad_s = (a * f * s.d1) * axis_;
+      k.angular_acceleration_rad_s2 = (a * f * f * s.d2) * axis_;
     } else {
       const double a = law_.amplitude_m();
       const Eigen::Vector3d direction_world = initial_rotation_ * axis_;
@@ -96,8 +101,7 @@ Kinematics MotionLawModel::at(double t_s) const {
       k.acceleration_m_s2 = a * f * f * s.d2 * direction_world;
     }
   }
-  k.orientation = Eigen::Quaterniond(rotation);
-  k.specific_force_m_s2 = rotation.transpose() * (k.acceleration_m_s2 - gravity_m_s2_);
+  k.specific_force_m_s2 = k.orientation.conjugate() * (k.acceleration_m_s2 - gravity_m_s2_);
   return k;
 }
 

@@ -90,7 +90,7 @@ TEST(Rng, NormalFirstOutputsArePinned) {
   for (double e : expected) EXPECT_EQ(rng.normal(), e);
 }
 
-// 200 000 draws go through the wedge (~1400 times) and the tail (~50 times) as well: a hash of their
+// 200 000 draws go through the wedge (~2900 times) and the tail (~50 times) as well: a hash of their
 // bit patterns and the final state, pinned from an independent re-implementation.
 TEST(Rng, NormalLongSequenceHashIsPinned) {
   Rng rng = Rng::for_stream(2024, 3);

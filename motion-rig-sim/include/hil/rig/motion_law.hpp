@@ -38,6 +38,7 @@ class MotionLawModel {
   hil::v1::MotionLaw law_;
   Eigen::Vector3d gravity_m_s2_;
   Eigen::Matrix3d initial_rotation_;
+  Eigen::Quaterniond initial_orientation_;
   Eigen::Vector3d initial_position_m_;
   Eigen::Vector3d axis_;  // unit vector in the device frame
 };

@@ -74,7 +74,7 @@ class Rng {
 
   // Standard normal, ziggurat with 256 layers (Marsaglia and Tsang 2000, in Doornik's 2005 form with the
   // layer index and the abscissa taken from separate bits; exact specification in rng.cpp). One next()
-  // per draw in 99.3 % of draws, inline; the rest continue out of line and consume further outputs.
+  // per draw in 98.5 % of draws, inline; the rest continue out of line and consume further outputs.
   double normal() {
     const std::uint64_t bits = next();
     const unsigned layer = static_cast<unsigned>(bits & 0xFFU);
