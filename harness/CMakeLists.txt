@@ -18,3 +18,8 @@ add_executable(hil src/main.cpp)
 target_link_libraries(hil PRIVATE hil_harness CLI11::CLI11)
 # `hil run` starts the nodes from its own folder: build them with it.
 add_dependencies(hil hil-rig hil-device hil-firmware)
+
+# build/bin/hil-bench: speed figures of the closed loop (docs/performance.md).
+add_executable(hil-bench src/bench_main.cpp)
+target_link_libraries(hil-bench PRIVATE hil_harness CLI11::CLI11)
+add_dependencies(hil-bench hil-rig hil-device hil-firmware)

@@ -244,7 +244,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   } catch (const YAML::Exception&) {
     top.fail(seed, "seed", "must be a non-negative integer, got '" + seed.Scalar() + "'");
   }
-  const double quantum_ms = top.number("quantum_ms", 0.1, 1000, 10.0);
+  const double quantum_ms = top.number("quantum_ms", 0.1, 1000, 100.0);
   s.quantum_ns = static_cast<int64_t>(std::llround(quantum_ms * 1e6));
 
   {
@@ -312,6 +312,14 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   }
   top.finish();
   s.rig.set_sample_period_ns(s.profile.analog_step_ns());
+  const double truth_period_ns = 1e9 / s.truth_rate_hz;
+  const auto truth_steps = std::llround(truth_period_ns / static_cast<double>(s.profile.analog_step_ns()));
+  if (truth_steps < 1 || std::abs(truth_period_ns - static_cast<double>(truth_steps * s.profile.analog_step_ns())) > 0.5) {
+    throw ConfigError(file, top.line(), "output.truth_rate_hz",
+                      "must divide the analog rate (" + std::to_string(1'000'000'000 / s.profile.analog_step_ns()) +
+                          " Hz) evenly");
+  }
+  s.rig.set_pose_sample_period_ns(truth_steps * s.profile.analog_step_ns());
   try {
     hil::rig::MotionLawModel check(s.rig.law(), s.rig.gravity_m_s2());
   } catch (const std::invalid_argument& e) {

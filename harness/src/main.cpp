@@ -8,6 +8,7 @@
 
 #include "hil/harness/config.hpp"
 #include "hil/harness/runner.hpp"
+#include "hil/transport/node.hpp"
 
 namespace {
 
@@ -18,6 +19,7 @@ constexpr int kExitOtherError = 4;
 }  // namespace
 
 int main(int argc, char** argv) {
+  hil::transport::keep_large_buffers_on_heap();
   CLI::App app{"hil: hardware-in-the-loop harness of the wearable inertial unit"};
   app.require_subcommand(1);
 

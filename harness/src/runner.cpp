@@ -367,34 +367,34 @@ void write_text(const std::filesystem::path& file, const std::string& text) {
 // Truth rows of truth.csv, decimated from the rig's analog grid.
 class TruthRecorder {
  public:
-  TruthRecorder(const RunFolder& folder, int64_t period_ns) : period_ns_(period_ns) {
+  explicit TruthRecorder(const RunFolder& folder) {
     if (!folder.enabled()) return;
     csv_ = CsvWriter(folder.file("truth.csv"),
                      {"t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz", "roll_deg", "pitch_deg", "yaw_deg",
                       "omega_x_rad_s", "omega_y_rad_s", "omega_z_rad_s", "alpha_x_rad_s2", "alpha_y_rad_s2",
                       "alpha_z_rad_s2", "f_x_m_s2", "f_y_m_s2", "f_z_m_s2", "temperature_c"});
   }
+  // One row per sample of the batch's pose grid (the scenario's truth rate).
   void record(const hil::v1::RigStateBatch& batch, Receiver& receiver) {
-    for (uint32_t i = 0; i < batch.sample_count(); ++i) {
-      const int64_t t_ns = batch.t_first_ns() + static_cast<int64_t>(i) * batch.sample_period_ns();
-      if (t_ns < next_ns_) continue;
-      next_ns_ += period_ns_;
+    for (uint32_t j = 0; j < batch.pose_sample_count(); ++j) {
+      const int64_t t_ns = batch.pose_t_first_ns() + static_cast<int64_t>(j) * batch.pose_sample_period_ns();
+      const auto i = static_cast<uint32_t>((t_ns - batch.t_first_ns()) / batch.sample_period_ns());
       receiver.add_truth(batch, i);
       if (!csv_.is_open()) continue;
-      const int k = static_cast<int>(i);
+      const int k = static_cast<int>(i), p = static_cast<int>(j);
       csv_.add(static_cast<double>(t_ns) * 1e-9);
-      for (int j = 0; j < 3; ++j) csv_.add(batch.position_m(3 * k + j));
-      const double w = batch.orientation_wxyz(4 * k), x = batch.orientation_wxyz(4 * k + 1),
-                   y = batch.orientation_wxyz(4 * k + 2), z = batch.orientation_wxyz(4 * k + 3);
+      for (int a = 0; a < 3; ++a) csv_.add(batch.position_m(3 * p + a));
+      const double w = batch.orientation_wxyz(4 * p), x = batch.orientation_wxyz(4 * p + 1),
+                   y = batch.orientation_wxyz(4 * p + 2), z = batch.orientation_wxyz(4 * p + 3);
       csv_.add(w).add(x).add(y).add(z);
       // Z-Y-X yaw-pitch-roll of the quaternion (docs/motion-rig.md).
       constexpr double kDeg = 180.0 / 3.14159265358979323846;
       csv_.add(std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)) * kDeg);
       csv_.add(std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0)) * kDeg);
       csv_.add(std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)) * kDeg);
-      for (int j = 0; j < 3; ++j) csv_.add(batch.angular_velocity_rad_s(3 * k + j));
-      for (int j = 0; j < 3; ++j) csv_.add(batch.angular_acceleration_rad_s2(3 * k + j));
-      for (int j = 0; j < 3; ++j) csv_.add(batch.specific_force_m_s2(3 * k + j));
+      for (int a = 0; a < 3; ++a) csv_.add(batch.angular_velocity_rad_s(3 * k + a));
+      for (int a = 0; a < 3; ++a) csv_.add(batch.angular_acceleration_rad_s2(3 * p + a));
+      for (int a = 0; a < 3; ++a) csv_.add(batch.specific_force_m_s2(3 * k + a));
       csv_.add(batch.temperature_c(k));
       csv_.end_row();
     }
@@ -402,8 +402,6 @@ class TruthRecorder {
   void close() { csv_.close(); }
 
  private:
-  int64_t period_ns_;
-  int64_t next_ns_ = 0;
   CsvWriter csv_;
 };
 
@@ -416,7 +414,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   const int64_t quantum_ns = scenario.quantum_ns;
 
   Receiver receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path());
-  TruthRecorder truth(folder, static_cast<int64_t>(std::llround(1e9 / scenario.truth_rate_hz)));
+  TruthRecorder truth(folder);
   std::ofstream radio_bin;
   if (folder.enabled()) radio_bin.open(folder.file("radio.bin"), std::ios::binary);
   Sha256 radio_sha;
@@ -503,6 +501,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         rig_state->clear_position_m();
         rig_state->clear_orientation_wxyz();
         rig_state->clear_angular_acceleration_rad_s2();
+        rig_state->set_pose_sample_count(0);
 
         hil::v1::Frame device_frame;
         auto* step = device_frame.mutable_device_step();

@@ -4,6 +4,7 @@
 int main(int argc, char** argv) {
   const auto args = hil::transport::parse_node_args(argc, argv, "rig");
   hil::transport::exit_with_parent(args.parent_pid);
+  hil::transport::keep_large_buffers_on_heap();
   hil::transport::Context context;
   auto link = hil::transport::Link::connect(context, args.connect);
   hil::rig::RigNode node;

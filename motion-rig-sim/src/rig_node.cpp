@@ -8,6 +8,10 @@ hil::v1::Frame RigNode::configure(const hil::v1::Configure& configure) {
   if (!configure.has_rig()) throw std::invalid_argument("rig node: Configure carries no RigConfig");
   config_ = configure.rig();
   if (config_.sample_period_ns() <= 0) throw std::invalid_argument("rig: sample_period_ns must be > 0");
+  pose_period_ns_ = config_.pose_sample_period_ns() == 0 ? config_.sample_period_ns() : config_.pose_sample_period_ns();
+  if (pose_period_ns_ < 0 || pose_period_ns_ % config_.sample_period_ns() != 0) {
+    throw std::invalid_argument("rig: pose_sample_period_ns must be a multiple of sample_period_ns");
+  }
   law_.emplace(config_.law(), config_.gravity_m_s2());
   next_sample_ns_ = 0;
   time_ns_ = 0;
@@ -34,27 +38,34 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   auto* angular_acceleration = batch->mutable_angular_acceleration_rad_s2();
   auto* force = batch->mutable_specific_force_m_s2();
   auto* temperature = batch->mutable_temperature_c();
-  position->Reserve(3 * count);
-  orientation->Reserve(4 * count);
-  rate->Reserve(3 * count);
-  angular_acceleration->Reserve(3 * count);
-  force->Reserve(3 * count);
-  temperature->Reserve(count);
+  rate->Reserve(static_cast<int>(3 * count));
+  force->Reserve(static_cast<int>(3 * count));
+  temperature->Reserve(static_cast<int>(count));
+  // The first pose sample of this batch: the first multiple of the pose period at or after t_first.
+  const int64_t pose_first_ns = (next_sample_ns_ + pose_period_ns_ - 1) / pose_period_ns_ * pose_period_ns_;
+  batch->set_pose_t_first_ns(pose_first_ns);
+  batch->set_pose_sample_period_ns(pose_period_ns_);
+  uint32_t pose_count = 0;
   for (int64_t i = 0; i < count; ++i) {
     const int64_t t_ns = next_sample_ns_ + i * period_ns;
     const Kinematics k = law_->at(static_cast<double>(t_ns) * 1e-9);
     for (int j = 0; j < 3; ++j) {
-      position->AddAlreadyReserved(k.position_m[j]);
       rate->AddAlreadyReserved(k.angular_velocity_rad_s[j]);
-      angular_acceleration->AddAlreadyReserved(k.angular_acceleration_rad_s2[j]);
       force->AddAlreadyReserved(k.specific_force_m_s2[j]);
     }
-    orientation->AddAlreadyReserved(k.orientation.w());
-    orientation->AddAlreadyReserved(k.orientation.x());
-    orientation->AddAlreadyReserved(k.orientation.y());
-    orientation->AddAlreadyReserved(k.orientation.z());
     temperature->AddAlreadyReserved(config_.temperature_c());
+    if (t_ns % pose_period_ns_ != 0) continue;
+    ++pose_count;
+    for (int j = 0; j < 3; ++j) {
+      position->Add(k.position_m[j]);
+      angular_acceleration->Add(k.angular_acceleration_rad_s2[j]);
+    }
+    orientation->Add(k.orientation.w());
+    orientation->Add(k.orientation.x());
+    orientation->Add(k.orientation.y());
+    orientation->Add(k.orientation.z());
   }
+  batch->set_pose_sample_count(pose_count);
   next_sample_ns_ += count * period_ns;
   time_ns_ = t_end_ns;
   return reply;

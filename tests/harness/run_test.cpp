@@ -80,10 +80,13 @@ TEST(Run, SameSeedGivesTheSameBitsOnEveryTransport) {
 }
 
 TEST(Run, TheQuantumDoesNotChangeTheBits) {
-  const auto a = scratch("q10"), b = scratch("q50");
+  const auto a = scratch("q10"), b = scratch("q50"), c = scratch("q100");
   ASSERT_EQ(hil(kDefault + " --transport inproc --quantum-ms 10 --out " + a.string(), a).exit_code, 0);
   ASSERT_EQ(hil(kDefault + " --transport inproc --quantum-ms 50 --out " + b.string(), b).exit_code, 0);
+  ASSERT_EQ(hil(kDefault + " --transport ipc --quantum-ms 100 --out " + c.string(), c).exit_code, 0);
   EXPECT_EQ(hil::test::sha256_of(a / "radio.bin"), hil::test::sha256_of(b / "radio.bin"));
+  EXPECT_EQ(hil::test::sha256_of(a / "radio.bin"), hil::test::sha256_of(c / "radio.bin"));
+  EXPECT_TRUE(hil::test::read_file(a / "truth.csv") == hil::test::read_file(c / "truth.csv"));
 }
 
 TEST(Run, AnotherSeedChangesTheNoise) {
@@ -176,7 +179,8 @@ TEST(Run, BadCommandLineExitsTwo) {
 
 TEST(Run, CrashedFirmwareIsReportedByNameAndTime) {
   const auto dir = scratch("crash");
-  const auto r = hil(kDefault + " --transport ipc --inject-node-fault firmware:crash@1.5 --out " + dir.string(), dir);
+  const auto r = hil(kDefault + " --transport ipc --quantum-ms 10 --inject-node-fault firmware:crash@1.5 --out " +
+                         dir.string(), dir);
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("node 'firmware'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("signal 6"), std::string::npos) << r.err;
@@ -194,7 +198,7 @@ TEST(Run, CrashedFirmwareIsReportedByNameAndTime) {
 TEST(Run, HungDeviceIsReportedWithinTheTimeout) {
   for (const std::string transport : {"tcp", "inproc"}) {
     const auto dir = scratch("hang-" + transport);
-    const auto r = hil(kDefault + " --transport " + transport +
+    const auto r = hil(kDefault + " --transport " + transport + " --quantum-ms 10" +
                            " --inject-node-fault device:hang@0.5 --node-timeout-s 1 --out " + dir.string(),
                        dir);
     EXPECT_EQ(r.exit_code, 3) << r.err;

@@ -5,6 +5,7 @@
 int main(int argc, char** argv) {
   const auto args = hil::transport::parse_node_args(argc, argv, "firmware");
   hil::transport::exit_with_parent(args.parent_pid);
+  hil::transport::keep_large_buffers_on_heap();
   hil::transport::Context context;
   hil::firmware_host::attach(hil::transport::Link::connect(context, args.connect), args.name);
   return hil::firmware_host::run_firmware();

@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
+#include <malloc.h>
 #include <sys/prctl.h>
 #include <thread>
 #include <unistd.h>
@@ -129,6 +130,11 @@ void exit_with_parent(int parent_pid) {
   if (parent_pid <= 0) return;
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent_pid) std::exit(1);  // the harness already went away before prctl
+}
+
+void keep_large_buffers_on_heap() {
+  ::mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  ::mallopt(M_TRIM_THRESHOLD, 128 << 20);
 }
 
 }  // namespace hil::transport

@@ -20,6 +20,7 @@ class RigNode : public hil::transport::NodeHandler {
   hil::v1::RigConfig config_;
   std::optional<MotionLawModel> law_;
   int64_t next_sample_ns_ = 0;
+  int64_t pose_period_ns_ = 0;
   int64_t time_ns_ = 0;
 };
 

@@ -59,4 +59,8 @@ NodeArgs parse_node_args(int argc, char** argv, const std::string& default_name)
 // The node process ends with the harness: a node never outlives the run that started it.
 void exit_with_parent(int parent_pid);
 
+// Frames of a quantum are large (hundreds of kB) and made anew each quantum. Keeps them on the heap
+// instead of fresh mmap'ed pages, whose page faults otherwise cost more than the copies.
+void keep_large_buffers_on_heap();
+
 }  // namespace hil::transport

@@ -1,0 +1,146 @@
+// hil-bench: speed of the closed loop, printed as figures (never a pass/fail test).
+//   - sustained real-time factor of the default motion over a long run, for each transport;
+//   - the in-process floor: the rig and device models stepped by direct calls, no frames on ZeroMQ;
+//   - the end-to-end wall time of the 4-s default scenario, start-up included.
+// All figures come from one invocation, so they compare as ratios on a shared, noisy machine.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "hil/device/device_node.hpp"
+#include "hil/harness/config.hpp"
+#include "hil/harness/runner.hpp"
+#include "hil/rig/rig_node.hpp"
+#include "hil/transport/node.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The models alone: what the loop would cost if frames were free.
+double floor_seconds(const hil::harness::Scenario& scenario) {
+  const auto start = Clock::now();
+  hil::rig::RigNode rig;
+  hil::device::DeviceNode device;
+  hil::v1::Configure rig_config, device_config;
+  *rig_config.mutable_rig() = scenario.rig;
+  *device_config.mutable_device()->mutable_profile() = scenario.profile;
+  device_config.mutable_device()->set_seed(scenario.seed);
+  rig.configure(rig_config);
+  device.configure(device_config);
+  // The firmware's boot: the ADC timer at 200 Hz.
+  hil::v1::FirmwareOutput boot;
+  auto* adc = boot.add_adc_config();
+  adc->set_enabled(true);
+  adc->set_scan_period_ns(5'000'000);
+  const int64_t end_ns = static_cast<int64_t>(scenario.duration_s * 1e9);
+  uint64_t scans = 0;
+  for (int64_t t = 0; t < end_ns; t += scenario.quantum_ns) {
+    hil::v1::Frame step;
+    step.mutable_rig_step()->set_t_begin_ns(t);
+    step.mutable_rig_step()->set_t_end_ns(t + scenario.quantum_ns);
+    hil::v1::Frame truth = rig.step(step);
+    hil::v1::Frame device_step;
+    auto* d = device_step.mutable_device_step();
+    d->set_t_begin_ns(t);
+    d->set_t_end_ns(t + scenario.quantum_ns);
+    d->mutable_rig()->Swap(truth.mutable_rig_state());
+    if (t == 0) d->mutable_firmware()->CopyFrom(boot);
+    scans += static_cast<uint64_t>(device.step(device_step).device_output().scans_size());
+  }
+  if (scans == 0) throw std::runtime_error("floor: the device produced no scans");
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  hil::transport::keep_large_buffers_on_heap();
+  CLI::App app{"hil-bench: real-time factor of the closed loop"};
+  std::string scenario_file = "scenarios/rotation_60deg_1hz.yaml", json_out;
+  double duration_s = 60.0, quantum_ms = 0;
+  int repeats = 3;
+  std::vector<std::string> transports = {"inproc", "ipc", "tcp"};
+  app.add_option("--scenario", scenario_file, "scenario whose motion is run");
+  app.add_option("--duration", duration_s, "virtual seconds of the sustained runs")->check(CLI::PositiveNumber);
+  app.add_option("--quantum-ms", quantum_ms, "lockstep quantum (default: the scenario's)");
+  app.add_option("--repeats", repeats, "runs per figure (the median is reported)")->check(CLI::Range(1, 50));
+  app.add_option("--transports", transports, "transports to measure");
+  app.add_option("--json", json_out, "also write the figures to this JSON file");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    auto scenario = hil::harness::load_scenario(scenario_file, hil::harness::default_profiles_dir());
+    if (quantum_ms > 0) scenario.quantum_ns = static_cast<int64_t>(std::llround(quantum_ms * 1e6));
+    const auto scratch = std::filesystem::temp_directory_path() / ("hil-bench-" + std::to_string(::getpid()));
+    nlohmann::json figures;
+    figures["scenario"] = scenario.name;
+    figures["quantum_ns"] = scenario.quantum_ns;
+    figures["duration_s"] = duration_s;
+    figures["repeats"] = repeats;
+
+    std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, "
+              << duration_s << " s sustained runs, median of " << repeats << "\n\n";
+    std::cout << std::left << std::setw(34) << "configuration" << std::right << std::setw(12) << "wall s"
+              << std::setw(16) << "real-time x" << "\n";
+    auto row = [](const std::string& name, double wall_s, double device_s) {
+      std::cout << std::left << std::setw(34) << name << std::right << std::fixed << std::setprecision(3)
+                << std::setw(12) << wall_s << std::setprecision(0) << std::setw(16) << device_s / wall_s << "\n";
+    };
+
+    auto long_scenario = scenario;
+    long_scenario.duration_s = duration_s;
+    {
+      std::vector<double> walls;
+      for (int i = 0; i < repeats; ++i) walls.push_back(floor_seconds(long_scenario));
+      const double wall = median(walls);
+      row("floor (models, no frames)", wall, duration_s);
+      figures["floor"] = {{"wall_s", wall}, {"realtime_factor", duration_s / wall}};
+    }
+    for (const auto& name : transports) {
+      std::vector<double> walls;
+      for (int i = 0; i < repeats; ++i) {
+        hil::harness::RunOptions options;
+        options.transport = hil::transport::parse_kind(name);
+        options.out_dir = scratch / (name + std::to_string(i));
+        const auto result = hil::harness::run_scenario(long_scenario, options);
+        walls.push_back(result.summary["wall_time_s"].get<double>());
+      }
+      const double wall = median(walls);
+      row(name + (name == "inproc" ? " (one process)" : " (firmware in its own process)"), wall, duration_s);
+      figures["sustained"][name] = {{"wall_s", wall}, {"realtime_factor", duration_s / wall}};
+    }
+    {
+      // What a user waits for: the default 4-s scenario, node start-up and outputs included.
+      std::vector<double> walls;
+      for (int i = 0; i < repeats; ++i) {
+        const auto start = Clock::now();
+        hil::harness::RunOptions options;
+        options.transport = hil::transport::Kind::ipc;
+        options.out_dir = scratch / ("e2e" + std::to_string(i));
+        hil::harness::run_scenario(scenario, options);
+        walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+      }
+      const double wall = median(walls);
+      row("end to end, " + std::to_string(static_cast<int>(scenario.duration_s)) + "-s scenario, ipc", wall,
+          scenario.duration_s);
+      figures["end_to_end_ipc"] = {{"device_s", scenario.duration_s}, {"wall_s", wall}};
+    }
+    std::filesystem::remove_all(scratch);
+    if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}
