@@ -561,10 +561,15 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   const RadioCounters& sent = uart_decoder.counters();
   const RadioCounters& got = receiver.counters();
   const uint64_t packets_sent = sent.packets_ok;
+  // Sequence numbers missing at the source are packets the firmware dropped (its TX queue was full);
+  // the ones missing only at the receiver were lost on the link (modem overflow, CRC rejects).
+  const uint64_t dropped_in_firmware = sent.sequence_gaps;
+  const uint64_t lost_on_link = got.sequence_gaps >= sent.sequence_gaps ? got.sequence_gaps - sent.sequence_gaps : 0;
   summary["radio"] = {
       {"packets_sent", packets_sent},
       {"packets_received", got.packets_ok},
-      {"packets_lost", packets_sent >= got.packets_ok ? packets_sent - got.packets_ok : 0},
+      {"packets_lost", lost_on_link},
+      {"packets_dropped_in_firmware", dropped_in_firmware},
       {"crc_rejected", got.crc_rejected},
       {"header_rejected", got.header_rejected},
       {"sequence_gaps", got.sequence_gaps},
@@ -574,8 +579,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
       {"bytes_skipped", got.bytes_skipped},
       {"uart_bytes_rejected", uart_rejected},
       {"radio_bin_sha256", radio_sha.hex()},
-      // Every packet sent is received or counted lost: lost ones show as sequence gaps at the receiver.
-      {"accounted", packets_sent == got.packets_ok + got.sequence_gaps}};
+      // sent = delivered + counted lost, at this hop.
+      {"accounted", packets_sent == got.packets_ok + lost_on_link}};
   const auto& c = last_device.counters();
   summary["device"] = {{"adc_scans", c.adc_scans()},
                        {"adc_overruns", c.adc_overruns()},
