@@ -8,7 +8,8 @@ target_include_directories(hil_radio PUBLIC include)
 add_library(hil_harness STATIC
   src/config.cpp
   src/receiver.cpp
-  src/runner.cpp)
+  src/runner.cpp
+  src/svg_plot.cpp)
 target_include_directories(hil_harness PUBLIC include)
 target_link_libraries(hil_harness
   PUBLIC hil_radio hil_transport hil_device hil_rig nlohmann_json::nlohmann_json

@@ -6,6 +6,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "hil/harness/svg_plot.hpp"
+
 namespace hil::harness {
 
 namespace {
@@ -145,6 +147,19 @@ void Receiver::report(nlohmann::json& summary) const {
                                   {"firmware_version", std::to_string(last_status_->firmware_version_major) + "." +
                                                            std::to_string(last_status_->firmware_version_minor)}};
   }
+}
+
+void Receiver::write_plot(const std::filesystem::path& file, const std::string& title) const {
+  std::vector<PlotPanel> panels;
+  std::vector<double> truth_t(truth_t_s_.size());
+  for (size_t i = 0; i < truth_t.size(); ++i) truth_t[i] = truth_t_s_[i] + filter_lag_s_;
+  for (const auto& c : channels_) {
+    const std::string unit = c.unit == "m_s2" ? "m/s²" : c.unit == "deg_s" ? "deg/s" : "°C";
+    panels.push_back({c.name + " [" + unit + "]",
+                      {{"truth (delayed by the filter lag)", "#999999", truth_t, c.truth},
+                       {"decoded from the radio", "#1f5fbf", decoded_t_s_, c.decoded}}});
+  }
+  write_svg_plot(file, title, panels);
 }
 
 std::string format_table(const nlohmann::json& s) {

@@ -600,6 +600,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (folder.enabled()) {
     write_text(folder.file("summary.json"), summary.dump(2) + "\n");
     write_text(folder.file("summary.txt"), result.table);
+    receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
+                                                        ": decoded channels against the truth");
     folder.commit();
   }
   if (failure) throw *failure;

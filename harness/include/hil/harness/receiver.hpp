@@ -29,6 +29,9 @@ class Receiver {
   // Adds "channels" (decoded statistics and error against truth) and "firmware_status" to the summary.
   void report(nlohmann::json& summary) const;
 
+  // Writes channels.svg: each channel decoded beside the truth delayed by the filter lag.
+  void write_plot(const std::filesystem::path& file, const std::string& title) const;
+
   // Delay of the decoded signal behind the truth: the low-pass filter's group delay at low frequency,
   // 1 / (Q ω0) (docs/analog-chain.md).
   double filter_lag_s() const { return filter_lag_s_; }
