@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 
 #include "hil/device/device_node.hpp"
 #include "hil/harness/config.hpp"
@@ -21,6 +22,18 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// CPU seconds (user + system) of this process and of its node processes that have ended.
+double cpu_seconds() {
+  auto seconds = [](const rusage& u) {
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
+  rusage self{}, children{};
+  getrusage(RUSAGE_SELF, &self);
+  getrusage(RUSAGE_CHILDREN, &children);
+  return seconds(self) + seconds(children);
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -91,50 +104,60 @@ int main(int argc, char** argv) {
 
     std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, "
               << duration_s << " s sustained runs, median of " << repeats << "\n\n";
-    std::cout << std::left << std::setw(34) << "configuration" << std::right << std::setw(12) << "wall s"
-              << std::setw(16) << "real-time x" << "\n";
-    auto row = [](const std::string& name, double wall_s, double device_s) {
-      std::cout << std::left << std::setw(34) << name << std::right << std::fixed << std::setprecision(3)
-                << std::setw(12) << wall_s << std::setprecision(0) << std::setw(16) << device_s / wall_s << "\n";
+    std::cout << std::left << std::setw(38) << "configuration" << std::right << std::setw(10) << "wall s"
+              << std::setw(14) << "real-time x" << std::setw(10) << "cpu s" << std::setw(16) << "per cpu-s x" << "\n";
+    auto row = [](const std::string& name, double wall_s, double device_s, double cpu_s) {
+      std::cout << std::left << std::setw(38) << name << std::right << std::fixed << std::setprecision(3)
+                << std::setw(10) << wall_s << std::setprecision(0) << std::setw(14) << device_s / wall_s
+                << std::setprecision(3) << std::setw(10) << cpu_s << std::setprecision(0) << std::setw(16)
+                << device_s / cpu_s << "\n";
     };
 
     auto long_scenario = scenario;
     long_scenario.duration_s = duration_s;
     {
-      std::vector<double> walls;
-      for (int i = 0; i < repeats; ++i) walls.push_back(floor_seconds(long_scenario));
-      const double wall = median(walls);
-      row("floor (models, no frames)", wall, duration_s);
-      figures["floor"] = {{"wall_s", wall}, {"realtime_factor", duration_s / wall}};
+      std::vector<double> walls, cpus;
+      for (int i = 0; i < repeats; ++i) {
+        const double cpu0 = cpu_seconds();
+        walls.push_back(floor_seconds(long_scenario));
+        cpus.push_back(cpu_seconds() - cpu0);
+      }
+      const double wall = median(walls), cpu = median(cpus);
+      row("floor (models, no frames)", wall, duration_s, cpu);
+      figures["floor"] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", duration_s / wall}};
     }
     for (const auto& name : transports) {
-      std::vector<double> walls;
+      std::vector<double> walls, cpus;
       for (int i = 0; i < repeats; ++i) {
         hil::harness::RunOptions options;
         options.transport = hil::transport::parse_kind(name);
         options.out_dir = scratch / (name + std::to_string(i));
+        const double cpu0 = cpu_seconds();
         const auto result = hil::harness::run_scenario(long_scenario, options);
+        cpus.push_back(cpu_seconds() - cpu0);
         walls.push_back(result.summary["wall_time_s"].get<double>());
       }
-      const double wall = median(walls);
-      row(name + (name == "inproc" ? " (one process)" : " (firmware in its own process)"), wall, duration_s);
-      figures["sustained"][name] = {{"wall_s", wall}, {"realtime_factor", duration_s / wall}};
+      const double wall = median(walls), cpu = median(cpus);
+      row(name + (name == "inproc" ? " (one process)" : " (each node a process)"), wall, duration_s, cpu);
+      figures["sustained"][name] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", duration_s / wall}};
     }
     {
       // What a user waits for: the default 4-s scenario, node start-up and outputs included.
-      std::vector<double> walls;
+      std::vector<double> walls, cpus;
       for (int i = 0; i < repeats; ++i) {
         const auto start = Clock::now();
+        const double cpu0 = cpu_seconds();
         hil::harness::RunOptions options;
         options.transport = hil::transport::Kind::ipc;
         options.out_dir = scratch / ("e2e" + std::to_string(i));
         hil::harness::run_scenario(scenario, options);
+        cpus.push_back(cpu_seconds() - cpu0);
         walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
       }
-      const double wall = median(walls);
+      const double wall = median(walls), cpu = median(cpus);
       row("end to end, " + std::to_string(static_cast<int>(scenario.duration_s)) + "-s scenario, ipc", wall,
-          scenario.duration_s);
-      figures["end_to_end_ipc"] = {{"device_s", scenario.duration_s}, {"wall_s", wall}};
+          scenario.duration_s, cpu);
+      figures["end_to_end_ipc"] = {{"device_s", scenario.duration_s}, {"wall_s", wall}, {"cpu_s", cpu}};
     }
     std::filesystem::remove_all(scratch);
     if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
