@@ -244,7 +244,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   } catch (const YAML::Exception&) {
     top.fail(seed, "seed", "must be a non-negative integer, got '" + seed.Scalar() + "'");
   }
-  const double quantum_ms = top.number("quantum_ms", 0.1, 1000, 100.0);
+  const double quantum_ms = top.number("quantum_ms", 0.1, 1000, 250.0);
   s.quantum_ns = static_cast<int64_t>(std::llround(quantum_ms * 1e6));
 
   {

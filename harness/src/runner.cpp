@@ -174,6 +174,11 @@ class Coordinator {
     for (auto& node : nodes_) reap(node, 5s);
   }
 
+  // A fresh endpoint of this run's transport (for the rig -> device input link).
+  std::string fresh_endpoint(const std::string& name) const {
+    return hil::transport::fresh_endpoint(options_.transport, name, scratch_ ? &*scratch_ : nullptr);
+  }
+
   nlohmann::json link_report() const {
     nlohmann::json report;
     for (const auto& node : nodes_) {
@@ -195,13 +200,13 @@ class Coordinator {
       if (node.kind == hil::v1::NODE_KIND_RIG) {
         node.thread = std::thread([&context, endpoint, name = node.name] {
           auto link = hil::transport::Link::connect(context, endpoint);
-          hil::rig::RigNode rig;
+          hil::rig::RigNode rig(&context);
           hil::transport::serve(link, {hil::v1::NODE_KIND_RIG, name}, rig);
         });
       } else if (node.kind == hil::v1::NODE_KIND_DEVICE) {
         node.thread = std::thread([&context, endpoint, name = node.name] {
           auto link = hil::transport::Link::connect(context, endpoint);
-          hil::device::DeviceNode device;
+          hil::device::DeviceNode device(&context);
           hil::transport::serve(link, {hil::v1::NODE_KIND_DEVICE, name}, device);
         });
       } else {
@@ -456,17 +461,21 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         for (const auto& f : faults[node.name]) *frame.mutable_configure()->add_faults() = f;
         run.send(node, frame);
       };
-      {
-        hil::v1::Frame f;
-        *f.mutable_configure()->mutable_rig() = scenario.rig;
-        configure(run.rig(), f);
-      }
+      // The device first: it binds the endpoint on which the rig then sends it the sensor inputs.
       {
         hil::v1::Frame f;
         auto* device = f.mutable_configure()->mutable_device();
         *device->mutable_profile() = scenario.profile;
         device->set_seed(scenario.seed);
+        device->set_input_bind_endpoint(run.fresh_endpoint("device-input"));
         configure(run.device(), f);
+      }
+      const hil::v1::Frame device_ready = run.await(run.device(), hil::v1::Frame::kReady);
+      {
+        hil::v1::Frame f;
+        *f.mutable_configure()->mutable_rig() = scenario.rig;
+        f.mutable_configure()->mutable_rig()->set_device_input_endpoint(device_ready.ready().input_endpoint());
+        configure(run.rig(), f);
       }
       {
         hil::v1::Frame f;
@@ -476,7 +485,6 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         configure(run.firmware(), f);
       }
       run.await(run.rig(), hil::v1::Frame::kReady);
-      run.await(run.device(), hil::v1::Frame::kReady);
       hil::v1::Frame firmware_ready = run.await(run.firmware(), hil::v1::Frame::kReady);
       hil::v1::FirmwareOutput firmware_out = std::move(*firmware_ready.mutable_ready()->mutable_boot());
       record_firmware(firmware_out);
@@ -495,19 +503,13 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
         run.rig().t_reached_ns = t_next;
         if (t_next < end_ns) rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
+        // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
         truth.record(rig_frame.rig_state(), receiver);
-        // The device models read only specific force, rate and temperature: the pose stays here.
-        auto* rig_state = rig_frame.mutable_rig_state();
-        rig_state->clear_position_m();
-        rig_state->clear_orientation_wxyz();
-        rig_state->clear_angular_acceleration_rad_s2();
-        rig_state->set_pose_sample_count(0);
 
         hil::v1::Frame device_frame;
         auto* step = device_frame.mutable_device_step();
         step->set_t_begin_ns(t_ns);
         step->set_t_end_ns(t_next);
-        step->mutable_rig()->Swap(rig_frame.mutable_rig_state());
         step->mutable_firmware()->Swap(&firmware_out);
         run.send(run.device(), device_frame);
         hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);

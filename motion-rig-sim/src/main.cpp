@@ -7,6 +7,6 @@ int main(int argc, char** argv) {
   hil::transport::keep_large_buffers_on_heap();
   hil::transport::Context context;
   auto link = hil::transport::Link::connect(context, args.connect);
-  hil::rig::RigNode node;
+  hil::rig::RigNode node(&context);
   return hil::transport::serve(link, {hil::v1::NODE_KIND_RIG, args.name}, node);
 }

@@ -13,6 +13,11 @@ hil::v1::Frame RigNode::configure(const hil::v1::Configure& configure) {
     throw std::invalid_argument("rig: pose_sample_period_ns must be a multiple of sample_period_ns");
   }
   law_.emplace(config_.law(), config_.gravity_m_s2());
+  device_link_.reset();
+  if (!config_.device_input_endpoint().empty()) {
+    if (context_ == nullptr) throw std::logic_error("rig node: a device input endpoint needs a transport context");
+    device_link_.emplace(hil::transport::Link::connect(*context_, config_.device_input_endpoint()));
+  }
   next_sample_ns_ = 0;
   time_ns_ = 0;
   hil::v1::Frame ready;
@@ -25,26 +30,29 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   if (!law_) throw std::logic_error("rig node: step before Configure");
   const int64_t t_end_ns = frame.rig_step().t_end_ns();
   const int64_t period_ns = config_.sample_period_ns();
-
-  hil::v1::Frame reply;
-  auto* batch = reply.mutable_rig_state();
-  batch->set_t_first_ns(next_sample_ns_);
-  batch->set_sample_period_ns(period_ns);
   const int64_t count = next_sample_ns_ <= t_end_ns ? (t_end_ns - next_sample_ns_) / period_ns + 1 : 0;
-  batch->set_sample_count(static_cast<uint32_t>(count));
-  auto* position = batch->mutable_position_m();
-  auto* orientation = batch->mutable_orientation_wxyz();
-  auto* rate = batch->mutable_angular_velocity_rad_s();
-  auto* angular_acceleration = batch->mutable_angular_acceleration_rad_s2();
-  auto* force = batch->mutable_specific_force_m_s2();
-  auto* temperature = batch->mutable_temperature_c();
+  // The first pose sample of this batch: the first multiple of the pose period at or after t_first.
+  const int64_t pose_first_ns = (next_sample_ns_ + pose_period_ns_ - 1) / pose_period_ns_ * pose_period_ns_;
+
+  hil::v1::Frame inputs_frame, truth_frame;
+  auto* inputs = inputs_frame.mutable_rig_state();  // sensor inputs on the analog grid
+  auto* truth = device_link_ ? truth_frame.mutable_rig_state() : inputs;  // truth-only fields on the pose grid
+  inputs->set_t_first_ns(next_sample_ns_);
+  inputs->set_sample_period_ns(period_ns);
+  inputs->set_sample_count(static_cast<uint32_t>(count));
+  truth->set_pose_t_first_ns(pose_first_ns);
+  truth->set_pose_sample_period_ns(pose_period_ns_);
+  if (device_link_) {
+    // The harness's copy holds the sensor inputs at the pose instants only.
+    truth->set_t_first_ns(pose_first_ns);
+    truth->set_sample_period_ns(pose_period_ns_);
+  }
+  auto* rate = inputs->mutable_angular_velocity_rad_s();
+  auto* force = inputs->mutable_specific_force_m_s2();
+  auto* temperature = inputs->mutable_temperature_c();
   rate->Reserve(static_cast<int>(3 * count));
   force->Reserve(static_cast<int>(3 * count));
   temperature->Reserve(static_cast<int>(count));
-  // The first pose sample of this batch: the first multiple of the pose period at or after t_first.
-  const int64_t pose_first_ns = (next_sample_ns_ + pose_period_ns_ - 1) / pose_period_ns_ * pose_period_ns_;
-  batch->set_pose_t_first_ns(pose_first_ns);
-  batch->set_pose_sample_period_ns(pose_period_ns_);
   uint32_t pose_count = 0;
   for (int64_t i = 0; i < count; ++i) {
     const int64_t t_ns = next_sample_ns_ + i * period_ns;
@@ -57,18 +65,28 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
     if (t_ns % pose_period_ns_ != 0) continue;
     ++pose_count;
     for (int j = 0; j < 3; ++j) {
-      position->Add(k.position_m[j]);
-      angular_acceleration->Add(k.angular_acceleration_rad_s2[j]);
+      truth->add_position_m(k.position_m[j]);
+      truth->add_angular_acceleration_rad_s2(k.angular_acceleration_rad_s2[j]);
     }
-    orientation->Add(k.orientation.w());
-    orientation->Add(k.orientation.x());
-    orientation->Add(k.orientation.y());
-    orientation->Add(k.orientation.z());
+    truth->add_orientation_wxyz(k.orientation.w());
+    truth->add_orientation_wxyz(k.orientation.x());
+    truth->add_orientation_wxyz(k.orientation.y());
+    truth->add_orientation_wxyz(k.orientation.z());
+    if (device_link_) {
+      for (int j = 0; j < 3; ++j) {
+        truth->add_angular_velocity_rad_s(k.angular_velocity_rad_s[j]);
+        truth->add_specific_force_m_s2(k.specific_force_m_s2[j]);
+      }
+      truth->add_temperature_c(config_.temperature_c());
+    }
   }
-  batch->set_pose_sample_count(pose_count);
+  truth->set_pose_sample_count(pose_count);
   next_sample_ns_ += count * period_ns;
   time_ns_ = t_end_ns;
-  return reply;
+  if (!device_link_) return inputs_frame;
+  truth->set_sample_count(pose_count);
+  device_link_->send(inputs_frame);
+  return truth_frame;
 }
 
 }  // namespace hil::rig

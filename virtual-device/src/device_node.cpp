@@ -52,6 +52,12 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   adc_scans_ = adc_overruns_ = dac_writes_ = analog_steps_ = 0;
   hil::v1::Frame ready;
   ready.mutable_ready();
+  input_link_.reset();
+  if (!configure.device().input_bind_endpoint().empty()) {
+    if (context_ == nullptr) throw std::logic_error("device node: an input endpoint needs a transport context");
+    input_link_.emplace(hil::transport::Link::bind(*context_, configure.device().input_bind_endpoint()));
+    ready.mutable_ready()->set_input_endpoint(input_link_->endpoint());
+  }
   return ready;
 }
 
@@ -171,6 +177,22 @@ void DeviceNode::fill_counters(hil::v1::DeviceOutput& out) const {
   c->set_saturated_samples(saturated);
 }
 
+const hil::v1::RigStateBatch& DeviceNode::inputs_for(const hil::v1::DeviceStep& step) {
+  if (!input_link_ || step.rig().sample_count() > 0) return step.rig();
+  std::optional<hil::v1::Frame> frame;
+  while (!(frame = input_link_->receive(std::chrono::milliseconds(1000)))) {
+  }
+  if (!frame->has_rig_state()) throw std::invalid_argument("device node: expected the rig's inputs on the input link");
+  inputs_frame_ = std::move(*frame);
+  const auto& inputs = inputs_frame_.rig_state();
+  const int64_t last_ns = inputs.t_first_ns() + (static_cast<int64_t>(inputs.sample_count()) - 1) * inputs.sample_period_ns();
+  if (inputs.sample_count() > 0 && last_ns > step.t_end_ns()) {
+    throw std::invalid_argument("device node: the rig's inputs end at " + std::to_string(last_ns) +
+                                " ns, after the step's end " + std::to_string(step.t_end_ns()) + " ns");
+  }
+  return inputs;
+}
+
 hil::v1::Frame DeviceNode::step(const hil::v1::Frame& frame) {
   if (!adc_) throw std::logic_error("device node: step before Configure");
   hil::v1::Frame reply;
@@ -186,7 +208,7 @@ hil::v1::Frame DeviceNode::step(const hil::v1::Frame& frame) {
   if (!frame.has_device_step()) throw std::invalid_argument("device node: expected DeviceStep or Drain");
   const auto& step = frame.device_step();
   apply_firmware(step.firmware(), step.t_begin_ns(), *out);
-  step_analog(step.rig());
+  step_analog(inputs_for(step));
   run_adc(step.t_end_ns(), *out);
   time_ns_ = step.t_end_ns();
   out->set_t_end_ns(time_ns_);

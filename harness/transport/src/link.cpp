@@ -65,28 +65,36 @@ Link::Link(Link&&) noexcept = default;
 Link& Link::operator=(Link&&) noexcept = default;
 Link::~Link() = default;
 
-Link Link::listen(Context& context, Kind kind, const std::string& name, const ScratchDir* scratch) {
-  auto impl = std::make_unique<Impl>(*static_cast<zmq::context_t*>(context.native()));
-  std::string endpoint;
+std::string fresh_endpoint(Kind kind, const std::string& name, const ScratchDir* scratch) {
   switch (kind) {
     case Kind::inproc: {
       static std::atomic<uint64_t> counter{0};
-      endpoint = "inproc://hil-" + name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-      break;
+      return "inproc://hil-" + name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
     }
     case Kind::ipc:
       if (scratch == nullptr) throw std::invalid_argument("ipc links need a scratch folder");
-      endpoint = "ipc://" + (scratch->path() / (name + ".sock")).string();
-      break;
+      return "ipc://" + (scratch->path() / (name + ".sock")).string();
     case Kind::tcp:
-      endpoint = "tcp://127.0.0.1:*";  // the system picks a free port: parallel runs never collide
-      break;
+      return "tcp://127.0.0.1:*";  // the system picks a free port: parallel runs never collide
   }
+  throw std::invalid_argument("unknown transport");
+}
+
+Link Link::listen(Context& context, Kind kind, const std::string& name, const ScratchDir* scratch) {
+  try {
+    return bind(context, fresh_endpoint(kind, name, scratch));
+  } catch (const TransportError& e) {
+    throw TransportError(std::string(e.what()) + " (link of node '" + name + "')");
+  }
+}
+
+Link Link::bind(Context& context, const std::string& endpoint) {
+  auto impl = std::make_unique<Impl>(*static_cast<zmq::context_t*>(context.native()));
   try {
     impl->socket.bind(endpoint);
     impl->endpoint = impl->socket.get(zmq::sockopt::last_endpoint);
   } catch (const zmq::error_t& e) {
-    throw TransportError("cannot bind " + endpoint + " for node '" + name + "': " + e.what());
+    throw TransportError("cannot bind " + endpoint + ": " + e.what());
   }
   return Link(std::move(impl));
 }

@@ -26,7 +26,7 @@ struct Scenario {
   std::string name;
   double duration_s = 0;
   uint64_t seed = 0;
-  int64_t quantum_ns = 100'000'000;    // lockstep quantum (docs/protocol.md)
+  int64_t quantum_ns = 250'000'000;    // lockstep quantum (docs/protocol.md)
   double truth_rate_hz = 1000;         // rate of truth.csv
   hil::v1::RigConfig rig;
   std::filesystem::path profile_file;

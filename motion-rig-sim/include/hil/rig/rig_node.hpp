@@ -9,14 +9,20 @@
 
 namespace hil::rig {
 
+// With a device input endpoint in its configuration, each step sends the sensor inputs straight to the
+// device (one hop) and answers the harness with the truth on the pose grid only.
 class RigNode : public hil::transport::NodeHandler {
  public:
+  // `context` makes the link to the device; it must be the harness's context for inproc runs.
+  explicit RigNode(hil::transport::Context* context = nullptr) : context_(context) {}
   hil::v1::Frame configure(const hil::v1::Configure& configure) override;
   // Every grid point t with t <= t_end_ns not yet published (the first batch starts at t = 0).
   hil::v1::Frame step(const hil::v1::Frame& frame) override;
   int64_t time_ns() const override { return time_ns_; }
 
  private:
+  hil::transport::Context* context_;
+  std::optional<hil::transport::Link> device_link_;
   hil::v1::RigConfig config_;
   std::optional<MotionLawModel> law_;
   int64_t next_sample_ns_ = 0;

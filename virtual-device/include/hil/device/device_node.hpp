@@ -21,17 +21,25 @@ void validate_profile(const hil::v1::DeviceProfile& profile);
 
 class DeviceNode : public hil::transport::NodeHandler {
  public:
+  // `context` makes the link on which the rig's sensor inputs arrive (the harness's context for inproc
+  // runs); without one, the inputs must come inside each DeviceStep.
+  explicit DeviceNode(hil::transport::Context* context = nullptr) : context_(context) {}
   hil::v1::Frame configure(const hil::v1::Configure& configure) override;
   hil::v1::Frame step(const hil::v1::Frame& frame) override;
   int64_t time_ns() const override { return time_ns_; }
 
  private:
+  // The sensor inputs of the step: inside it, or the next batch on the input link.
+  const hil::v1::RigStateBatch& inputs_for(const hil::v1::DeviceStep& step);
   void apply_firmware(const hil::v1::FirmwareOutput& firmware, int64_t t_begin_ns, hil::v1::DeviceOutput& out);
   void step_analog(const hil::v1::RigStateBatch& rig);
   void run_adc(int64_t t_end_ns, hil::v1::DeviceOutput& out);
   double input_voltage(unsigned mux_input, int64_t t_ns) const;
   void fill_counters(hil::v1::DeviceOutput& out) const;
 
+  hil::transport::Context* context_;
+  std::optional<hil::transport::Link> input_link_;
+  hil::v1::Frame inputs_frame_;
   hil::v1::DeviceProfile profile_;
   std::vector<AnalogChain> chains_;             // in profile order
   std::vector<int> chain_of_mux_;               // mux input -> index in chains_

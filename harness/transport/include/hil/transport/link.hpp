@@ -56,11 +56,17 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
+// A fresh endpoint for `name` that no other run uses: inproc a name unique in this process, ipc a socket
+// file in `scratch`, tcp 127.0.0.1 with the port left to the system at bind time.
+std::string fresh_endpoint(Kind kind, const std::string& name, const ScratchDir* scratch);
+
 class Link {
  public:
   // Harness side: binds a fresh endpoint for node `name`. tcp binds 127.0.0.1 on a port chosen by the
   // system; ipc binds a socket file in `scratch`; inproc a name unique in this process.
   static Link listen(Context& context, Kind kind, const std::string& name, const ScratchDir* scratch);
+  // Binds a given endpoint ("tcp://127.0.0.1:*" takes a free port; endpoint() tells which).
+  static Link bind(Context& context, const std::string& endpoint);
   // Node side.
   static Link connect(Context& context, const std::string& endpoint);
 
