@@ -4,6 +4,7 @@
 // 4 any other error.
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <iostream>
 
 #include "hil/harness/config.hpp"
@@ -15,6 +16,9 @@ namespace {
 constexpr int kExitBadInput = 2;
 constexpr int kExitNodeFailure = 3;
 constexpr int kExitOtherError = 4;
+constexpr int kExitInterrupted = 130;
+
+void on_interrupt(int) { hil::harness::request_stop(); }
 
 }  // namespace
 
@@ -83,9 +87,12 @@ int main(int argc, char** argv) {
     }
 
     try {
+      // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
+      std::signal(SIGINT, on_interrupt);
+      std::signal(SIGTERM, on_interrupt);
       const auto result = hil::harness::run_scenario(scenario, options);
-      if (!quiet) std::cout << result.table << "output: " << options.out_dir.string() << "\n";
-      return 0;
+      if (!quiet || result.interrupted) std::cout << result.table << "output: " << options.out_dir.string() << "\n";
+      return result.interrupted ? kExitInterrupted : 0;
     } catch (const hil::harness::NodeFailure& e) {
       std::cerr << "error: " << e.what() << "\n";
       std::cerr << "partial results: " << options.out_dir.string() << " (summary.json has status \"failed\")\n";

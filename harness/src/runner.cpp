@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -61,6 +62,12 @@ NodeFaultRequest parse_node_fault(const std::string& text) {
   }
   return request;
 }
+
+namespace {
+volatile std::sig_atomic_t stop_requested = 0;
+}
+
+void request_stop() { stop_requested = 1; }
 
 namespace {
 
@@ -497,12 +504,20 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
       };
       // The rig needs nothing from the others: its next quantum is computed while the device and the
       // firmware work on this one.
-      if (t_ns < end_ns) rig_step(0, std::min(quantum_ns, end_ns));
-      while (t_ns < end_ns) {
+      bool rig_pending = false;  // a RigStep whose answer has not been read yet
+      if (t_ns < end_ns) {
+        rig_step(0, std::min(quantum_ns, end_ns));
+        rig_pending = true;
+      }
+      while (t_ns < end_ns && !stop_requested) {
         const int64_t t_next = std::min(t_ns + quantum_ns, end_ns);
         hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
+        rig_pending = false;
         run.rig().t_reached_ns = t_next;
-        if (t_next < end_ns) rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
+        if (t_next < end_ns) {
+          rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
+          rig_pending = true;
+        }
         // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
         truth.record(rig_frame.rig_state(), receiver);
 
@@ -530,6 +545,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         record_firmware(firmware_out);
         t_ns = t_next;
       }
+      if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
       // The firmware's last bytes still have to cross the modem and the air.
       hil::v1::Frame drain;
       drain.mutable_drain()->set_t_ns(t_ns);
@@ -551,7 +567,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (radio_bin.is_open()) radio_bin.close();
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  summary["status"] = failure ? "failed" : "ok";
+  const bool interrupted = stop_requested != 0 && !failure;
+  summary["status"] = failure ? "failed" : interrupted ? "interrupted" : "ok";
   if (failure) {
     summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
                         {"what", failure->what()}};
@@ -597,6 +614,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   receiver.report(summary);
 
   RunResult result;
+  result.interrupted = interrupted;
   result.summary = summary;
   result.table = format_table(summary);
   if (folder.enabled()) {

@@ -37,10 +37,11 @@ inline std::filesystem::path scratch(const std::string& name) {
   return dir;
 }
 
-inline CommandResult hil(const std::string& args, const std::filesystem::path& work) {
+// `prefix` goes before the command (e.g. "timeout -s INT 2").
+inline CommandResult hil(const std::string& args, const std::filesystem::path& work, const std::string& prefix = "") {
   std::filesystem::create_directories(work.parent_path());
   const auto out = work.string() + ".stdout", err = work.string() + ".stderr";
-  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + std::string(HIL_BIN_DIR) + "/hil run " + args +
+  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + prefix + " " + std::string(HIL_BIN_DIR) + "/hil run " + args +
                               " >" + out + " 2>" + err + " </dev/null";
   const auto start = std::chrono::steady_clock::now();
   const int status = std::system(command.c_str());

@@ -195,6 +195,19 @@ TEST(Run, CrashedFirmwareIsReportedByNameAndTime) {
   EXPECT_GT(s["radio"]["packets_received"].get<int>(), 50);
 }
 
+TEST(Run, CtrlCEndsTheRunWithEverythingSoFarKept) {
+  const auto dir = scratch("interrupt");
+  const auto r = hil(kDefault + " --duration 3600 --quantum-ms 10 --out " + dir.string(), dir,
+                     "timeout --preserve-status -s INT 2");
+  EXPECT_EQ(r.exit_code, 130) << r.err;
+  const auto s = summary(dir);
+  EXPECT_EQ(s["status"], "interrupted");
+  EXPECT_GT(s["device_time_s"].get<double>(), 0.0);
+  EXPECT_LT(s["device_time_s"].get<double>(), 3600.0);
+  EXPECT_EQ(s["radio"]["accounted"], true);
+  EXPECT_EQ(s["radio"]["packets_received"], s["radio"]["packets_sent"]);
+}
+
 TEST(Run, HungDeviceIsReportedWithinTheTimeout) {
   for (const std::string transport : {"tcp", "inproc"}) {
     const auto dir = scratch("hang-" + transport);

@@ -1,6 +1,7 @@
 #include "hil/transport/link.hpp"
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <system_error>
 #include <unistd.h>
@@ -142,6 +143,7 @@ std::optional<hil::v1::Frame> Link::receive(std::chrono::milliseconds timeout) {
     impl_->bytes_received += message.size();
     return frame;
   } catch (const zmq::error_t& e) {
+    if (e.num() == EINTR) return std::nullopt;  // a signal (the user's Ctrl-C): the caller decides
     throw TransportError("receive on " + impl_->endpoint + " failed: " + e.what());
   }
 }

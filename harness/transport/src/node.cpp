@@ -128,6 +128,8 @@ NodeArgs parse_node_args(int argc, char** argv, const std::string& default_name)
 
 void exit_with_parent(int parent_pid) {
   if (parent_pid <= 0) return;
+  // A Ctrl-C reaches the whole process group: the harness decides how the run ends, not the nodes.
+  std::signal(SIGINT, SIG_IGN);
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent_pid) std::exit(1);  // the harness already went away before prctl
 }

@@ -48,7 +48,12 @@ struct RunOptions {
   std::string scenario_file_label;        // how the scenario file is named in summary.json
 };
 
+// Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
+// and mark the run "interrupted" (safe to call from a signal handler).
+void request_stop();
+
 struct RunResult {
+  bool interrupted = false;  // request_stop() ended the run early
   nlohmann::json summary;   // also written as DIR/summary.json
   std::string table;        // the result table, also written as DIR/summary.txt
 };
