@@ -15,7 +15,7 @@ packages=(
   verilator
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libssl-dev
-  python3
+  gcc-arm-none-eabi libnewlib-arm-none-eabi   # the firmware's Cortex-M4 build (scripts/build-firmware-target.sh)
 )
 
 missing=()

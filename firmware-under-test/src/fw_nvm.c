@@ -1,7 +1,6 @@
 #include "fw_nvm.h"
 
 #include <float.h>
-#include <string.h>
 
 #include "fw_assert.h"
 #include "fw_crc32.h"
@@ -44,20 +43,25 @@ static uint32_t get_u32(const uint8_t *in)
     return (uint32_t)in[0] | ((uint32_t)in[1] << 8) | ((uint32_t)in[2] << 16) | ((uint32_t)in[3] << 24);
 }
 
-/* memcpy is the defined way to reinterpret a float's bits (the compiler turns it into a move). */
+/* A float's bits through a union: defined in C11 (6.5.2.3, footnote 95), and no <string.h>, which is
+ * not a freestanding header. */
+typedef union {
+    float value;
+    uint32_t bits;
+} f32_bits_t;
+
 static void put_f32(uint8_t *out, float value)
 {
-    uint32_t bits;
-    memcpy(&bits, &value, sizeof bits);
-    put_u32(out, bits);
+    f32_bits_t pun;
+    pun.value = value;
+    put_u32(out, pun.bits);
 }
 
 static float get_f32(const uint8_t *in)
 {
-    uint32_t bits = get_u32(in);
-    float value;
-    memcpy(&value, &bits, sizeof value);
-    return value;
+    f32_bits_t pun;
+    pun.bits = get_u32(in);
+    return pun.value;
 }
 
 static void put_calibration(uint8_t *out, const fw_calibration_t *calibration)
@@ -141,7 +145,9 @@ int fw_nvm_serialise(const fw_nvm_contents_t *contents, uint8_t *image, size_t c
     if (fw_nvm_validate(contents) != FW_OK) {
         return FW_ERR_NVM_CONTENT;
     }
-    memset(image, 0, FW_NVM_IMAGE_BYTES);
+    for (size_t i = 0; i < FW_NVM_IMAGE_BYTES; ++i) {
+        image[i] = 0u;
+    }
     image[0] = FW_NVM_MAGIC_0;
     image[1] = FW_NVM_MAGIC_1;
     image[2] = FW_NVM_MAGIC_2;

@@ -130,6 +130,9 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
   c.set_null_v(f.number("null_v", 0, 50));
   c.set_amplifier_reference_v(f.number("amplifier_reference_v", -50, 50));
   c.set_dac_channel(static_cast<int32_t>(f.number("dac_channel", -1, 2, -1.0)));
+  // Error ranges of the paper's simulation (II.E); each trial draws within them. Absent: no such error.
+  c.set_sensitivity_error_range(f.number("sensitivity_error_range", 0, 0.5, 0.0));
+  c.set_misalignment_range_rad(f.number("misalignment_range_deg", 0, 10, 0.0) * kDegToRad);
   if (kind == "accelerometer") {
     c.set_kind(hil::v1::CHANNEL_KIND_ACCELEROMETER);
     c.set_axis(parse_axis(f.choice("axis", {"x", "y", "z"})));
@@ -138,6 +141,7 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_range_min_unit(-range_m_s2);
     c.set_range_max_unit(range_m_s2);
     c.set_noise_rms_unit(f.number("noise_rms_m_s2", 0, 1e3));
+    c.set_offset_range_unit(f.number("offset_range_m_s2", 0, 100, 0.0));
   } else if (kind == "gyroscope") {
     c.set_kind(hil::v1::CHANNEL_KIND_GYROSCOPE);
     c.set_axis(parse_axis(f.choice("axis", {"x", "y", "z"})));
@@ -146,6 +150,8 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_range_min_unit(-range_rad_s);
     c.set_range_max_unit(range_rad_s);
     c.set_noise_rms_unit(f.number("noise_rms_deg_s", 0, 1e3) * kDegToRad);
+    c.set_offset_range_unit(f.number("offset_range_deg_s", 0, 1e3, 0.0) * kDegToRad);
+    c.set_thermal_offset_range_unit_per_c(f.number("thermal_offset_range_deg_s_per_c", 0, 100, 0.0) * kDegToRad);
   } else {
     c.set_kind(hil::v1::CHANNEL_KIND_THERMAL);
     c.set_sensitivity_v_per_unit(f.number("sensitivity_mv_per_k", 1e-6, 1e6) * 1e-3);
@@ -156,6 +162,7 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_range_max_unit(range[1].as<double>());
     if (!(c.range_min_unit() < c.range_max_unit())) f.fail(range, f.name("range_c"), "min must be below max");
     c.set_noise_rms_unit(f.number("noise_rms_k", 0, 1e3));
+    c.set_offset_range_unit(f.number("offset_range_k", 0, 100, 0.0));
   }
   f.finish();
 }

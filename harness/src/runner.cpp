@@ -452,7 +452,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   summary["random"] = {
       {"generator", "xoshiro256** seeded through splitmix64 from (seed, stream); normals by a 256-layer ziggurat"},
       {"seed", scenario.seed},
-      {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m"}};
+      {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m; sensor error draws: 0x53454E5300000000 + m"}};
 
   hil::v1::DeviceOutput last_device;
   int64_t t_ns = 0;
@@ -478,6 +478,18 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         configure(run.device(), f);
       }
       const hil::v1::Frame device_ready = run.await(run.device(), hil::v1::Frame::kReady);
+      // The error values this trial drew, so that it can be replayed and analysed.
+      nlohmann::json drawn = nlohmann::json::array();
+      for (const auto& e : device_ready.ready().sensor_errors()) {
+        drawn.push_back({{"name", e.name()},
+                         {"offset_unit", e.offset_unit()},
+                         {"sensitivity_error", e.sensitivity_error()},
+                         {"misalignment_rad", e.misalignment_rad()},
+                         {"sensitive_axis", std::vector<double>(e.sensitive_axis().begin(), e.sensitive_axis().end())},
+                         {"thermal_offset_unit_per_c", e.thermal_offset_unit_per_c()},
+                         {"rng_stream", e.rng_stream()}});
+      }
+      summary["sensor_errors"] = drawn;
       {
         hil::v1::Frame f;
         *f.mutable_configure()->mutable_rig() = scenario.rig;

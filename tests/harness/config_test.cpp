@@ -40,6 +40,27 @@ TEST(Config, PaperProfileConvertsUnitsToSi) {
   EXPECT_NEAR(acc.range_max_unit(), 2 * 9.80665, 1e-12);
 }
 
+TEST(Config, EveryShippedProfileLoadsAndIdealHasNoErrors) {
+  for (const char* name : {"ideal", "paper", "worn"}) {
+    const auto p = hil::harness::load_profile(kProfiles / (std::string(name) + ".yaml"));
+    EXPECT_EQ(p.name(), name);
+    EXPECT_EQ(p.channels_size(), 7);
+  }
+  const auto ideal = hil::harness::load_profile(kProfiles / "ideal.yaml");
+  for (const auto& c : ideal.channels()) {
+    EXPECT_EQ(c.noise_rms_unit(), 0) << c.name();
+    EXPECT_EQ(c.offset_range_unit(), 0) << c.name();
+    EXPECT_EQ(c.sensitivity_error_range(), 0) << c.name();
+    EXPECT_EQ(c.misalignment_range_rad(), 0) << c.name();
+  }
+  // The paper's II.E ranges, in SI.
+  const auto paper = hil::harness::load_profile(kProfiles / "paper.yaml");
+  EXPECT_DOUBLE_EQ(paper.channels(0).offset_range_unit(), 0.5e-2);
+  EXPECT_DOUBLE_EQ(paper.channels(0).sensitivity_error_range(), 2e-4);
+  EXPECT_DOUBLE_EQ(paper.channels(3).sensitivity_error_range(), 1e-3);
+  EXPECT_NEAR(paper.channels(3).misalignment_range_rad(), 0.06 * 3.14159265358979 / 180, 1e-12);
+}
+
 TEST(Config, ProfileErrorNamesFileLineAndField) {
   const auto file = std::filesystem::temp_directory_path() / "hil-config-test-profile.yaml";
   std::string text = hil::harness::load_profile(kProfiles / "paper.yaml").name();  // just to check it loads

@@ -14,7 +14,7 @@ const std::string kDefault = "scenarios/rotation_60deg_1hz.yaml";
 
 // The firmware regression: SHA-256 of radio.bin for the default scenario and seed 1. A change here is a
 // change of what the firmware transmits: review it, then update this value (docs/testing.md).
-const std::string kGoldenRadioSha256 = "454d0fb30b277ce11c2aa3f3d3ca9eb4a502cd454b671cee1ce1e30c1bfcc118";
+const std::string kGoldenRadioSha256 = "933c2b02faadbe3dfa3c04454cac9c8456345ad4595e4e4bf7af14499f520751";
 
 TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   const auto dir = scratch("e2e");

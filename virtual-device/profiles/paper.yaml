@@ -27,21 +27,30 @@ radio:
 channels:
   # Accelerometers: 3 x mono-axial 3031 (EuroSensors) [II.A]; ±2 g part [datasheet class, PAPER_NOTES].
   # [assumption] 100 mV/g at the sensor output, so that ±2 g fills ±2 V of the ADC span after G = 10.
-  # Random noise e_r = 1e-2 m/s² [II.E], read as RMS in the chain's band.
+  # Random noise e_r = 1e-2 m/s² [II.E], read as RMS in the chain's band. Per-trial error ranges [II.E]:
+  # offset 0.5e-2 m/s², sensitivity error γ 2e-4, assembly orientation error α_e 0.06 deg.
   - {name: acc_x, kind: accelerometer, axis: x, mux_input: 0, sensitivity_mv_per_g: 100, null_v: 2.5,
-     amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2}
+     amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2,
+     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06}
   - {name: acc_y, kind: accelerometer, axis: y, mux_input: 1, sensitivity_mv_per_g: 100, null_v: 2.5,
-     amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2}
+     amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2,
+     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06}
   - {name: acc_z, kind: accelerometer, axis: z, mux_input: 2, sensitivity_mv_per_g: 100, null_v: 2.5,
-     amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2}
+     amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2,
+     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06}
   # Rate gyroscopes: 3 x Murata ENC-03J [II.A]: 0.67 mV/(deg/s), ±300 deg/s, null 1.35 V [datasheet].
   # Random error e_r = 0.1 deg/s [II.E]. The amplifier reference is the nominal null, trimmed by the DAC.
+  # Per-trial error ranges [II.E]: γ 1e-3, thermal offset error e0 5 deg/s/°C (away from 25 °C; the
+  # paper's "4.5 deg/s/°C" drift and eq. 6 are the device-fidelity work), α_e 0.06 deg.
   - {name: gyro_x, kind: gyroscope, axis: x, mux_input: 3, sensitivity_mv_per_deg_s: 0.67, null_v: 1.35,
-     amplifier_reference_v: 1.35, dac_channel: 0, range_deg_s: 300, noise_rms_deg_s: 0.1}
+     amplifier_reference_v: 1.35, dac_channel: 0, range_deg_s: 300, noise_rms_deg_s: 0.1,
+     sensitivity_error_range: 1.0e-3, thermal_offset_range_deg_s_per_c: 5, misalignment_range_deg: 0.06}
   - {name: gyro_y, kind: gyroscope, axis: y, mux_input: 4, sensitivity_mv_per_deg_s: 0.67, null_v: 1.35,
-     amplifier_reference_v: 1.35, dac_channel: 1, range_deg_s: 300, noise_rms_deg_s: 0.1}
+     amplifier_reference_v: 1.35, dac_channel: 1, range_deg_s: 300, noise_rms_deg_s: 0.1,
+     sensitivity_error_range: 1.0e-3, thermal_offset_range_deg_s_per_c: 5, misalignment_range_deg: 0.06}
   - {name: gyro_z, kind: gyroscope, axis: z, mux_input: 5, sensitivity_mv_per_deg_s: 0.67, null_v: 1.35,
-     amplifier_reference_v: 1.35, dac_channel: 2, range_deg_s: 300, noise_rms_deg_s: 0.1}
+     amplifier_reference_v: 1.35, dac_channel: 2, range_deg_s: 300, noise_rms_deg_s: 0.1,
+     sensitivity_error_range: 1.0e-3, thermal_offset_range_deg_s_per_c: 5, misalignment_range_deg: 0.06}
   # Thermal sensor LM335 [II.A]: 10 mV/K, 2.98 V at 25 °C [datasheet]; reference at 2.98 V so that
   # 0.5 .. 49.5 °C fills the ADC span after G = 10.
   - {name: temp, kind: thermal, mux_input: 6, sensitivity_mv_per_k: 10, null_v: 2.98, null_at_c: 25,

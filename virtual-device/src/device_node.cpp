@@ -34,8 +34,10 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   validate_profile(profile_);
   const uint64_t seed = configure.device().seed();
   chains_.clear();
+  sensors_.clear();
   chain_of_mux_.assign(7, -1);
   for (int i = 0; i < profile_.channels_size(); ++i) {
+    sensors_.emplace_back(profile_.channels(i), seed);
     chains_.emplace_back(profile_.channels(i), profile_, seed);
     chain_of_mux_[profile_.channels(i).mux_input()] = i;
   }
@@ -52,6 +54,7 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   adc_scans_ = adc_overruns_ = dac_writes_ = analog_steps_ = 0;
   hil::v1::Frame ready;
   ready.mutable_ready();
+  for (const auto& sensor : sensors_) *ready.mutable_ready()->add_sensor_errors() = sensor.errors();
   input_link_.reset();
   if (!configure.device().input_bind_endpoint().empty()) {
     if (context_ == nullptr) throw std::logic_error("device node: an input endpoint needs a transport context");
@@ -95,21 +98,18 @@ void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
     throw std::invalid_argument("RigStateBatch.sample_period_ns: " + std::to_string(rig.sample_period_ns()) +
                                 " differs from the profile's analog_step_ns " + std::to_string(step_ns));
   }
-  const auto input_of = [&rig](const hil::v1::AnalogChannel& c, uint32_t i) {
-    const int axis = std::max(0, static_cast<int>(c.axis()) - 1);
-    switch (c.kind()) {
-      case hil::v1::CHANNEL_KIND_ACCELEROMETER: return rig.specific_force_m_s2(static_cast<int>(3 * i) + axis);
-      case hil::v1::CHANNEL_KIND_GYROSCOPE: return rig.angular_velocity_rad_s(static_cast<int>(3 * i) + axis);
-      default: return rig.temperature_c(static_cast<int>(i));
-    }
+  const auto input_of = [this, &rig](size_t c, uint32_t i) {
+    const int k = static_cast<int>(3 * i);
+    const bool gyro = profile_.channels(static_cast<int>(c)).kind() == hil::v1::CHANNEL_KIND_GYROSCOPE;
+    const auto& v = gyro ? rig.angular_velocity_rad_s() : rig.specific_force_m_s2();
+    return sensors_[c].input(Eigen::Vector3d(v[k], v[k + 1], v[k + 2]), rig.temperature_c(static_cast<int>(i)));
   };
   uint32_t first = 0;
   for (size_t c = 0; c < chains_.size(); ++c) {
     auto& history = history_v_[c];
-    const auto& channel = profile_.channels(static_cast<int>(c));
     if (!analog_started_) {
       history.clear();
-      chains_[c].reset_steady(input_of(channel, 0));
+      chains_[c].reset_steady(input_of(c, 0));
       history.push_back(chains_[c].output_v());
     } else {
       history.erase(history.begin(), history.end() - 1);  // keep the previous quantum's last point
@@ -123,9 +123,8 @@ void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
     history_t0_ns_ = rig.t_first_ns() - step_ns;
   }
   for (size_t c = 0; c < chains_.size(); ++c) {
-    const auto& channel = profile_.channels(static_cast<int>(c));
     auto& history = history_v_[c];
-    for (uint32_t i = first; i < rig.sample_count(); ++i) history.push_back(chains_[c].step(input_of(channel, i)));
+    for (uint32_t i = first; i < rig.sample_count(); ++i) history.push_back(chains_[c].step(input_of(c, i)));
   }
   analog_steps_ += rig.sample_count() - first;
 }

@@ -12,6 +12,7 @@
 #include "hil/device/analog_chain.hpp"
 #include "hil/device/radio_modem.hpp"
 #include "hil/device/sar_adc.hpp"
+#include "hil/device/sensor_model.hpp"
 #include "hil/transport/node.hpp"
 
 namespace hil::device {
@@ -41,6 +42,7 @@ class DeviceNode : public hil::transport::NodeHandler {
   std::optional<hil::transport::Link> input_link_;
   hil::v1::Frame inputs_frame_;
   hil::v1::DeviceProfile profile_;
+  std::vector<SensorModel> sensors_;            // in profile order: what each sensor senses
   std::vector<AnalogChain> chains_;             // in profile order
   std::vector<int> chain_of_mux_;               // mux input -> index in chains_
   std::unique_ptr<SarAdc> adc_;
