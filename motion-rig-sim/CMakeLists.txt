@@ -1,10 +1,19 @@
-# motion-rig-sim: truth kinematics of the motion rig (analytic laws in this version; the servo model
-# integrated with SUNDIALS CVODE comes with the rig-fidelity work).
+# motion-rig-sim: truth kinematics of the motion rig. The node serves analytic laws today; the library
+# also holds the DMC-1410 servo model (SUNDIALS CVODE), the law shapes, calibration motions, the oven,
+# locomotion tasks and the virtual VICON reference, not yet wired into the node.
 add_library(hil_rig STATIC
   src/motion_law.cpp
-  src/rig_node.cpp)
+  src/rig_node.cpp
+  src/shapes.cpp
+  src/servo.cpp
+  src/calibration_motions.cpp
+  src/oven.cpp
+  src/locomotion.cpp
+  src/vicon.cpp)
 target_include_directories(hil_rig PUBLIC include)
-target_link_libraries(hil_rig PUBLIC hil_proto hil_transport Eigen3::Eigen)
+target_link_libraries(hil_rig PUBLIC hil_proto hil_transport hil_analog Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+          SUNDIALS::sunlinsoldense_shared)
 
 add_executable(hil-rig src/main.cpp)
 target_link_libraries(hil-rig PRIVATE hil_rig)

@@ -51,6 +51,13 @@ std::string_view law_shape_name(LawShape shape) {
   return "unknown";
 }
 
+Eigen::Vector3d device_axis_from_name(std::string_view name, std::string_view field) {
+  if (name == "x") return Eigen::Vector3d::UnitX();
+  if (name == "y") return Eigen::Vector3d::UnitY();
+  if (name == "z") return Eigen::Vector3d::UnitZ();
+  throw std::invalid_argument(std::string(field) + ": unknown axis '" + std::string(name) + "' (x, y or z)");
+}
+
 ShapeSample minimum_jerk_rise(double v) {
   if (v <= 0.0) return {0.0, 0.0, 0.0};
   if (v >= 1.0) return {1.0, 0.0, 0.0};

@@ -9,7 +9,14 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include "hil/rig/motion_law.hpp"
+#include "hil/rig/shapes.hpp"
 
 namespace hil::rig {
 
@@ -43,7 +50,7 @@ enum class AxisKind { rotary, linear };
 // payload_mass_kg. The payload is reflected to the motor as J·(1/N)² or m·r².
 struct TransmissionParams {
   AxisKind kind = AxisKind::rotary;
-  double gear_ratio = 25.0;               // assumption: see docs (encoder resolution vs 2e-2 deg)
+  double gear_ratio = 20.0;               // assumption: see docs (encoder resolution vs 2e-2 deg)
   double payload_inertia_kg_m2 = 1e-3;    // unit + fixture plate on the output
   double drive_ratio_m_per_rad = 0.03;    // linear: belt pulley of 30 mm radius
   double payload_mass_kg = 1.0;           // linear: carriage + unit
@@ -58,10 +65,15 @@ struct EncoderParams {
 // optionally low-passed y_k = PL·y_{k−1} + (1 − PL)·D_k, then u = y·dac_v_per_count clamped to
 // ±command_limit_v and held over the sample (zero-order hold). Defaults: docs/motion-rig.md (gains).
 struct GalilPidParams {
-  double kp = 160.0;
-  double kd = 3200.0;
-  double ki = 1.0;
-  double pl = 0.0;                            // low-pass pole in [0, 1); 0 = off
+  // The rotary table's gains: design_galil_pid(default rotary, 25 Hz, lead 3, integral 6), rounded.
+  double kp = 20.332;
+  double kd = 3883.1;
+  double ki = 0.4258;
+  double pl = 0.9;                            // low-pass pole in [0, 1); 0 = off
+  // Galil FV / FA in SI at the motor: u += FV·ω_cmd + FA·α_cmd (the commanded law's own derivatives);
+  // the defaults are the nominal b/(Kt·Ka) and J/(Kt·Ka) of the rotary table.
+  double velocity_feedforward_v_s_per_rad = 2.5e-5;
+  double acceleration_feedforward_v_s2_per_rad = 5.0625e-4;
   double integrator_limit_v = 2.0;            // anti-windup: |(KI/2)Σe|·dac_v_per_count <= this
   double dac_v_per_count = 20.0 / 65536.0;    // 16-bit DAC over ±10 V
   double command_limit_v = 10.0;              // ±10 V motor command
@@ -90,6 +102,13 @@ struct ServoOptions {
 // The rotary table and the linear axis with the defaults above.
 ServoOptions default_rotary_servo();
 ServoOptions default_linear_servo();
+
+// Gains from a loop-shaping rule on the plant K/s² (DAC counts to encoder counts): crossover at
+// crossover_hz, PD zero at wc/lead_ratio, integral zero at wc/integral_ratio (docs: how the gains were set).
+// With feedforward, FV and FA are set from the nominal model (b/(Kt·Ka), J/(Kt·Ka)), otherwise zero.
+// Returns options.controller with KP, KD, KI, FV, FA replaced.
+GalilPidParams design_galil_pid(const ServoOptions& options, double crossover_hz, double lead_ratio = 3.0,
+                                double integral_ratio = 6.0, bool feedforward = true);
 
 // Throws std::invalid_argument naming the field, e.g. "servo.motor.kt_nm_per_a: must be > 0".
 void validate(const ServoOptions& options);
@@ -132,6 +151,17 @@ struct AxisCommand {
   double position = 0, rate = 0, acceleration = 0;
 };
 using CommandedLaw = std::function<AxisCommand(double t_s)>;
+
+// A bench law for one axis: amplitude (rad or m) times a shape in time.
+struct AxisLaw {
+  double amplitude = 0.0;
+  PeriodicShape shape;
+
+  // Throws std::invalid_argument naming the field ("<prefix>.amplitude: must be >= 0", ...).
+  void validate(std::string_view prefix = "law") const;
+  AxisCommand at(double t_s) const;
+  CommandedLaw commanded() const;  // a copy of this law as the servo's input
+};
 
 // The axis' achieved motion at one instant, in output units (rad, rad/s, rad/s² or m, m/s, m/s²).
 struct AxisSample {
@@ -191,5 +221,20 @@ class ServoAxis {
   double filter_state_dac_ = 0;
   double last_command_position_ = 0;
 };
+
+// How the axes carry the unit: the rotary table rides on the linear carriage. The rotation is about a
+// device axis; the translation is along the world direction that a device axis had at the start.
+struct RigPlacement {
+  Eigen::Quaterniond initial_orientation = Eigen::Quaterniond::Identity();  // device -> world
+  Eigen::Vector3d initial_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotation_axis_device = Eigen::Vector3d::UnitZ();     // unit
+  Eigen::Vector3d translation_axis_device = Eigen::Vector3d::UnitX();  // unit
+  double gravity_m_s2 = 9.80665;
+};
+
+// The unit's truth from the achieved motion of either axis or both (nullptr: that axis is still at its
+// start). Positions are taken relative to the axis' start position (rad or m).
+Kinematics rig_kinematics(const RigPlacement& placement, const AxisSample* rotation, double rotation_start_rad,
+                          const AxisSample* translation, double translation_start_m);
 
 }  // namespace hil::rig

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include <Eigen/Dense>
+
 #include "hil/rig/motion_law.hpp"
 
 namespace hil::rig {
@@ -45,6 +47,10 @@ struct PeriodicShape {
   ShapeSample at(double t_s) const;
   double end_time_s() const;  // +infinity when periods == 0
 };
+
+// A device axis by name: "x", "y", "z" (unit vectors of the device frame). Throws
+// std::invalid_argument naming field for anything else.
+Eigen::Vector3d device_axis_from_name(std::string_view name, std::string_view field = "law.axis");
 
 // The minimum-jerk rise m(v) = 10v³ - 15v⁴ + 6v⁵ on v in [0, 1] (0 below, 1 above) and its derivatives:
 // the building block for smooth transitions elsewhere in the rig.
