@@ -152,6 +152,7 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_noise_rms_unit(f.number("noise_rms_deg_s", 0, 1e3) * kDegToRad);
     c.set_offset_range_unit(f.number("offset_range_deg_s", 0, 1e3, 0.0) * kDegToRad);
     c.set_thermal_offset_range_unit_per_c(f.number("thermal_offset_range_deg_s_per_c", 0, 100, 0.0) * kDegToRad);
+    c.set_thermal_drift_unit_per_c(f.number("thermal_drift_deg_s_per_c", -100, 100, 0.0) * kDegToRad);
   } else {
     c.set_kind(hil::v1::CHANNEL_KIND_THERMAL);
     c.set_sensitivity_v_per_unit(f.number("sensitivity_mv_per_k", 1e-6, 1e6) * 1e-3);
@@ -214,6 +215,12 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file) {
     p.set_dac_reference_v(d.number("reference_v", 0.1, 50));
     p.set_dac_trim_span_v(d.number("trim_span_v", 0, 50));
     d.finish();
+  }
+  if (top.has("thermal")) {
+    Fields t = top.child("thermal");
+    p.set_thermal_time_constant_s(t.number("time_constant_s", 0, 1e6, 0.0));
+    p.set_self_heating_c(t.number("self_heating_c", -50, 50, 0.0));
+    t.finish();
   }
   p.set_uart_baud(static_cast<uint32_t>(top.number("uart_baud", 300, 1e7)));
   {

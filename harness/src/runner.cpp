@@ -618,6 +618,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                        {"adc_clock_cycles", c.adc_clock_cycles()},
                        {"analog_steps", c.analog_steps()},
                        {"saturated_samples", c.saturated_samples()},
+                       {"unit_temperature_c", c.unit_temperature_c()},
+                       {"saturated_by_channel", std::vector<uint64_t>(c.saturated_by_channel().begin(), c.saturated_by_channel().end())},
                        {"dac_writes", c.dac_writes()},
                        {"modem_uart_bytes_in", c.uart_bytes_in()},
                        {"modem_radio_bytes_out", c.radio_bytes_out()},

@@ -22,6 +22,9 @@ adc:
 dac:
   reference_v: 5.0               # [II.B] "an 8 b D/A converter"; [assumption] its use: gyro reference trim
   trim_span_v: 0.3               # [assumption] 256 codes move the gyro amplifier reference over 0.3 V
+thermal:
+  time_constant_s: 300           # [assumption] a 250 g unit [II.B] in a neoprene shell [III.D]: minutes
+  self_heating_c: 0              # [assumption] offsets are referred to the unit's own working temperature
 uart_baud: 57600                 # [assumption] MCU UART to the modem (docs/radio-protocol.md: budget)
 radio:
   bit_rate_bps: 38400            # [II.B] 433 MHz link; [assumption] its bit rate, not given in the paper
@@ -46,14 +49,18 @@ channels:
   # paper's "4.5 deg/s/°C" drift and eq. 6 are the device-fidelity work), α_e 0.06 deg.
   - {name: gyro_x, kind: gyroscope, axis: x, mux_input: 3, sensitivity_mv_per_deg_s: 0.67, null_v: 1.35,
      amplifier_reference_v: 1.35, dac_channel: 0, range_deg_s: 300, noise_rms_deg_s: 0.5,
-     sensitivity_error_range: 0.005, thermal_offset_range_deg_s_per_c: 25, misalignment_range_deg: 0.3}
+     sensitivity_error_range: 0.005, thermal_offset_range_deg_s_per_c: 25,
+     thermal_drift_deg_s_per_c: 4.5, misalignment_range_deg: 0.3}
   - {name: gyro_y, kind: gyroscope, axis: y, mux_input: 4, sensitivity_mv_per_deg_s: 0.67, null_v: 1.35,
      amplifier_reference_v: 1.35, dac_channel: 1, range_deg_s: 300, noise_rms_deg_s: 0.5,
-     sensitivity_error_range: 0.005, thermal_offset_range_deg_s_per_c: 25, misalignment_range_deg: 0.3}
+     sensitivity_error_range: 0.005, thermal_offset_range_deg_s_per_c: 25,
+     thermal_drift_deg_s_per_c: 4.5, misalignment_range_deg: 0.3}
   - {name: gyro_z, kind: gyroscope, axis: z, mux_input: 5, sensitivity_mv_per_deg_s: 0.67, null_v: 1.35,
      amplifier_reference_v: 1.35, dac_channel: 2, range_deg_s: 300, noise_rms_deg_s: 0.5,
-     sensitivity_error_range: 0.005, thermal_offset_range_deg_s_per_c: 25, misalignment_range_deg: 0.3}
+     sensitivity_error_range: 0.005, thermal_offset_range_deg_s_per_c: 25,
+     thermal_drift_deg_s_per_c: 4.5, misalignment_range_deg: 0.3}
   # Thermal sensor LM335 [II.A]: 10 mV/K, 2.98 V at 25 °C [datasheet]; reference at 2.98 V so that
   # 0.5 .. 49.5 °C fills the ADC span after G = 10.
   - {name: temp, kind: thermal, mux_input: 6, sensitivity_mv_per_k: 10, null_v: 2.98, null_at_c: 25,
-     amplifier_reference_v: 2.98, range_c: [-40, 100], noise_rms_k: 0}
+     amplifier_reference_v: 2.98, range_c: [-40, 100], noise_rms_k: 0,
+     offset_range_k: 5}

@@ -133,7 +133,7 @@ AnalogChain::AnalogChain(const hil::v1::AnalogChannel& channel, const hil::v1::D
 
 double AnalogChain::sensor_v(double input_unit) const {
   const double clamped = std::clamp(input_unit, range_min_unit_, range_max_unit_);
-  return null_v_ + sensitivity_v_per_unit_ * (clamped - input_at_null_);
+  return null_v_ + sensitivity_v_per_unit_ * (clamped - input_at_null_) + sensor_offset_v_;
 }
 
 double AnalogChain::amplifier_v(double sensor_v) const {

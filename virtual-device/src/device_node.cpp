@@ -1,6 +1,7 @@
 #include "hil/device/device_node.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,8 @@ void validate_profile(const hil::v1::DeviceProfile& p) {
   require(p.uart_baud() > 0, "uart_baud: must be > 0");
   require(p.radio_bit_rate_bps() > 0, "radio.bit_rate_bps: must be > 0");
   require(p.modem_buffer_bytes() > 0, "radio.modem_buffer_bytes: must be > 0");
+  require(p.thermal_time_constant_s() >= 0, "thermal.time_constant_s: must be >= 0");
+  require(std::isfinite(p.self_heating_c()), "thermal.self_heating_c: must be finite");
   std::set<uint32_t> mux;
   for (const auto& c : p.channels()) {
     require(c.mux_input() < 7, "channels." + c.name() + ".mux_input: must be 0..6");
@@ -49,6 +52,10 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   modem_.emplace(profile_.uart_baud(), profile_.radio_bit_rate_bps(), profile_.modem_buffer_bytes());
   history_v_.assign(chains_.size(), {});
   analog_started_ = false;
+  // Exact step of the first-order thermal lag on the analog grid.
+  const double step_s = static_cast<double>(profile_.analog_step_ns()) * 1e-9;
+  thermal_step_fraction_ =
+      profile_.thermal_time_constant_s() > 0 ? -std::expm1(-step_s / profile_.thermal_time_constant_s()) : 1.0;
   adc_enabled_ = false;
   time_ns_ = 0;
   adc_scans_ = adc_overruns_ = dac_writes_ = analog_steps_ = 0;
@@ -98,11 +105,24 @@ void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
     throw std::invalid_argument("RigStateBatch.sample_period_ns: " + std::to_string(rig.sample_period_ns()) +
                                 " differs from the profile's analog_step_ns " + std::to_string(step_ns));
   }
+  // The unit's temperature on this batch's grid (it lags the ambient; all chains share it).
+  unit_temperature_batch_.resize(rig.sample_count());
+  for (uint32_t i = 0; i < rig.sample_count(); ++i) {
+    const double target_c = rig.temperature_c(static_cast<int>(i)) + profile_.self_heating_c();
+    if (!analog_started_ && i == 0) {
+      unit_temperature_c_ = target_c;  // powered up at its steady temperature
+    } else {
+      unit_temperature_c_ += (target_c - unit_temperature_c_) * thermal_step_fraction_;
+    }
+    unit_temperature_batch_[i] = unit_temperature_c_;
+  }
   const auto input_of = [this, &rig](size_t c, uint32_t i) {
     const int k = static_cast<int>(3 * i);
     const bool gyro = profile_.channels(static_cast<int>(c)).kind() == hil::v1::CHANNEL_KIND_GYROSCOPE;
     const auto& v = gyro ? rig.angular_velocity_rad_s() : rig.specific_force_m_s2();
-    return sensors_[c].input(Eigen::Vector3d(v[k], v[k + 1], v[k + 2]), rig.temperature_c(static_cast<int>(i)));
+    const double t_c = unit_temperature_batch_[i];
+    chains_[c].set_sensor_offset_unit(sensors_[c].offset(t_c));
+    return sensors_[c].sensed(Eigen::Vector3d(v[k], v[k + 1], v[k + 2]), t_c);
   };
   uint32_t first = 0;
   for (size_t c = 0; c < chains_.size(); ++c) {
@@ -172,8 +192,12 @@ void DeviceNode::fill_counters(hil::v1::DeviceOutput& out) const {
   c->set_dac_writes(dac_writes_);
   c->set_analog_steps(analog_steps_);
   uint64_t saturated = 0;
-  for (const auto& chain : chains_) saturated += chain.saturated_steps();
+  for (const auto& chain : chains_) {
+    saturated += chain.saturated_steps();
+    c->add_saturated_by_channel(chain.saturated_steps());
+  }
   c->set_saturated_samples(saturated);
+  c->set_unit_temperature_c(unit_temperature_c_);
 }
 
 const hil::v1::RigStateBatch& DeviceNode::inputs_for(const hil::v1::DeviceStep& step) {

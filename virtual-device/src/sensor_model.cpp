@@ -52,6 +52,8 @@ SensorModel::SensorModel(const hil::v1::AnalogChannel& channel, std::uint64_t se
     axis_ = std::cos(tilt) * axis_ + std::sin(tilt) * towards;
   }
   gain_ = 1.0 + gamma;
+  if (!std::isfinite(channel.thermal_drift_unit_per_c())) throw std::invalid_argument(where + "thermal_drift: must be finite");
+  drift_unit_per_c_ = channel.thermal_drift_unit_per_c() + e0;
 
   errors_.set_name(channel.name());
   errors_.set_offset_unit(offset);

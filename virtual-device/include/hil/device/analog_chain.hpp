@@ -32,6 +32,10 @@ class AnalogChain {
   // Noise-free DC steady state for a constant input (no start transient). Counts nothing.
   void reset_steady(double input_unit);
 
+  // The sensor's output offset (its own errors and thermal drift), in the input unit: added to the output
+  // after the range clamp, because a drifting null does not change what the sensor can measure.
+  void set_sensor_offset_unit(double offset_unit) { sensor_offset_v_ = sensitivity_v_per_unit_ * offset_unit; }
+
   // The DAC output, as volts added to the amplifier reference (the device converts codes to volts).
   // Takes effect from the next step on.
   void set_dac_trim_v(double trim_v);
@@ -68,6 +72,7 @@ class AnalogChain {
   double rail_high_v_;
   double noise_sigma_per_step_v_;
   double dac_trim_v_ = 0.0;
+  double sensor_offset_v_ = 0.0;
   std::uint64_t saturated_steps_ = 0;
   std::uint64_t steps_ = 0;
   SallenKeyLowPass filter_;

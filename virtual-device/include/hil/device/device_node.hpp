@@ -55,6 +55,9 @@ class DeviceNode : public hil::transport::NodeHandler {
   int64_t history_t0_ns_ = 0;
   std::vector<std::vector<double>> history_v_;  // [chain][i]
   bool analog_started_ = false;
+  double unit_temperature_c_ = 25.0;            // thermal model state
+  double thermal_step_fraction_ = 1.0;          // 1 - exp(-step / time constant)
+  std::vector<double> unit_temperature_batch_;  // per sample of the current batch
   int64_t time_ns_ = 0;
   uint64_t adc_scans_ = 0, adc_overruns_ = 0, dac_writes_ = 0, analog_steps_ = 0;
 };
