@@ -12,6 +12,7 @@ target_link_libraries(hil_analog PUBLIC hil_proto Eigen3::Eigen)
 # The device node: analog chains + Verilated ADC + DAC + radio modem, stepped in lockstep.
 add_library(hil_device STATIC
   src/sensor_model.cpp
+  src/adc_errors.cpp
   src/radio_modem.cpp
   src/device_node.cpp)
 target_include_directories(hil_device PUBLIC include)

@@ -194,6 +194,8 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file) {
     p.set_amplifier_output_mid_v(a.number("output_mid_v", -50, 50));
     p.set_amplifier_rail_low_v(a.number("rail_low_v", -50, 50));
     p.set_amplifier_rail_high_v(a.number("rail_high_v", -50, 50));
+    p.set_amplifier_offset_range_v(a.number("offset_range_mv", 0, 100, 0.0) * 1e-3);
+    p.set_amplifier_gain_error_range(a.number("gain_error_range", 0, 0.4, 0.0));
     if (!(p.amplifier_rail_low_v() < p.amplifier_rail_high_v())) a.fail(YAML::Node(), a.name("rail_high_v"), "must be above rail_low_v");
     a.finish();
   }
@@ -201,6 +203,8 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file) {
     Fields f = top.child("filter");
     p.set_filter_cutoff_hz(f.number("cutoff_hz", 0.01, 1e5));
     p.set_filter_q(f.number("q", 0.05, 100));
+    p.set_filter_resistor_tolerance(f.number("resistor_tolerance", 0, 0.4, 0.0));
+    p.set_filter_capacitor_tolerance(f.number("capacitor_tolerance", 0, 0.4, 0.0));
     f.finish();
   }
   {
@@ -208,6 +212,13 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file) {
     p.set_adc_bits(static_cast<uint32_t>(a.number("bits", 12, 12)));
     p.set_adc_reference_v(a.number("reference_v", 0.1, 50));
     p.set_adc_clock_hz(a.number("clock_hz", 1e3, 1e9));
+    p.set_adc_offset_range_lsb(a.number("offset_range_lsb", 0, 100, 0.0));
+    p.set_adc_gain_error_range(a.number("gain_error_range", 0, 0.2, 0.0));
+    p.set_adc_reference_error_range(a.number("reference_error_range", 0, 0.2, 0.0));
+    p.set_adc_inl_bow_range_lsb(a.number("inl_bow_range_lsb", 0, 100, 0.0));
+    p.set_adc_dnl_rms_lsb(a.number("dnl_rms_lsb", 0, 2, 0.0));
+    p.set_adc_aperture_delay_ns(a.number("aperture_delay_ns", 0, 1e4, 0.0));
+    p.set_adc_aperture_jitter_rms_ns(a.number("aperture_jitter_rms_ns", 0, 1e4, 0.0));
     a.finish();
   }
   {

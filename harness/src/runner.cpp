@@ -452,7 +452,9 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   summary["random"] = {
       {"generator", "xoshiro256** seeded through splitmix64 from (seed, stream); normals by a 256-layer ziggurat"},
       {"seed", scenario.seed},
-      {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m; sensor error draws: 0x53454E5300000000 + m"}};
+      {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m; sensor errors: 0x53454E5300000000 + m; "
+                  "chain tolerances: 0x454C454300000000 + m; ADC errors: 0x4144434500000000; aperture jitter: "
+                  "0x4A49545400000000"}};
 
   hil::v1::DeviceOutput last_device;
   int64_t t_ns = 0;
@@ -490,6 +492,24 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                          {"rng_stream", e.rng_stream()}});
       }
       summary["sensor_errors"] = drawn;
+      nlohmann::json chains = nlohmann::json::array();
+      for (const auto& e : device_ready.ready().chain_errors()) {
+        chains.push_back({{"name", e.name()},
+                          {"amplifier_offset_v", e.amplifier_offset_v()},
+                          {"amplifier_gain_error", e.amplifier_gain_error()},
+                          {"filter_cutoff_hz", e.filter_cutoff_hz()},
+                          {"filter_q", e.filter_q()},
+                          {"rng_stream", e.rng_stream()}});
+      }
+      summary["chain_errors"] = chains;
+      const auto& adc = device_ready.ready().adc_errors();
+      summary["adc_errors"] = {{"offset_lsb", adc.offset_lsb()},
+                               {"gain_error", adc.gain_error()},
+                               {"reference_error", adc.reference_error()},
+                               {"inl_bow_lsb", adc.inl_bow_lsb()},
+                               {"max_abs_inl_lsb", adc.max_abs_inl_lsb()},
+                               {"max_abs_dnl_lsb", adc.max_abs_dnl_lsb()},
+                               {"rng_stream", adc.rng_stream()}};
       {
         hil::v1::Frame f;
         *f.mutable_configure()->mutable_rig() = scenario.rig;

@@ -14,7 +14,7 @@ const std::string kDefault = "scenarios/rotation_60deg_1hz.yaml";
 
 // The firmware regression: SHA-256 of radio.bin for the default scenario and seed 1. A change here is a
 // change of what the firmware transmits: review it, then update this value (docs/testing.md).
-const std::string kGoldenRadioSha256 = "0a2df06309b2633e7995c514a177a11893c75f8189d77a1683484ff15312a643";
+const std::string kGoldenRadioSha256 = "cad47e394fe0e62e4cc479973e45d30a24ecca46259001fa8a5898a0a2f380f8";
 
 TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   const auto dir = scratch("e2e");

@@ -12,13 +12,26 @@ amplifier:
   output_mid_v: 2.5              # [assumption] output reference at half the ADC span
   rail_low_v: 0.05               # [assumption] rail-to-rail output op-amp on 5 V
   rail_high_v: 4.95
+  offset_range_mv: 0            # [assumption] input-referred offset of a precision op-amp, per trial
+  gain_error_range: 0        # [assumption] G set by 0.1 % resistors, per trial
 filter:
   cutoff_hz: 14                  # [II.B] "Butterworth Low Pass Filter response at a cutoff frequency of 14 Hz"
   q: 0.7071067811865476          # [II.B] second-order Butterworth (Sallen-Key VCVS cell): Q = 1/sqrt(2)
+  resistor_tolerance: 0       # [assumption] 1 % resistors and 5 % capacitors move fc and Q per trial
+  capacitor_tolerance: 0
 adc:
   bits: 12                       # [II.B] "a microcontroller that features a 12 b A/D converter"
   reference_v: 5.0               # [assumption] ratiometric to the supply
   clock_hz: 1.0e6                # [assumption] SAR clock; 14 cycles per channel (docs/adc.md)
+  # [assumption] datasheet class of a 12-bit MCU ADC of the period, drawn per trial; the reference is the
+  # supply, as the sensors' (ratiometric): no reference error in the paper profile.
+  offset_range_lsb: 0
+  gain_error_range: 0
+  reference_error_range: 0
+  inl_bow_range_lsb: 0
+  dnl_rms_lsb: 0
+  aperture_delay_ns: 0
+  aperture_jitter_rms_ns: 0
 dac:
   reference_v: 5.0               # [II.B] "an 8 b D/A converter"; [assumption] its use: gyro reference trim
   trim_span_v: 0.3               # [assumption] 256 codes move the gyro amplifier reference over 0.3 V

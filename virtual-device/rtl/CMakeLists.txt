@@ -22,7 +22,7 @@ target_link_libraries(hil_adc_rtl PUBLIC Threads::Threads)
 add_library(hil_sar_adc STATIC src/sar_adc.cpp)
 target_include_directories(hil_sar_adc PUBLIC include)
 # PRIVATE: the public header has no Verilator types; static linking still carries the library.
-target_link_libraries(hil_sar_adc PRIVATE hil_adc_rtl)
+target_link_libraries(hil_sar_adc PRIVATE hil_adc_rtl hil_analog)
 # verilate() defines these only for its own target; verilated.h tests them.
 target_compile_definitions(hil_sar_adc PRIVATE
   VM_COVERAGE=0 VM_SC=0 VM_TRACE=0 VM_TRACE_VCD=0 VM_TRACE_FST=0)

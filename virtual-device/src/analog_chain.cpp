@@ -69,7 +69,8 @@ void validate_transfer(const hil::v1::AnalogChannel& channel, const hil::v1::Dev
 
 namespace {
 
-SallenKeyLowPass make_filter(const hil::v1::AnalogChannel& channel, const hil::v1::DeviceProfile& profile) {
+SallenKeyLowPass make_filter(const hil::v1::AnalogChannel& channel, const hil::v1::DeviceProfile& profile,
+                             const hil::v1::ChainErrors& drawn) {
   const Validator check(channel_label(channel));
   validate_transfer(channel, profile, check);
   check.non_negative(channel.noise_rms_unit(), "noise_rms_unit");
@@ -102,10 +103,39 @@ SallenKeyLowPass make_filter(const hil::v1::AnalogChannel& channel, const hil::v
     check.fail("profile filter_cutoff_hz", "<= 1/100 of the step rate (" + std::to_string(step_rate_hz) + " Hz)",
                profile.filter_cutoff_hz());
   }
-  return SallenKeyLowPass(profile.filter_cutoff_hz(), profile.filter_q(), profile.analog_step_ns());
+  return SallenKeyLowPass(drawn.filter_cutoff_hz(), drawn.filter_q(), profile.analog_step_ns());
 }
 
 }  // namespace
+
+hil::v1::ChainErrors draw_chain_errors(const hil::v1::AnalogChannel& channel, const hil::v1::DeviceProfile& profile,
+                                       std::uint64_t seed) {
+  const std::string where = "channel " + channel.name() + ": profile ";
+  for (const auto& [value, field] : {std::pair{profile.amplifier_offset_range_v(), "amplifier_offset_range_v"},
+                                     std::pair{profile.amplifier_gain_error_range(), "amplifier_gain_error_range"},
+                                     std::pair{profile.filter_resistor_tolerance(), "filter_resistor_tolerance"},
+                                     std::pair{profile.filter_capacitor_tolerance(), "filter_capacitor_tolerance"}}) {
+    if (!(value >= 0.0) || !(value < 0.5)) throw std::invalid_argument(where + field + ": must be in [0, 0.5)");
+  }
+  const std::uint64_t stream = kChainToleranceStreamBase + channel.mux_input();
+  Rng rng = Rng::for_stream(seed, stream);
+  auto draw = [&rng](double range) { return range * (2.0 * rng.uniform() - 1.0); };
+  // Always draw every value, in this order, so that changing one range does not shift the others.
+  const double offset_v = draw(profile.amplifier_offset_range_v());
+  const double gain_error = draw(profile.amplifier_gain_error_range());
+  const double r1 = draw(profile.filter_resistor_tolerance()), r2 = draw(profile.filter_resistor_tolerance());
+  const double c1 = draw(profile.filter_capacitor_tolerance()), c2 = draw(profile.filter_capacitor_tolerance());
+  // Relative to the nominal cell: exact 1 when every part is nominal, so an ideal chain is bit-identical.
+  const double product = (1.0 + r1) * (1.0 + r2) * (1.0 + c1) * (1.0 + c2);
+  hil::v1::ChainErrors e;
+  e.set_name(channel.name());
+  e.set_amplifier_offset_v(offset_v);
+  e.set_amplifier_gain_error(gain_error);
+  e.set_filter_cutoff_hz(profile.filter_cutoff_hz() / std::sqrt(product));
+  e.set_filter_q(profile.filter_q() * 2.0 * std::sqrt(product) / ((2.0 + r1 + r2) * (1.0 + c2)));
+  e.set_rng_stream(stream);
+  return e;
+}
 
 AnalogChain::AnalogChain(const hil::v1::AnalogChannel& channel, const hil::v1::DeviceProfile& profile,
                          std::uint64_t seed)
@@ -120,8 +150,11 @@ AnalogChain::AnalogChain(const hil::v1::AnalogChannel& channel, const hil::v1::D
       output_mid_v_(profile.amplifier_output_mid_v()),
       rail_low_v_(profile.amplifier_rail_low_v()),
       rail_high_v_(profile.amplifier_rail_high_v()),
-      filter_(make_filter(channel, profile)),
+      chain_errors_(draw_chain_errors(channel, profile, seed)),
+      amplifier_offset_v_(chain_errors_.amplifier_offset_v()),
+      filter_(make_filter(channel, profile, chain_errors_)),
       rng_(Rng::for_stream(seed, kAnalogNoiseStreamBase + channel.mux_input())) {
+  gain_ *= 1.0 + chain_errors_.amplifier_gain_error();
   // White noise of variance sigma² per step, linearly interpolated, has the one-sided density
   // 2 sigma² h at low frequency; through |H|² it gives the variance 2 sigma² h ENBW. Setting that to
   // (e_r S)² makes the in-band RMS e_r, whatever the step h.
@@ -137,7 +170,7 @@ double AnalogChain::sensor_v(double input_unit) const {
 }
 
 double AnalogChain::amplifier_v(double sensor_v) const {
-  const double unclipped = output_mid_v_ + gain_ * (sensor_v - (amplifier_reference_v_ + dac_trim_v_));
+  const double unclipped = output_mid_v_ + gain_ * (sensor_v - (amplifier_reference_v_ + dac_trim_v_) + amplifier_offset_v_);
   return std::clamp(unclipped, rail_low_v_, rail_high_v_);
 }
 
@@ -150,7 +183,7 @@ double AnalogChain::step(double input_unit) {
   double v_sensor = sensor_v(input_unit);
   // A noiseless chain draws nothing, so that it costs nothing.
   if (noise_sigma_per_step_v_ > 0.0) v_sensor += noise_sigma_per_step_v_ * rng_.normal();
-  double v_amp = output_mid_v_ + gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_));
+  double v_amp = output_mid_v_ + gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_) + amplifier_offset_v_);
   if (v_amp > rail_high_v_) {
     v_amp = rail_high_v_;
     ++saturated_steps_;

@@ -48,6 +48,11 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   adc_params.clock_hz = profile_.adc_clock_hz();
   adc_params.reference_v = profile_.adc_reference_v();
   adc_params.channels = 7;
+  AdcErrorModel adc_errors = draw_adc_errors(profile_, seed);
+  adc_params.threshold_v = std::move(adc_errors.threshold_v);
+  adc_params.aperture_delay_ns = static_cast<int64_t>(std::llround(profile_.adc_aperture_delay_ns()));
+  adc_params.aperture_jitter_rms_ns = profile_.adc_aperture_jitter_rms_ns();
+  adc_params.jitter_seed = seed;
   adc_ = std::make_unique<SarAdc>(adc_params);
   modem_.emplace(profile_.uart_baud(), profile_.radio_bit_rate_bps(), profile_.modem_buffer_bytes());
   history_v_.assign(chains_.size(), {});
@@ -62,6 +67,8 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   hil::v1::Frame ready;
   ready.mutable_ready();
   for (const auto& sensor : sensors_) *ready.mutable_ready()->add_sensor_errors() = sensor.errors();
+  for (const auto& chain : chains_) *ready.mutable_ready()->add_chain_errors() = chain.chain_errors();
+  *ready.mutable_ready()->mutable_adc_errors() = adc_errors.record;
   input_link_.reset();
   if (!configure.device().input_bind_endpoint().empty()) {
     if (context_ == nullptr) throw std::logic_error("device node: an input endpoint needs a transport context");

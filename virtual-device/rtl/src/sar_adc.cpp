@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hil/device/rng.hpp"
 #include "Vsar_adc.h"
 #include "verilated.h"
 
@@ -14,6 +15,7 @@ namespace {
 
 constexpr int64_t kNsPerSecond = 1'000'000'000;
 constexpr double kCodeSpan = 4096.0;  // 2^kCodeBits: LSB = Vref / 4096
+constexpr uint64_t kJitterStream = 0x4A49'5454'0000'0000ULL;  // "JITT": aperture jitter draws
 
 uint64_t whole_clock_hz(double clock_hz) {
   if (!(clock_hz >= 1.0 && clock_hz <= 1.0e9) || clock_hz != std::floor(clock_hz)) {
@@ -54,7 +56,17 @@ struct SarAdc::Impl {
   double held_v = 0.0;
   Scan scan{};
 
-  Impl(const Params& p, int64_t hz) : params(p), clock_hz(hz), lsb_v(p.reference_v / kCodeSpan) {}
+  std::vector<double> thresholds_v;  // comparator threshold of each trial code
+  hil::device::Rng jitter_rng;
+
+  Impl(const Params& p, int64_t hz)
+      : params(p), clock_hz(hz), lsb_v(p.reference_v / kCodeSpan),
+        jitter_rng(hil::device::Rng::for_stream(p.jitter_seed, kJitterStream)) {
+    thresholds_v.resize(kCodeSpan);
+    for (size_t k = 0; k < thresholds_v.size(); ++k) {
+      thresholds_v[k] = p.threshold_v.empty() ? static_cast<double>(k) * lsb_v : p.threshold_v[k];
+    }
+  }
 
   int64_t edge_time_ns(int64_t k) const {
     // floor(k * 1e9 / f) without overflow: split k into whole seconds and remainder cycles.
@@ -118,7 +130,10 @@ struct SarAdc::Impl {
     if (was_sampling && !sampling) {
       // The sample-and-hold opens at this edge: the held value is the input now, constant for
       // the bit cycles that follow.
-      const int64_t t_ns = edge_time_ns(k);
+      int64_t t_ns = edge_time_ns(k) + params.aperture_delay_ns;
+      if (params.aperture_jitter_rms_ns > 0) {
+        t_ns += static_cast<int64_t>(std::llround(params.aperture_jitter_rms_ns * jitter_rng.normal()));
+      }
       const unsigned mux_input = m.mux_sel;
       held_v = input(mux_input, t_ns);
       scan.sample_t_ns[mux_input] = t_ns;
@@ -133,7 +148,7 @@ struct SarAdc::Impl {
     }
 
     // Comparator: held voltage against the reference DAC at the current trial code.
-    m.comparator = held_v >= static_cast<double>(m.trial) * lsb_v;
+    m.comparator = held_v >= thresholds_v[m.trial];
     m.trigger = 0;
     m.clk = 0;
     m.eval();
@@ -144,6 +159,12 @@ SarAdc::SarAdc(const Params& params) {
   const uint64_t hz = whole_clock_hz(params.clock_hz);
   if (!(params.reference_v > 0.0) || !std::isfinite(params.reference_v)) {
     throw std::invalid_argument("SarAdc: reference_v must be positive and finite");
+  }
+  if (!params.threshold_v.empty() && params.threshold_v.size() != static_cast<size_t>(kCodeSpan)) {
+    throw std::invalid_argument("SarAdc: threshold_v must hold 4096 thresholds, got " + std::to_string(params.threshold_v.size()));
+  }
+  if (params.aperture_delay_ns < 0 || !(params.aperture_jitter_rms_ns >= 0)) {
+    throw std::invalid_argument("SarAdc: aperture delay and jitter must be >= 0");
   }
   if (params.channels < 1 || params.channels > kMuxInputs) {
     throw std::invalid_argument("SarAdc: channels must be 1..7, got " +

@@ -8,16 +8,22 @@
 #include "hil/device/butterworth.hpp"
 #include "hil/device/rng.hpp"
 
-namespace hil::v1 {
-class AnalogChannel;
-class DeviceProfile;
-}  // namespace hil::v1
+#include "hil/v1/frames.pb.h"
 
 namespace hil::device {
 
 // Rng stream of a chain's sensor noise: kAnalogNoiseStreamBase + mux_input. Other device models must
 // draw from streams outside [kAnalogNoiseStreamBase, kAnalogNoiseStreamBase + 2^32).
 inline constexpr std::uint64_t kAnalogNoiseStreamBase = 0x414E'414C'0000'0000ULL;  // "ANAL"
+
+// Rng stream of a chain's electronics draws: kChainToleranceStreamBase + mux_input.
+inline constexpr std::uint64_t kChainToleranceStreamBase = 0x454C'4543'0000'0000ULL;  // "ELEC"
+
+// The electronics of one chain for one trial: the gain stage's offset and gain error, and the cut-off and
+// Q of the Sallen-Key cell built from drawn parts (unity-gain cell, R1 = R2 and C1 = 4 Q² C2 nominal:
+// ω0 = 1 / sqrt(R1 R2 C1 C2), Q = sqrt(R1 R2 C1 C2) / ((R1 + R2) C2)).
+hil::v1::ChainErrors draw_chain_errors(const hil::v1::AnalogChannel& channel, const hil::v1::DeviceProfile& profile,
+                                       std::uint64_t seed);
 
 class AnalogChain {
  public:
@@ -56,6 +62,7 @@ class AnalogChain {
   double noise_sigma_per_step_v() const { return noise_sigma_per_step_v_; }
 
   const std::string& name() const { return name_; }
+  const hil::v1::ChainErrors& chain_errors() const { return chain_errors_; }
   const SallenKeyLowPass& filter() const { return filter_; }
 
  private:
@@ -75,6 +82,8 @@ class AnalogChain {
   double sensor_offset_v_ = 0.0;
   std::uint64_t saturated_steps_ = 0;
   std::uint64_t steps_ = 0;
+  hil::v1::ChainErrors chain_errors_;  // before the filter and the offset: both come from it
+  double amplifier_offset_v_;
   SallenKeyLowPass filter_;
   Rng rng_;
 };

@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "hil/device/adc_errors.hpp"
 #include "hil/device/analog_chain.hpp"
 #include "hil/device/radio_modem.hpp"
 #include "hil/device/sar_adc.hpp"

@@ -24,6 +24,13 @@ class SarAdc {
     double clock_hz = 1.0e6;   // ADC clock; a whole number of Hz, 1 Hz .. 1 GHz
     double reference_v = 5.0;  // Vref
     unsigned channels = 7;     // mux inputs converted per scan, 1..7 (the RTL supports 7)
+    // Non-idealities of the analog half (docs/adc.md). Empty: the ideal thresholds k * Vref / 4096.
+    // Otherwise 4096 values: the comparator's threshold for each trial code (offset, gain, reference
+    // error, INL and DNL folded in).
+    std::vector<double> threshold_v;
+    int64_t aperture_delay_ns = 0;       // the sample-and-hold opens this long after its clock edge
+    double aperture_jitter_rms_ns = 0;   // plus a Gaussian jitter of this RMS
+    uint64_t jitter_seed = 0;            // seed of the jitter draws
   };
 
   // Analog value at mux input `mux_input` at virtual time t_ns (called at the sample-and-hold
