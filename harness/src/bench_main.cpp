@@ -75,6 +75,42 @@ double floor_seconds(const hil::harness::Scenario& scenario) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// The device alone: its inputs computed beforehand, then only the device's steps timed. Returns CPU
+// seconds per device second.
+double device_cpu_per_second(const hil::harness::Scenario& scenario, const hil::v1::DeviceProfile& profile) {
+  hil::rig::RigNode rig;
+  hil::v1::Configure rig_config;
+  *rig_config.mutable_rig() = scenario.rig;
+  rig.configure(rig_config);
+  std::vector<hil::v1::Frame> steps;
+  const int64_t end_ns = static_cast<int64_t>(scenario.duration_s * 1e9);
+  for (int64_t t = 0; t < end_ns; t += scenario.quantum_ns) {
+    hil::v1::Frame step;
+    step.mutable_rig_step()->set_t_begin_ns(t);
+    step.mutable_rig_step()->set_t_end_ns(t + scenario.quantum_ns);
+    hil::v1::Frame truth = rig.step(step);
+    hil::v1::Frame device_step;
+    auto* d = device_step.mutable_device_step();
+    d->set_t_begin_ns(t);
+    d->set_t_end_ns(t + scenario.quantum_ns);
+    d->mutable_rig()->Swap(truth.mutable_rig_state());
+    if (t == 0) {
+      auto* adc = d->mutable_firmware()->add_adc_config();
+      adc->set_enabled(true);
+      adc->set_scan_period_ns(5'000'000);
+    }
+    steps.push_back(std::move(device_step));
+  }
+  hil::device::DeviceNode device;
+  hil::v1::Configure device_config;
+  *device_config.mutable_device()->mutable_profile() = profile;
+  device_config.mutable_device()->set_seed(scenario.seed);
+  const double cpu0 = cpu_seconds();
+  device.configure(device_config);
+  for (const auto& step : steps) device.step(step);
+  return (cpu_seconds() - cpu0) / scenario.duration_s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -125,6 +161,17 @@ int main(int argc, char** argv) {
       const double wall = median(walls), cpu = median(cpus);
       row("floor (models, no frames)", wall, duration_s, cpu);
       figures["floor"] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", duration_s / wall}};
+    }
+    for (const char* name : {"ideal", "paper"}) {
+      std::vector<double> costs;
+      const auto profile = hil::harness::load_profile(hil::harness::default_profiles_dir() / (std::string(name) + ".yaml"));
+      for (int i = 0; i < repeats; ++i) costs.push_back(device_cpu_per_second(long_scenario, profile));
+      const double cost = median(costs);
+      std::cout << std::left << std::setw(38) << ("device alone, " + std::string(name) + " profile") << std::right
+                << std::fixed << std::setprecision(3) << std::setw(10) << cost * duration_s << std::setprecision(0)
+                << std::setw(14) << 1.0 / cost << std::setprecision(3) << std::setw(10) << cost * duration_s
+                << std::setprecision(0) << std::setw(16) << 1.0 / cost << "\n";
+      figures["device_alone"][name] = {{"cpu_s_per_device_s", cost}, {"realtime_factor", 1.0 / cost}};
     }
     for (const auto& name : transports) {
       std::vector<double> walls, cpus;
