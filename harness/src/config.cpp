@@ -10,6 +10,7 @@
 
 #include "hil/device/device_node.hpp"
 #include "hil/rig/motion_law.hpp"
+#include "hil/rig/rig_node.hpp"
 
 namespace hil::harness {
 
@@ -298,8 +299,11 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
     } else {
       law->set_kind(kind == "rotation" ? hil::v1::MOTION_KIND_ROTATION : hil::v1::MOTION_KIND_TRANSLATION);
       law->set_axis(parse_axis(m.choice("axis", {"x", "y", "z"})));
-      m.choice("shape", {"one_minus_cos"}, "one_minus_cos");
-      law->set_shape(hil::v1::MOTION_SHAPE_ONE_MINUS_COS);
+      const auto shape = m.choice("shape", {"one_minus_cos", "sine", "cycloidal", "minimum_jerk"}, "one_minus_cos");
+      law->set_shape(shape == "sine"        ? hil::v1::MOTION_SHAPE_SINE
+                     : shape == "cycloidal" ? hil::v1::MOTION_SHAPE_CYCLOIDAL
+                     : shape == "minimum_jerk" ? hil::v1::MOTION_SHAPE_MINIMUM_JERK
+                                               : hil::v1::MOTION_SHAPE_ONE_MINUS_COS);
       if (kind == "rotation") {
         law->set_amplitude_rad(m.number("amplitude_deg", 0, 360) * kDegToRad);
       } else {
@@ -325,6 +329,27 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
     Fields e = top.child("environment");
     s.rig.set_temperature_c(e.number("temperature_c", -40, 100, 25.0));
     s.rig.set_gravity_m_s2(e.number("gravity_m_s2", 0, 100, kStandardGravity_m_s2));
+    if (e.has("oven")) {
+      // An oven profile (paper II.A: the tuning table is compiled in a controlled oven).
+      Fields o = e.child("oven");
+      auto* oven = s.rig.mutable_oven();
+      oven->set_initial_c(o.number("initial_c", -40, 100, s.rig.temperature_c()));
+      const YAML::Node stages = o.raw("stages");
+      if (!stages || !stages.IsSequence() || stages.size() == 0) {
+        o.fail(stages ? stages : YAML::Node(), "environment.oven.stages", "must be a list of steps and ramps");
+      }
+      for (size_t i = 0; i < stages.size(); ++i) {
+        Fields st(stages[i], "environment.oven.stages[" + std::to_string(i) + "]", file);
+        auto* stage = oven->add_stages();
+        const auto kind = st.choice("kind", {"step", "ramp"});
+        stage->set_step(kind == "step");
+        stage->set_target_c(st.number("target_c", -40, 100));
+        if (kind == "ramp") stage->set_rate_c_per_s(st.number("rate_c_per_s", 1e-6, 1.0, 0.02));
+        stage->set_hold_s(st.number("hold_s", 0, 86400, 0.0));
+        st.finish();
+      }
+      o.finish();
+    }
     e.finish();
   } else {
     s.rig.set_temperature_c(25.0);
@@ -347,8 +372,13 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   s.rig.set_pose_sample_period_ns(truth_steps * s.profile.analog_step_ns());
   try {
     hil::rig::MotionLawModel check(s.rig.law(), s.rig.gravity_m_s2());
+    if (s.rig.oven().stages_size() > 0) {
+      hil::v1::Configure configure;
+      *configure.mutable_rig() = s.rig;
+      hil::rig::RigNode().configure(configure);  // the oven's own checks (range, rates)
+    }
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(file, top.line(), "motion", e.what());
+    throw ConfigError(file, top.line(), s.rig.oven().stages_size() > 0 ? "environment.oven" : "motion", e.what());
   }
   return s;
 }

@@ -1,5 +1,7 @@
 #include "hil/rig/motion_law.hpp"
 
+#include "hil/rig/shapes.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -19,6 +21,9 @@ ShapeSample evaluate_shape(hil::v1::MotionShape shape, double u) {
       const double c = std::cos(w * u), s = std::sin(w * u);
       return {0.5 * (1.0 - c), 0.5 * w * s, 0.5 * w * w * c};
     }
+    case hil::v1::MOTION_SHAPE_SINE: return evaluate_law_shape(LawShape::sine, u);
+    case hil::v1::MOTION_SHAPE_CYCLOIDAL: return evaluate_law_shape(LawShape::cycloidal, u);
+    case hil::v1::MOTION_SHAPE_MINIMUM_JERK: return evaluate_law_shape(LawShape::minimum_jerk, u);
     default:
       throw std::invalid_argument("motion.shape: unsupported shape " + std::to_string(shape));
   }

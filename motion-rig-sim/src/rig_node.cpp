@@ -13,6 +13,20 @@ hil::v1::Frame RigNode::configure(const hil::v1::Configure& configure) {
     throw std::invalid_argument("rig: pose_sample_period_ns must be a multiple of sample_period_ns");
   }
   law_.emplace(config_.law(), config_.gravity_m_s2());
+  oven_.reset();
+  if (config_.oven().stages_size() > 0) {
+    OvenOptions options;
+    options.initial_c = config_.oven().initial_c();
+    for (const auto& stage : config_.oven().stages()) {
+      OvenStage s;
+      s.kind = stage.step() ? OvenStage::Kind::step : OvenStage::Kind::ramp;
+      s.target_c = stage.target_c();
+      s.rate_c_per_s = stage.rate_c_per_s();
+      s.hold_s = stage.hold_s();
+      options.stages.push_back(s);
+    }
+    oven_.emplace(options);
+  }
   device_link_.reset();
   if (!config_.device_input_endpoint().empty()) {
     if (context_ == nullptr) throw std::logic_error("rig node: a device input endpoint needs a transport context");
@@ -57,11 +71,12 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   for (int64_t i = 0; i < count; ++i) {
     const int64_t t_ns = next_sample_ns_ + i * period_ns;
     const Kinematics k = law_->at(static_cast<double>(t_ns) * 1e-9);
+    const double ambient_c = oven_ ? oven_->at(static_cast<double>(t_ns) * 1e-9).temperature_c : config_.temperature_c();
     for (int j = 0; j < 3; ++j) {
       rate->AddAlreadyReserved(k.angular_velocity_rad_s[j]);
       force->AddAlreadyReserved(k.specific_force_m_s2[j]);
     }
-    temperature->AddAlreadyReserved(config_.temperature_c());
+    temperature->AddAlreadyReserved(ambient_c);
     if (t_ns % pose_period_ns_ != 0) continue;
     ++pose_count;
     for (int j = 0; j < 3; ++j) {
@@ -77,7 +92,7 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
         truth->add_angular_velocity_rad_s(k.angular_velocity_rad_s[j]);
         truth->add_specific_force_m_s2(k.specific_force_m_s2[j]);
       }
-      truth->add_temperature_c(config_.temperature_c());
+      truth->add_temperature_c(ambient_c);
     }
   }
   truth->set_pose_sample_count(pose_count);

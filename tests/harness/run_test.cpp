@@ -154,6 +154,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadScenario{"unknown_profile",
                     "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: static\ndevice:\n  profile: nosuch\n",
                     "7: device.profile: no profile 'nosuch'"},
+        BadScenario{"oven_too_hot",
+                    "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: static\nenvironment:\n  oven:\n    stages:\n"
+                    "      - {kind: ramp, target_c: 250}\ndevice:\n  profile: paper\n",
+                    "9: environment.oven.stages[0].target_c: must be in [-40, 100], got 250"},
+        BadScenario{"unknown_shape",
+                    "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: rotation\n  axis: z\n  shape: square\n"
+                    "  amplitude_deg: 60\n  frequency_hz: 1\ndevice:\n  profile: paper\n",
+                    "7: motion.shape: must be one of cycloidal, minimum_jerk, one_minus_cos, sine, got 'square'"},
         BadScenario{"negative_seed", "name: x\nduration_s: 4\nseed: -3\nmotion:\n  kind: static\ndevice:\n  profile: paper\n",
                     "3: seed: must be a non-negative integer"}),
     [](const auto& info) { return std::string(info.param.name); });

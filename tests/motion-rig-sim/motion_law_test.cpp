@@ -133,6 +133,21 @@ TEST(MotionLaw, StartTimeDelaysTheLaw) {
   EXPECT_NEAR(model.at(1.25).angular_velocity_rad_s.z(), 15 * kPi / 180 * 2 * kPi, 1e-12);
 }
 
+TEST(MotionLaw, EveryShapeStartsAndEndsStillAtTheStartPose) {
+  for (auto shape : {hil::v1::MOTION_SHAPE_ONE_MINUS_COS, hil::v1::MOTION_SHAPE_SINE, hil::v1::MOTION_SHAPE_CYCLOIDAL,
+                     hil::v1::MOTION_SHAPE_MINIMUM_JERK}) {
+    auto law = rotation(hil::v1::AXIS_Y, 30, 0.5, 1);
+    law.set_shape(shape);
+    const MotionLawModel model(law, kG);
+    for (double t : {0.0, 2.0, 3.0}) {
+      const Kinematics k = model.at(t);
+      EXPECT_NEAR(k.angular_velocity_rad_s.norm(), 0, 1e-12) << shape << " t=" << t;
+      EXPECT_NEAR(k.orientation.angularDistance(Eigen::Quaterniond::Identity()), 0, 1e-12) << shape << " t=" << t;
+    }
+    EXPECT_GT(model.at(0.5).angular_velocity_rad_s.norm(), 0.1) << shape;  // and moves in between
+  }
+}
+
 TEST(MotionLaw, BadParametersNameTheField) {
   auto law = rotation(hil::v1::AXIS_Z, 60, 1.0);
   law.set_frequency_hz(0);

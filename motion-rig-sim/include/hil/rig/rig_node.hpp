@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "hil/rig/motion_law.hpp"
+#include "hil/rig/oven.hpp"
 #include "hil/transport/node.hpp"
 
 namespace hil::rig {
@@ -25,6 +26,7 @@ class RigNode : public hil::transport::NodeHandler {
   std::optional<hil::transport::Link> device_link_;
   hil::v1::RigConfig config_;
   std::optional<MotionLawModel> law_;
+  std::optional<OvenProfile> oven_;  // the ambient, when the scenario drives one
   int64_t next_sample_ns_ = 0;
   int64_t pose_period_ns_ = 0;
   int64_t time_ns_ = 0;
