@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libssl-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi   # the firmware's Cortex-M4 build (scripts/build-firmware-target.sh)
+  librsvg2-bin                                # rsvg-convert: the PNG plots of `hil characterize`
 )
 
 missing=()

@@ -143,6 +143,13 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_range_max_unit(range_m_s2);
     c.set_noise_rms_unit(f.number("noise_rms_m_s2", 0, 1e3));
     c.set_offset_range_unit(f.number("offset_range_m_s2", 0, 100, 0.0));
+    c.set_cross_axis_range(f.number("cross_axis_range", 0, 0.2, 0.0));
+    c.set_position_error_range_m(f.number("position_error_range_mm", 0, 100, 0.0) * 1e-3);
+    if (f.has("position_mm")) {
+      const YAML::Node at = f.raw("position_mm");
+      if (!at.IsSequence() || at.size() != 3) f.fail(at, f.name("position_mm"), "must be [x, y, z] in mm");
+      for (size_t i = 0; i < 3; ++i) c.add_position_m(at[i].as<double>() * 1e-3);
+    }
   } else if (kind == "gyroscope") {
     c.set_kind(hil::v1::CHANNEL_KIND_GYROSCOPE);
     c.set_axis(parse_axis(f.choice("axis", {"x", "y", "z"})));
@@ -154,6 +161,9 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_offset_range_unit(f.number("offset_range_deg_s", 0, 1e3, 0.0) * kDegToRad);
     c.set_thermal_offset_range_unit_per_c(f.number("thermal_offset_range_deg_s_per_c", 0, 100, 0.0) * kDegToRad);
     c.set_thermal_drift_unit_per_c(f.number("thermal_drift_deg_s_per_c", -100, 100, 0.0) * kDegToRad);
+    c.set_thermal_drift_law(f.choice("thermal_drift_law", {"linear", "eq6"}, "linear") == "eq6"
+                                ? hil::v1::THERMAL_DRIFT_LAW_EQ6 : hil::v1::THERMAL_DRIFT_LAW_LINEAR);
+    c.set_cross_axis_range(f.number("cross_axis_range", 0, 0.2, 0.0));
   } else {
     c.set_kind(hil::v1::CHANNEL_KIND_THERMAL);
     c.set_sensitivity_v_per_unit(f.number("sensitivity_mv_per_k", 1e-6, 1e6) * 1e-3);

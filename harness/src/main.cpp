@@ -1,12 +1,17 @@
 // hil: the harness's command line.
 //   hil run SCENARIO [--out DIR] [--seed N] [--duration S] [--transport inproc|ipc|tcp] ...
+//   hil characterize [--profile NAME|PATH] [--out DIR] [--seed N] [--channels a,b] [--allan-duration S] [--force]
 // Exit codes: 0 run complete; 2 bad input (nothing written); 3 a node failed (the folder says where);
 // 4 any other error.
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include <csignal>
 #include <iostream>
+#include <sstream>
 
+#include "hil/harness/characterize.hpp"
 #include "hil/harness/config.hpp"
 #include "hil/harness/runner.hpp"
 #include "hil/transport/node.hpp"
@@ -19,6 +24,61 @@ constexpr int kExitOtherError = 4;
 constexpr int kExitInterrupted = 130;
 
 void on_interrupt(int) { hil::harness::request_stop(); }
+
+struct CharacterizeArgs {
+  std::string profile = "paper", out_dir, channels, profiles_dir;
+  uint64_t seed = 1;
+  std::optional<double> allan_duration_s;
+  bool force = false;
+};
+
+// `hil characterize`: the bench characterisation of the chains (docs/characterization.md). The folder is
+// written under a temporary name and renamed when complete, as `hil run` does.
+int run_characterize(const CharacterizeArgs& args) {
+  namespace fs = std::filesystem;
+  const bool is_path = args.profile.find('/') != std::string::npos || args.profile.ends_with(".yaml");
+  const fs::path profiles = args.profiles_dir.empty() ? hil::harness::default_profiles_dir() : fs::path(args.profiles_dir);
+  const fs::path profile_file = is_path ? fs::path(args.profile) : profiles / (args.profile + ".yaml");
+  if (!fs::exists(profile_file)) {
+    throw hil::harness::UsageError("--profile: no profile '" + args.profile + "' (looked for " + profile_file.string() + ")");
+  }
+  const hil::v1::DeviceProfile profile = hil::harness::load_profile(profile_file);
+
+  hil::harness::CharacterizeOptions options;
+  options.seed = args.seed;
+  std::stringstream names(args.channels);
+  for (std::string name; std::getline(names, name, ',');) {
+    if (name.empty()) throw hil::harness::UsageError("--channels: an empty channel name in '" + args.channels + "'");
+    options.channels.push_back(name);
+  }
+  if (args.allan_duration_s) {
+    if (!(*args.allan_duration_s >= 10 && *args.allan_duration_s <= 1e6)) {
+      throw hil::harness::UsageError("--allan-duration: must be in [10, 1e6] virtual seconds");
+    }
+    options.allan_duration_s = *args.allan_duration_s;
+  }
+  const fs::path final_dir = args.out_dir.empty() ? fs::path("runs") / ("characterize-" + profile.name()) : fs::path(args.out_dir);
+  if (fs::exists(final_dir) && !args.force) {
+    throw hil::harness::UsageError("output folder " + final_dir.string() + " exists: choose another --out or pass --force");
+  }
+  const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : fs::path(".");
+  fs::create_directories(parent);
+  const fs::path partial = parent / ("." + final_dir.filename().string() + ".partial-" + std::to_string(::getpid()));
+  fs::remove_all(partial);
+  fs::create_directories(partial);
+  options.out_dir = partial;
+  try {
+    const auto result = hil::harness::characterize(profile, options);
+    if (args.force) fs::remove_all(final_dir);
+    fs::rename(partial, final_dir);
+    std::cout << hil::harness::characterization_table(result) << "output: " << final_dir.string() << "\n";
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(partial, ignored);
+    throw;
+  }
+  return 0;
+}
 
 }  // namespace
 
@@ -48,10 +108,39 @@ int main(int argc, char** argv) {
   run->add_flag("--force", force, "replace the output folder if it exists");
   run->add_flag("--quiet", quiet, "print nothing on success");
 
+  CharacterizeArgs char_args;
+  CLI::App* characterize = app.add_subcommand(
+      "characterize", "bench characterisation of the analog chains: Bode sweep, static transfer, noise, Allan deviation");
+  characterize->add_option("--profile", char_args.profile, "device profile: a name (ideal, paper, worn) or a path (default paper)");
+  characterize->add_option("--out", char_args.out_dir, "output folder (default runs/characterize-<profile>)");
+  characterize->add_option("--seed", char_args.seed, "seed of the sensors' errors and of the noise (default 1)");
+  characterize->add_option("--channels", char_args.channels, "channels to characterise, e.g. gyro_x,acc_z (default all 7)");
+  characterize->add_option("--allan-duration", char_args.allan_duration_s, "virtual seconds of the static record (default 600)");
+  characterize->add_option("--profiles", char_args.profiles_dir, "folder of named device profiles");
+  characterize->add_flag("--force", char_args.force, "replace the output folder if it exists");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitBadInput;
+  }
+
+  if (characterize->parsed()) {
+    try {
+      return run_characterize(char_args);
+    } catch (const hil::harness::ConfigError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const hil::harness::UsageError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitOtherError;
+    }
   }
 
   try {

@@ -405,7 +405,7 @@ class TruthRecorder {
       csv_.add(std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0)) * kDeg);
       csv_.add(std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)) * kDeg);
       for (int a = 0; a < 3; ++a) csv_.add(batch.angular_velocity_rad_s(3 * k + a));
-      for (int a = 0; a < 3; ++a) csv_.add(batch.angular_acceleration_rad_s2(3 * p + a));
+      for (int a = 0; a < 3; ++a) csv_.add(batch.angular_acceleration_rad_s2(3 * k + a));
       for (int a = 0; a < 3; ++a) csv_.add(batch.specific_force_m_s2(3 * k + a));
       csv_.add(batch.temperature_c(k));
       csv_.end_row();
@@ -489,6 +489,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                          {"misalignment_rad", e.misalignment_rad()},
                          {"sensitive_axis", std::vector<double>(e.sensitive_axis().begin(), e.sensitive_axis().end())},
                          {"thermal_offset_unit_per_c", e.thermal_offset_unit_per_c()},
+                         {"cross_axis", std::vector<double>(e.cross_axis().begin(), e.cross_axis().end())},
+                         {"position_m", std::vector<double>(e.position_m().begin(), e.position_m().end())},
                          {"rng_stream", e.rng_stream()}});
       }
       summary["sensor_errors"] = drawn;

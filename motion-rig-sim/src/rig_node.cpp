@@ -63,7 +63,9 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   }
   auto* rate = inputs->mutable_angular_velocity_rad_s();
   auto* force = inputs->mutable_specific_force_m_s2();
+  auto* angular_acceleration = inputs->mutable_angular_acceleration_rad_s2();
   auto* temperature = inputs->mutable_temperature_c();
+  angular_acceleration->Reserve(static_cast<int>(3 * count));
   rate->Reserve(static_cast<int>(3 * count));
   force->Reserve(static_cast<int>(3 * count));
   temperature->Reserve(static_cast<int>(count));
@@ -75,14 +77,12 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
     for (int j = 0; j < 3; ++j) {
       rate->AddAlreadyReserved(k.angular_velocity_rad_s[j]);
       force->AddAlreadyReserved(k.specific_force_m_s2[j]);
+      angular_acceleration->AddAlreadyReserved(k.angular_acceleration_rad_s2[j]);
     }
     temperature->AddAlreadyReserved(ambient_c);
     if (t_ns % pose_period_ns_ != 0) continue;
     ++pose_count;
-    for (int j = 0; j < 3; ++j) {
-      truth->add_position_m(k.position_m[j]);
-      truth->add_angular_acceleration_rad_s2(k.angular_acceleration_rad_s2[j]);
-    }
+    for (int j = 0; j < 3; ++j) truth->add_position_m(k.position_m[j]);
     truth->add_orientation_wxyz(k.orientation.w());
     truth->add_orientation_wxyz(k.orientation.x());
     truth->add_orientation_wxyz(k.orientation.y());
@@ -91,6 +91,7 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
       for (int j = 0; j < 3; ++j) {
         truth->add_angular_velocity_rad_s(k.angular_velocity_rad_s[j]);
         truth->add_specific_force_m_s2(k.specific_force_m_s2[j]);
+        truth->add_angular_acceleration_rad_s2(k.angular_acceleration_rad_s2[j]);
       }
       truth->add_temperature_c(ambient_c);
     }

@@ -123,13 +123,23 @@ void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
     }
     unit_temperature_batch_[i] = unit_temperature_c_;
   }
-  const auto input_of = [this, &rig](size_t c, uint32_t i) {
+  const bool have_alpha = rig.angular_acceleration_rad_s2_size() == 3 * static_cast<int>(rig.sample_count());
+  const auto input_of = [this, &rig, have_alpha](size_t c, uint32_t i) {
     const int k = static_cast<int>(3 * i);
-    const bool gyro = profile_.channels(static_cast<int>(c)).kind() == hil::v1::CHANNEL_KIND_GYROSCOPE;
-    const auto& v = gyro ? rig.angular_velocity_rad_s() : rig.specific_force_m_s2();
+    const auto vec = [k](const google::protobuf::RepeatedField<double>& v) { return Eigen::Vector3d(v[k], v[k + 1], v[k + 2]); };
+    const auto& sensor = sensors_[c];
     const double t_c = unit_temperature_batch_[i];
-    chains_[c].set_sensor_offset_unit(sensors_[c].offset(t_c));
-    return sensors_[c].sensed(Eigen::Vector3d(v[k], v[k + 1], v[k + 2]), t_c);
+    chains_[c].set_sensor_offset_unit(sensor.offset(t_c));
+    switch (profile_.channels(static_cast<int>(c)).kind()) {
+      case hil::v1::CHANNEL_KIND_GYROSCOPE: return sensor.sensed(vec(rig.angular_velocity_rad_s()), t_c);
+      case hil::v1::CHANNEL_KIND_ACCELEROMETER: {
+        if (!sensor.has_lever_arm()) return sensor.sensed(vec(rig.specific_force_m_s2()), t_c);
+        if (!have_alpha) throw std::invalid_argument("device node: the rig's inputs lack the angular acceleration the lever arms need");
+        return sensor.sensed(sensor.at_position(vec(rig.specific_force_m_s2()), vec(rig.angular_velocity_rad_s()),
+                                                vec(rig.angular_acceleration_rad_s2())), t_c);
+      }
+      default: return sensor.sensed(Eigen::Vector3d::Zero(), t_c);
+    }
   };
   uint32_t first = 0;
   for (size_t c = 0; c < chains_.size(); ++c) {

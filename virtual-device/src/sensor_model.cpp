@@ -30,6 +30,11 @@ SensorModel::SensorModel(const hil::v1::AnalogChannel& channel, std::uint64_t se
   check(channel.sensitivity_error_range(), "sensitivity_error_range");
   check(channel.misalignment_range_rad(), "misalignment_range");
   check(channel.thermal_offset_range_unit_per_c(), "thermal_offset_range");
+  check(channel.cross_axis_range(), "cross_axis_range");
+  check(channel.position_error_range_m(), "position_error_range");
+  if (channel.position_m_size() != 0 && channel.position_m_size() != 3) {
+    throw std::invalid_argument(where + "position_m: must be [x, y, z]");
+  }
   if (channel.misalignment_range_rad() > 0.5) throw std::invalid_argument(where + "misalignment_range: must be <= 0.5 rad");
 
   const std::uint64_t stream = kSensorErrorStreamBase + channel.mux_input();
@@ -41,6 +46,9 @@ SensorModel::SensorModel(const hil::v1::AnalogChannel& channel, std::uint64_t se
   const double tilt = draw(channel.misalignment_range_rad());
   const double tilt_direction = 2.0 * 3.14159265358979323846 * rng.uniform();
   const double e0 = draw(channel.thermal_offset_range_unit_per_c());
+  const double k1 = draw(channel.cross_axis_range()), k2 = draw(channel.cross_axis_range());
+  Eigen::Vector3d position_error;
+  for (int i = 0; i < 3; ++i) position_error[i] = draw(channel.position_error_range_m());
 
   axis_ = nominal_axis(channel.axis());
   if (kind_ != hil::v1::CHANNEL_KIND_THERMAL) {
@@ -51,9 +59,22 @@ SensorModel::SensorModel(const hil::v1::AnalogChannel& channel, std::uint64_t se
     const Eigen::Vector3d towards = std::cos(tilt_direction) * u + std::sin(tilt_direction) * w;
     axis_ = std::cos(tilt) * axis_ + std::sin(tilt) * towards;
   }
+  // Cross-axis sensitivity to the two device axes perpendicular to the nominal one.
+  response_ = axis_;
+  if (kind_ != hil::v1::CHANNEL_KIND_THERMAL && (k1 != 0.0 || k2 != 0.0)) {
+    const Eigen::Vector3d nominal = nominal_axis(channel.axis());
+    const Eigen::Vector3d p1 = nominal.unitOrthogonal(), p2 = nominal.cross(p1);
+    response_ += k1 * p1 + k2 * p2;
+  }
+  position_m_.setZero();
+  if (kind_ == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
+    if (channel.position_m_size() == 3) position_m_ = {channel.position_m(0), channel.position_m(1), channel.position_m(2)};
+    position_m_ += position_error;
+  }
+  eq6_ = channel.thermal_drift_law() == hil::v1::THERMAL_DRIFT_LAW_EQ6;
   gain_ = 1.0 + gamma;
   if (!std::isfinite(channel.thermal_drift_unit_per_c())) throw std::invalid_argument(where + "thermal_drift: must be finite");
-  drift_unit_per_c_ = channel.thermal_drift_unit_per_c() + e0;
+  drift_unit_per_c_ = (eq6_ ? 0.0 : channel.thermal_drift_unit_per_c()) + e0;
 
   errors_.set_name(channel.name());
   errors_.set_offset_unit(offset);
@@ -62,6 +83,23 @@ SensorModel::SensorModel(const hil::v1::AnalogChannel& channel, std::uint64_t se
   for (int i = 0; i < 3; ++i) errors_.add_sensitive_axis(axis_[i]);
   errors_.set_thermal_offset_unit_per_c(e0);
   errors_.set_rng_stream(stream);
+  errors_.add_cross_axis(k1);
+  errors_.add_cross_axis(k2);
+  for (int i = 0; i < 3; ++i) errors_.add_position_m(position_m_[i]);
+}
+
+namespace {
+// ∫ TD dT of the paper's eq. 6 (TD in deg/s/°C, T in °C): F(T) = 0.1 T² + (0.002/3) T³ + 0.000003 T⁴ deg/s.
+double eq6_integral_deg_s(double t_c) { return t_c * t_c * (0.1 + t_c * (0.002 / 3.0 + t_c * 0.000003)); }
+}  // namespace
+
+double SensorModel::offset(double temperature_c) const {
+  double drift = drift_unit_per_c_ * (temperature_c - kThermalReferenceC);
+  if (eq6_) {
+    constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+    drift += (eq6_integral_deg_s(temperature_c) - eq6_integral_deg_s(kThermalReferenceC)) * kDegToRad;
+  }
+  return errors_.offset_unit() + drift;
 }
 
 }  // namespace hil::device
