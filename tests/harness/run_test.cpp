@@ -14,7 +14,7 @@ const std::string kDefault = "scenarios/rotation_60deg_1hz.yaml";
 
 // The firmware regression: SHA-256 of radio.bin for the default scenario and seed 1. A change here is a
 // change of what the firmware transmits: review it, then update this value (docs/testing.md).
-const std::string kGoldenRadioSha256 = "cad47e394fe0e62e4cc479973e45d30a24ecca46259001fa8a5898a0a2f380f8";
+const std::string kGoldenRadioSha256 = "9e759fa7562c826e9ed89e70ce3ee2ba4afc7b5a4eaff99729fe289a24f8c3d7";
 
 TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   const auto dir = scratch("e2e");

@@ -44,16 +44,21 @@ channels:
   # Accelerometers: 3 x mono-axial 3031 (EuroSensors) [II.A]; ±2 g part [datasheet class, PAPER_NOTES].
   # [assumption] 100 mV/g at the sensor output, so that ±2 g fills ±2 V of the ADC span after G = 10.
   # Random noise e_r = 1e-2 m/s² [II.E], read as RMS in the chain's band. Per-trial error ranges [II.E]:
-  # offset 0.5e-2 m/s², sensitivity error γ 2e-4, assembly orientation error α_e 0.06 deg.
+  # offset 0.5e-2 m/s², sensitivity error γ 2e-4, assembly orientation error α_e 0.06 deg, assembly
+  # position error p_e 0.5 mm [II.E]. Nominal positions at the device origin [assumption: the board
+  # layout of Fig. 3 gives no coordinates; the origin is the accelerometer tern]. Crosstalk absent [III.A].
   - {name: acc_x, kind: accelerometer, axis: x, mux_input: 0, sensitivity_mv_per_g: 100, null_v: 2.5,
      amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2,
-     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06}
+     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06,
+     position_error_range_mm: 0.5, position_mm: [0, 0, 0]}
   - {name: acc_y, kind: accelerometer, axis: y, mux_input: 1, sensitivity_mv_per_g: 100, null_v: 2.5,
      amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2,
-     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06}
+     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06,
+     position_error_range_mm: 0.5, position_mm: [0, 0, 0]}
   - {name: acc_z, kind: accelerometer, axis: z, mux_input: 2, sensitivity_mv_per_g: 100, null_v: 2.5,
      amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 1.0e-2,
-     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06}
+     offset_range_m_s2: 0.5e-2, sensitivity_error_range: 2.0e-4, misalignment_range_deg: 0.06,
+     position_error_range_mm: 0.5, position_mm: [0, 0, 0]}
   # Rate gyroscopes: 3 x Murata ENC-03J [II.A]: 0.67 mV/(deg/s), ±300 deg/s, null 1.35 V [datasheet].
   # Random error e_r = 0.1 deg/s [II.E]. The amplifier reference is the nominal null, trimmed by the DAC.
   # Per-trial error ranges [II.E]: γ 1e-3, thermal offset error e0 5 deg/s/°C, α_e 0.06 deg; nominal

@@ -49,13 +49,16 @@ channels:
   # offset 0.5e-2 m/s², sensitivity error γ 2e-4, assembly orientation error α_e 0.06 deg.
   - {name: acc_x, kind: accelerometer, axis: x, mux_input: 0, sensitivity_mv_per_g: 100, null_v: 2.5,
      amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 0.05,
-     offset_range_m_s2: 0.025, sensitivity_error_range: 0.001, misalignment_range_deg: 0.3}
+     offset_range_m_s2: 0.025, sensitivity_error_range: 0.001, misalignment_range_deg: 0.3,
+     position_error_range_mm: 2.5, position_mm: [0, 0, 0]}
   - {name: acc_y, kind: accelerometer, axis: y, mux_input: 1, sensitivity_mv_per_g: 100, null_v: 2.5,
      amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 0.05,
-     offset_range_m_s2: 0.025, sensitivity_error_range: 0.001, misalignment_range_deg: 0.3}
+     offset_range_m_s2: 0.025, sensitivity_error_range: 0.001, misalignment_range_deg: 0.3,
+     position_error_range_mm: 2.5, position_mm: [0, 0, 0]}
   - {name: acc_z, kind: accelerometer, axis: z, mux_input: 2, sensitivity_mv_per_g: 100, null_v: 2.5,
      amplifier_reference_v: 2.5, range_g: 2, noise_rms_m_s2: 0.05,
-     offset_range_m_s2: 0.025, sensitivity_error_range: 0.001, misalignment_range_deg: 0.3}
+     offset_range_m_s2: 0.025, sensitivity_error_range: 0.001, misalignment_range_deg: 0.3,
+     position_error_range_mm: 2.5, position_mm: [0, 0, 0]}
   # Rate gyroscopes: 3 x Murata ENC-03J [II.A]: 0.67 mV/(deg/s), ±300 deg/s, null 1.35 V [datasheet].
   # Random error e_r = 0.1 deg/s [II.E]. The amplifier reference is the nominal null, trimmed by the DAC.
   # Per-trial error ranges [II.E]: γ 1e-3, thermal offset error e0 5 deg/s/°C (away from 25 °C; the

@@ -95,3 +95,52 @@ TEST(SensorModel, NegativeRangeNamesTheField) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SensorModel, LeverArmAddsTheCentripetalAndTangentialTerms) {
+  hil::v1::AnalogChannel c;
+  c.set_name("acc_x");
+  c.set_kind(hil::v1::CHANNEL_KIND_ACCELEROMETER);
+  c.set_axis(hil::v1::AXIS_X);
+  for (double v : {0.02, 0.0, 0.0}) c.add_position_m(v);  // 2 cm out along x
+  const hil::device::SensorModel s(c, 1);
+  // A constant spin about z at ω: the centripetal term -ω² r points back to the axis.
+  const double omega = 3.0;
+  const Eigen::Vector3d f = s.at_position(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, omega), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(f.x(), -omega * omega * 0.02, 1e-15);
+  EXPECT_NEAR(s.sensed(f, 25.0), -omega * omega * 0.02, 1e-15);
+  // An angular acceleration about z adds the tangential α r along y.
+  const Eigen::Vector3d g = s.at_position(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 5.0));
+  EXPECT_NEAR(g.y(), 5.0 * 0.02, 1e-15);
+}
+
+TEST(SensorModel, CrossAxisSensitivityRespondsToPerpendicularInputs) {
+  hil::v1::AnalogChannel c;
+  c.set_name("gyro_z");
+  c.set_kind(hil::v1::CHANNEL_KIND_GYROSCOPE);
+  c.set_axis(hil::v1::AXIS_Z);
+  c.set_cross_axis_range(0.02);
+  const hil::device::SensorModel s(c, 4);
+  ASSERT_EQ(s.errors().cross_axis_size(), 2);
+  const double k1 = s.errors().cross_axis(0), k2 = s.errors().cross_axis(1);
+  EXPECT_LE(std::abs(k1), 0.02);
+  const double perpendicular = std::abs(s.sensed(Eigen::Vector3d(1, 0, 0), 25)) + std::abs(s.sensed(Eigen::Vector3d(0, 1, 0), 25));
+  EXPECT_NEAR(perpendicular, std::abs(k1) + std::abs(k2), 1e-12);
+}
+
+TEST(SensorModel, Eq6DriftLawGivesThePapersSlopeAt20C) {
+  hil::v1::AnalogChannel c;
+  c.set_name("gyro_x");
+  c.set_kind(hil::v1::CHANNEL_KIND_GYROSCOPE);
+  c.set_axis(hil::v1::AXIS_X);
+  c.set_thermal_drift_law(hil::v1::THERMAL_DRIFT_LAW_EQ6);
+  const hil::device::SensorModel s(c, 1);
+  EXPECT_EQ(s.offset(25.0), 0.0);
+  // d(offset)/dT at 20 °C: TD(20) = 4.9 deg/s/°C (III.B).
+  const double slope_deg_s = (s.offset(20.001) - s.offset(19.999)) / 0.002 * 180 / std::numbers::pi;
+  EXPECT_NEAR(slope_deg_s, 0.2 * 20 + 0.002 * 400 + 0.000012 * 8000, 1e-6);
+  EXPECT_NEAR(slope_deg_s, 4.9, 0.01);
+}
+
+}  // namespace
