@@ -40,44 +40,9 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The models alone: what the loop would cost if frames were free.
-double floor_seconds(const hil::harness::Scenario& scenario) {
-  const auto start = Clock::now();
-  hil::rig::RigNode rig;
-  hil::device::DeviceNode device;
-  hil::v1::Configure rig_config, device_config;
-  *rig_config.mutable_rig() = scenario.rig;
-  *device_config.mutable_device()->mutable_profile() = scenario.profile;
-  device_config.mutable_device()->set_seed(scenario.seed);
-  rig.configure(rig_config);
-  device.configure(device_config);
-  // The firmware's boot: the ADC timer at 200 Hz.
-  hil::v1::FirmwareOutput boot;
-  auto* adc = boot.add_adc_config();
-  adc->set_enabled(true);
-  adc->set_scan_period_ns(5'000'000);
-  const int64_t end_ns = static_cast<int64_t>(scenario.duration_s * 1e9);
-  uint64_t scans = 0;
-  for (int64_t t = 0; t < end_ns; t += scenario.quantum_ns) {
-    hil::v1::Frame step;
-    step.mutable_rig_step()->set_t_begin_ns(t);
-    step.mutable_rig_step()->set_t_end_ns(t + scenario.quantum_ns);
-    hil::v1::Frame truth = rig.step(step);
-    hil::v1::Frame device_step;
-    auto* d = device_step.mutable_device_step();
-    d->set_t_begin_ns(t);
-    d->set_t_end_ns(t + scenario.quantum_ns);
-    d->mutable_rig()->Swap(truth.mutable_rig_state());
-    if (t == 0) d->mutable_firmware()->CopyFrom(boot);
-    scans += static_cast<uint64_t>(device.step(device_step).device_output().scans_size());
-  }
-  if (scans == 0) throw std::runtime_error("floor: the device produced no scans");
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-// The device alone: its inputs computed beforehand, then only the device's steps timed. Returns CPU
-// seconds per device second.
-double device_cpu_per_second(const hil::harness::Scenario& scenario, const hil::v1::DeviceProfile& profile) {
+// The rig's truth of the whole scenario as the device's steps (inputs inline, the firmware's boot
+// starting the 200 Hz ADC timer in the first one).
+std::vector<hil::v1::Frame> device_steps(const hil::harness::Scenario& scenario) {
   hil::rig::RigNode rig;
   hil::v1::Configure rig_config;
   *rig_config.mutable_rig() = scenario.rig;
@@ -101,13 +66,34 @@ double device_cpu_per_second(const hil::harness::Scenario& scenario, const hil::
     }
     steps.push_back(std::move(device_step));
   }
+  return steps;
+}
+
+// Steps a device through `steps`; throws if it produced no scans (a broken benchmark, not a slow one).
+void run_device(const std::vector<hil::v1::Frame>& steps, const hil::v1::DeviceProfile& profile, uint64_t seed) {
   hil::device::DeviceNode device;
   hil::v1::Configure device_config;
   *device_config.mutable_device()->mutable_profile() = profile;
-  device_config.mutable_device()->set_seed(scenario.seed);
-  const double cpu0 = cpu_seconds();
+  device_config.mutable_device()->set_seed(seed);
   device.configure(device_config);
-  for (const auto& step : steps) device.step(step);
+  uint64_t scans = 0;
+  for (const auto& step : steps) scans += static_cast<uint64_t>(device.step(step).device_output().scans_size());
+  if (scans == 0) throw std::runtime_error("benchmark: the device produced no scans");
+}
+
+// The models alone (rig, then device): what the loop would cost if frames were free.
+double floor_seconds(const hil::harness::Scenario& scenario) {
+  const auto start = Clock::now();
+  run_device(device_steps(scenario), scenario.profile, scenario.seed);
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The device alone: its inputs computed beforehand, then only the device's steps timed. Returns CPU
+// seconds per device second.
+double device_cpu_per_second(const hil::harness::Scenario& scenario, const hil::v1::DeviceProfile& profile) {
+  const auto steps = device_steps(scenario);
+  const double cpu0 = cpu_seconds();
+  run_device(steps, profile, scenario.seed);
   return (cpu_seconds() - cpu0) / scenario.duration_s;
 }
 

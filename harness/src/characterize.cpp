@@ -2,6 +2,7 @@
 #include "hil/harness/characterize.hpp"
 
 #include "hil/device/adc_errors.hpp"
+#include "hil/harness/svg_plot.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -345,22 +346,6 @@ struct XyPanel {
   std::vector<XySeries> series;
 };
 
-std::string escape_xml(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
-
-std::string short_number(double x) {
-  std::ostringstream s;
-  s << std::setprecision(4) << x;
-  return s.str();
-}
 
 void write_xy_svg(const std::filesystem::path& file, const std::string& title, const std::vector<XyPanel>& panels) {
   constexpr double kWidth = 900, kPanelHeight = 220, kLeft = 80, kRight = 20, kTop = 40, kGap = 92;
@@ -369,7 +354,7 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
       << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='22' font-size='15'>" << escape_xml(title) << "</text>\n";
+      << "<text x='" << kLeft << "' y='22' font-size='15'>" << svg_escape(title) << "</text>\n";
   for (size_t p = 0; p < panels.size(); ++p) {
     const auto& panel = panels[p];
     const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;
@@ -393,7 +378,7 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
     const auto py = [&](double y) { return y_top + (y1 - (panel.log_y ? std::log10(y) : y)) / (y1 - y0) * kPanelHeight; };
     svg << "<rect x='" << kLeft << "' y='" << y_top << "' width='" << plot_w << "' height='" << kPanelHeight
         << "' fill='none' stroke='#888'/>\n";
-    svg << "<text x='" << kLeft << "' y='" << y_top - 6 << "'>" << escape_xml(panel.title) << "</text>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top - 6 << "'>" << svg_escape(panel.title) << "</text>\n";
     // Ticks: decades on a log axis, five divisions on a linear one.
     const auto ticks = [](double lo, double hi, bool log) {
       std::vector<double> t;
@@ -412,19 +397,19 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
       const double x = kLeft + (tx - x0) / (x1 - x0) * plot_w;
       svg << "<line x1='" << x << "' y1='" << y_top << "' x2='" << x << "' y2='" << y_top + kPanelHeight
           << "' stroke='#eee'/>\n<text x='" << x << "' y='" << y_top + kPanelHeight + 14 << "' text-anchor='middle'>"
-          << short_number(panel.log_x ? std::pow(10.0, tx) : tx) << "</text>\n";
+          << svg_number(panel.log_x ? std::pow(10.0, tx) : tx) << "</text>\n";
     }
     for (double ty : ticks(y0, y1, panel.log_y)) {
       const double y = y_top + (y1 - ty) / (y1 - y0) * kPanelHeight;
       svg << "<line x1='" << kLeft << "' y1='" << y << "' x2='" << kLeft + plot_w << "' y2='" << y
           << "' stroke='#eee'/>\n<text x='" << kLeft - 6 << "' y='" << y + 4 << "' text-anchor='end'>"
-          << short_number(panel.log_y ? std::pow(10.0, ty) : ty) << "</text>\n";
+          << svg_number(panel.log_y ? std::pow(10.0, ty) : ty) << "</text>\n";
     }
     svg << "<text x='" << kLeft + plot_w << "' y='" << y_top + kPanelHeight + 30 << "' text-anchor='end'>"
-        << escape_xml(panel.x_label) << "</text>\n";
+        << svg_escape(panel.x_label) << "</text>\n";
     double legend_x = kLeft + 8, legend_y = y_top + kPanelHeight + 44;
     for (const auto& s : panel.series) {
-      svg << "<text x='" << legend_x << "' y='" << legend_y << "' fill='" << s.colour << "'>" << escape_xml(s.label) << "</text>\n";
+      svg << "<text x='" << legend_x << "' y='" << legend_y << "' fill='" << s.colour << "'>" << svg_escape(s.label) << "</text>\n";
       legend_x += 7.0 * static_cast<double>(s.label.size()) + 18;
       if (legend_x > kWidth - 200) legend_x = kLeft + 8, legend_y += 15;
       if (s.markers) {
@@ -1084,7 +1069,7 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
       if (!paper.x.empty()) p.series.push_back(paper);
       panels.push_back(std::move(p));
     }
-    write_xy_svg(dir / "allan.svg", "Allan deviation of a " + short_number(options.allan_duration_s) + " s static record, profile " +
+    write_xy_svg(dir / "allan.svg", "Allan deviation of a " + svg_number(options.allan_duration_s) + " s static record, profile " +
                                         profile.name(), panels);
     svg_to_png(*rsvg, dir / "allan.svg", dir / "allan.png");
   }

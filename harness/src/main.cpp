@@ -25,6 +25,26 @@ constexpr int kExitInterrupted = 130;
 
 void on_interrupt(int) { hil::harness::request_stop(); }
 
+// Runs a command's body and maps what went wrong to the exit codes above, with the message on stderr.
+template <typename Body>
+int with_exit_codes(Body body) {
+  try {
+    return body();
+  } catch (const hil::harness::ConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const hil::harness::UsageError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitOtherError;
+  }
+}
+
 struct CharacterizeArgs {
   std::string profile = "paper", out_dir, channels, profiles_dir;
   uint64_t seed = 1;
@@ -125,25 +145,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kExitBadInput;
   }
 
-  if (characterize->parsed()) {
-    try {
-      return run_characterize(char_args);
-    } catch (const hil::harness::ConfigError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const hil::harness::UsageError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitOtherError;
-    }
-  }
+  if (characterize->parsed()) return with_exit_codes([&] { return run_characterize(char_args); });
 
-  try {
+  return with_exit_codes([&]() -> int {
     hil::harness::Scenario scenario = hil::harness::load_scenario(
         scenario_file, profiles_dir.empty() ? hil::harness::default_profiles_dir() : std::filesystem::path(profiles_dir));
     if (seed) scenario.seed = *seed;
@@ -187,17 +191,5 @@ int main(int argc, char** argv) {
       std::cerr << "partial results: " << options.out_dir.string() << " (summary.json has status \"failed\")\n";
       return kExitNodeFailure;
     }
-  } catch (const hil::harness::ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const hil::harness::UsageError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitOtherError;
-  }
+  });
 }

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kWidth = 900, kPanelHeight = 150, kLeft = 70, kRight = 20, kTop = 40, kGap = 45;
 
-std::string escape(const std::string& text) {
+}  // namespace
+
+std::string svg_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     if (c == '<') out += "&lt;";
@@ -25,13 +27,11 @@ std::string escape(const std::string& text) {
   return out;
 }
 
-std::string number(double x) {
+std::string svg_number(double x) {
   std::ostringstream s;
   s << std::setprecision(4) << x;
   return s.str();
 }
-
-}  // namespace
 
 void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels) {
   double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
@@ -48,7 +48,7 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
       << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='22' font-size='15'>" << escape(title) << "</text>\n";
+      << "<text x='" << kLeft << "' y='22' font-size='15'>" << svg_escape(title) << "</text>\n";
   for (size_t p = 0; p < panels.size(); ++p) {
     const auto& panel = panels[p];
     const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;
@@ -72,17 +72,17 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
     auto y_of = [&](double v) { return y_top + (hi - v) / (hi - lo) * kPanelHeight; };
     svg << "<rect x='" << kLeft << "' y='" << y_top << "' width='" << plot_w << "' height='" << kPanelHeight
         << "' fill='none' stroke='#888'/>\n";
-    svg << "<text x='" << kLeft << "' y='" << y_top - 4 << "'>" << escape(panel.title) << "</text>\n";
-    svg << "<text x='" << kLeft - 6 << "' y='" << y_top + 10 << "' text-anchor='end'>" << number(hi) << "</text>\n";
-    svg << "<text x='" << kLeft - 6 << "' y='" << y_top + kPanelHeight << "' text-anchor='end'>" << number(lo)
+    svg << "<text x='" << kLeft << "' y='" << y_top - 4 << "'>" << svg_escape(panel.title) << "</text>\n";
+    svg << "<text x='" << kLeft - 6 << "' y='" << y_top + 10 << "' text-anchor='end'>" << svg_number(hi) << "</text>\n";
+    svg << "<text x='" << kLeft - 6 << "' y='" << y_top + kPanelHeight << "' text-anchor='end'>" << svg_number(lo)
         << "</text>\n";
-    svg << "<text x='" << kLeft << "' y='" << y_top + kPanelHeight + 14 << "'>" << number(t0) << " s</text>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top + kPanelHeight + 14 << "'>" << svg_number(t0) << " s</text>\n";
     svg << "<text x='" << kLeft + plot_w << "' y='" << y_top + kPanelHeight + 14 << "' text-anchor='end'>"
-        << number(t1) << " s</text>\n";
+        << svg_number(t1) << " s</text>\n";
     double legend_x = kLeft + plot_w;
     for (auto it = panel.series.rbegin(); it != panel.series.rend(); ++it) {
       svg << "<text x='" << legend_x << "' y='" << y_top - 4 << "' text-anchor='end' fill='" << it->colour << "'>"
-          << escape(it->label) << "</text>\n";
+          << svg_escape(it->label) << "</text>\n";
       legend_x -= 6.6 * static_cast<double>(it->label.size()) + 20;
     }
     for (const auto& s : panel.series) {

@@ -19,6 +19,10 @@ struct PlotPanel {
   std::vector<PlotSeries> series;
 };
 
+// Text made safe for SVG (&, <, >), and a number as a short axis label (4 significant digits).
+std::string svg_escape(const std::string& text);
+std::string svg_number(double x);
+
 // Stacked panels sharing the time axis. Long series are thinned to about one point per pixel column.
 void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels);
 
