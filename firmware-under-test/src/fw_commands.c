@@ -3,30 +3,12 @@
 #include "fw_assert.h"
 #include "fw_crc16.h"
 #include "fw_error.h"
+#include "fw_le.h"
 #include "fw_packet.h"
 
 _Static_assert(FW_CMD_MAX_PAYLOAD_BYTES <= 255u, "the length field is one byte");
 _Static_assert(FW_PACKET_BYTES(FW_ACK_MAX_PAYLOAD_BYTES) <= FW_PACKET_MAX_BYTES, "an ack fits a packet");
 _Static_assert(FW_CMD_NVM_AREA_BYTES <= 65535u, "NVM offsets are uint16");
-
-static void put_u16_le(uint8_t *out, uint16_t value)
-{
-    out[0] = (uint8_t)(value & 0xFFu);
-    out[1] = (uint8_t)(value >> 8);
-}
-
-static void put_u32_le(uint8_t *out, uint32_t value)
-{
-    out[0] = (uint8_t)(value & 0xFFu);
-    out[1] = (uint8_t)((value >> 8) & 0xFFu);
-    out[2] = (uint8_t)((value >> 16) & 0xFFu);
-    out[3] = (uint8_t)(value >> 24);
-}
-
-static uint16_t get_u16_le(const uint8_t *in)
-{
-    return (uint16_t)(in[0] | (in[1] << 8));
-}
 
 void fw_cmd_parser_reset(fw_cmd_parser_t *parser)
 {
@@ -73,7 +55,7 @@ static uint8_t decode(const uint8_t *payload, size_t len, fw_command_t *command)
         if (len != 2u) {
             return FW_ACK_BAD_LENGTH;
         }
-        command->scan_period_us = get_u16_le(payload);
+        command->scan_period_us = fw_get_u16_le(payload);
         return command->scan_period_us >= FW_CMD_MIN_SCAN_PERIOD_US &&
                        command->scan_period_us <= FW_CMD_MAX_SCAN_PERIOD_US
                    ? FW_ACK_OK
@@ -82,7 +64,7 @@ static uint8_t decode(const uint8_t *payload, size_t len, fw_command_t *command)
         if (len != 3u) {
             return FW_ACK_BAD_LENGTH;
         }
-        command->nvm_offset = get_u16_le(payload);
+        command->nvm_offset = fw_get_u16_le(payload);
         command->nvm_length = payload[2];
         return command->nvm_length >= 1u && command->nvm_length <= FW_CMD_NVM_BLOCK_MAX &&
                        (uint32_t)command->nvm_offset + command->nvm_length <= FW_CMD_NVM_AREA_BYTES
@@ -92,7 +74,7 @@ static uint8_t decode(const uint8_t *payload, size_t len, fw_command_t *command)
         if (len < 3u || len > 2u + FW_CMD_NVM_BLOCK_MAX) {
             return FW_ACK_BAD_LENGTH;
         }
-        command->nvm_offset = get_u16_le(payload);
+        command->nvm_offset = fw_get_u16_le(payload);
         command->nvm_length = (uint8_t)(len - 2u);
         for (size_t i = 0; i < command->nvm_length; ++i) {
             command->nvm_data[i] = payload[2u + i];
@@ -157,14 +139,14 @@ bool fw_cmd_parser_poll(fw_cmd_parser_t *parser, fw_command_t *command)
             return false;
         }
         uint16_t crc = fw_crc16(&parser->bytes[2], FW_CMD_HEADER_BYTES - 2u + payload_bytes);
-        if (crc != get_u16_le(&parser->bytes[FW_CMD_HEADER_BYTES + payload_bytes])) {
+        if (crc != fw_get_u16_le(&parser->bytes[FW_CMD_HEADER_BYTES + payload_bytes])) {
             ++parser->counters.crc_rejected;
             skip(parser, 1u);
             continue;
         }
         fw_command_t decoded = {0};
         decoded.type = (uint8_t)(parser->bytes[2] & 0x0Fu);
-        decoded.sequence = get_u16_le(&parser->bytes[4]);
+        decoded.sequence = fw_get_u16_le(&parser->bytes[4]);
         decoded.status = decode(&parser->bytes[FW_CMD_HEADER_BYTES], payload_bytes, &decoded);
         count_status(&parser->counters, decoded.status);
         *command = decoded;
@@ -203,17 +185,17 @@ int fw_cmd_build(uint8_t *packet, size_t capacity, const fw_command_t *command, 
     size_t natural = 0;
     switch (command->type) {
     case FW_CMD_SET_SCAN_PERIOD:
-        put_u16_le(payload, command->scan_period_us);
+        fw_put_u16_le(payload, command->scan_period_us);
         natural = 2u;
         break;
     case FW_CMD_READ_NVM:
-        put_u16_le(payload, command->nvm_offset);
+        fw_put_u16_le(payload, command->nvm_offset);
         payload[2] = command->nvm_length;
         natural = 3u;
         break;
     case FW_CMD_WRITE_NVM: {
         size_t n = command->nvm_length <= FW_CMD_NVM_BLOCK_MAX ? command->nvm_length : FW_CMD_NVM_BLOCK_MAX;
-        put_u16_le(payload, command->nvm_offset);
+        fw_put_u16_le(payload, command->nvm_offset);
         for (size_t i = 0; i < n; ++i) {
             payload[2u + i] = command->nvm_data[i];
         }
@@ -235,11 +217,11 @@ int fw_cmd_build(uint8_t *packet, size_t capacity, const fw_command_t *command, 
     packet[1] = FW_CMD_SYNC_BYTE_1;
     packet[2] = (uint8_t)((FW_CMD_FORMAT_VERSION << 4) | command->type);
     packet[3] = (uint8_t)payload_bytes;
-    put_u16_le(&packet[4], command->sequence);
+    fw_put_u16_le(&packet[4], command->sequence);
     for (size_t i = 0; i < payload_bytes; ++i) {
         packet[FW_CMD_HEADER_BYTES + i] = payload[i];
     }
-    put_u16_le(&packet[FW_CMD_HEADER_BYTES + payload_bytes],
+    fw_put_u16_le(&packet[FW_CMD_HEADER_BYTES + payload_bytes],
                fw_crc16(&packet[2], FW_CMD_HEADER_BYTES - 2u + payload_bytes));
     return (int)FW_CMD_BYTES(payload_bytes);
 }
@@ -261,19 +243,19 @@ int fw_ack_build(uint8_t *packet, size_t capacity, uint16_t sequence, uint32_t d
     packet[1] = FW_PACKET_SYNC_BYTE_1;
     packet[2] = (uint8_t)((FW_PACKET_FORMAT_VERSION << 4) | FW_PACKET_TYPE_ACK);
     packet[3] = (uint8_t)payload_bytes;
-    put_u16_le(&packet[4], sequence);
-    put_u32_le(&packet[6], device_time_us);
+    fw_put_u16_le(&packet[4], sequence);
+    fw_put_u32_le(&packet[6], device_time_us);
     uint8_t *payload = &packet[FW_PACKET_HEADER_BYTES];
-    put_u16_le(&payload[0], ack->command_sequence);
+    fw_put_u16_le(&payload[0], ack->command_sequence);
     payload[2] = ack->command_type;
     payload[3] = ack->status;
     if (ack->data_length > 0u) {
-        put_u16_le(&payload[4], ack->nvm_offset);
+        fw_put_u16_le(&payload[4], ack->nvm_offset);
         for (size_t i = 0; i < ack->data_length; ++i) {
             payload[6u + i] = ack->data[i];
         }
     }
-    put_u16_le(&packet[FW_PACKET_HEADER_BYTES + payload_bytes],
+    fw_put_u16_le(&packet[FW_PACKET_HEADER_BYTES + payload_bytes],
                fw_crc16(&packet[2], FW_PACKET_HEADER_BYTES - 2u + payload_bytes));
     return (int)FW_PACKET_BYTES(payload_bytes);
 }

@@ -2,20 +2,7 @@
 
 #include "fw_crc16.h"
 #include "fw_error.h"
-
-static void put_u16_le(uint8_t *out, uint16_t value)
-{
-    out[0] = (uint8_t)(value & 0xFFu);
-    out[1] = (uint8_t)(value >> 8);
-}
-
-static void put_u32_le(uint8_t *out, uint32_t value)
-{
-    out[0] = (uint8_t)(value & 0xFFu);
-    out[1] = (uint8_t)((value >> 8) & 0xFFu);
-    out[2] = (uint8_t)((value >> 16) & 0xFFu);
-    out[3] = (uint8_t)(value >> 24);
-}
+#include "fw_le.h"
 
 static void put_header(uint8_t *packet, uint8_t type, uint8_t payload_bytes, uint16_t sequence,
                        uint32_t device_time_us)
@@ -24,15 +11,15 @@ static void put_header(uint8_t *packet, uint8_t type, uint8_t payload_bytes, uin
     packet[1] = FW_PACKET_SYNC_BYTE_1;
     packet[2] = (uint8_t)((FW_PACKET_FORMAT_VERSION << 4) | type);
     packet[3] = payload_bytes;
-    put_u16_le(&packet[4], sequence);
-    put_u32_le(&packet[6], device_time_us);
+    fw_put_u16_le(&packet[4], sequence);
+    fw_put_u32_le(&packet[6], device_time_us);
 }
 
 /* The CRC covers version/type through the end of the payload: everything but sync and CRC. */
 static int put_crc(uint8_t *packet, size_t payload_bytes)
 {
     size_t covered = FW_PACKET_HEADER_BYTES - 2u + payload_bytes;
-    put_u16_le(&packet[FW_PACKET_HEADER_BYTES + payload_bytes], fw_crc16(&packet[2], covered));
+    fw_put_u16_le(&packet[FW_PACKET_HEADER_BYTES + payload_bytes], fw_crc16(&packet[2], covered));
     return (int)FW_PACKET_BYTES(payload_bytes);
 }
 
@@ -51,7 +38,7 @@ int fw_packet_build_samples(uint8_t *packet, size_t packet_capacity, uint16_t se
 
     uint8_t *payload = &packet[FW_PACKET_HEADER_BYTES];
     payload[0] = (uint8_t)scan_count;
-    put_u16_le(&payload[1], scan_period_us);
+    fw_put_u16_le(&payload[1], scan_period_us);
     uint8_t *packed = &payload[3];
     size_t code_index = 0;
     for (size_t scan = 0; scan < scan_count; ++scan) {
@@ -74,11 +61,11 @@ int fw_packet_build_status(uint8_t *packet, size_t packet_capacity, uint16_t seq
     put_header(packet, FW_PACKET_TYPE_STATUS, (uint8_t)FW_STATUS_PAYLOAD_BYTES, sequence, device_time_us);
 
     uint8_t *payload = &packet[FW_PACKET_HEADER_BYTES];
-    put_u32_le(&payload[0], status->packets_sent);
-    put_u32_le(&payload[4], status->tx_overflows);
-    put_u32_le(&payload[8], status->adc_overruns);
-    put_u16_le(&payload[12], status->fault_flags);
-    put_u16_le(&payload[14], status->last_temperature_code);
+    fw_put_u32_le(&payload[0], status->packets_sent);
+    fw_put_u32_le(&payload[4], status->tx_overflows);
+    fw_put_u32_le(&payload[8], status->adc_overruns);
+    fw_put_u16_le(&payload[12], status->fault_flags);
+    fw_put_u16_le(&payload[14], status->last_temperature_code);
     payload[16] = status->version_major;
     payload[17] = status->version_minor;
     return put_crc(packet, FW_STATUS_PAYLOAD_BYTES);
