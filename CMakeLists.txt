@@ -30,6 +30,7 @@ enable_testing()
 
 add_subdirectory(proto)
 add_subdirectory(harness/transport)
+add_subdirectory(harness/reconstruction)
 add_subdirectory(motion-rig-sim)
 add_subdirectory(virtual-device)
 add_subdirectory(firmware-under-test)

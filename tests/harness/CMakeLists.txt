@@ -6,3 +6,4 @@ hil_add_test(characterize_test SOURCES characterize_test.cpp LIBS hil_harness TI
 # These run build/bin/hil as a user would, over real processes.
 hil_add_test(run_test SOURCES run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(run_test hil)
+add_subdirectory(reconstruction)

@@ -1,0 +1,11 @@
+# hil_reconstruction: the PC side's science (paper section II.A and II.D): least-squares calibration,
+# orientation by eq. 1 with CVODE, double integration by adaptive Gauss-Lobatto quadrature, nautical angles.
+add_library(hil_reconstruction STATIC
+  src/calibration_fit.cpp
+  src/nautical.cpp
+  src/reconstruction.cpp
+  src/sample_interpolation.cpp)
+target_include_directories(hil_reconstruction PUBLIC include)
+target_link_libraries(hil_reconstruction
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunnonlinsolfixedpoint_shared)

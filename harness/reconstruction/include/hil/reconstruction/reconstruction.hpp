@@ -1,0 +1,68 @@
+// Position and orientation from calibrated inertial signals (paper section II.A):
+//   1. orientation R (device → world) from eq. 1, dR/dt = R·[ω]ₓ, integrated by SUNDIALS CVODE (Adams,
+//      fixed-point iteration: the system is not stiff) at a tight tolerance, stopping at every sample
+//      instant so that no step straddles a kink of the interpolated ω;
+//   2. a = R·a′ + g_world (eq. 3, with g_world = (0, 0, −g): at rest a′ = (0, 0, g) in a level device);
+//   3. velocity and position by adaptive Gauss-Lobatto quadrature (the paper's quadl) of a over each CVODE
+//      step, with R between steps from CVODE's own dense output:
+//        v(β) = v(α) + ∫ₐᵝ a(s) ds,   p(β) = p(α) + v(α)·(β − α) + ∫ₐᵝ (β − s)·a(s) ds.
+// ω(t) and a′(t) between samples come from one SampleInterpolant each (cubic spline by default).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "hil/reconstruction/lobatto.hpp"
+#include "hil/reconstruction/nautical.hpp"
+#include "hil/reconstruction/sample_interpolation.hpp"
+
+namespace hil::reconstruction {
+
+// Calibrated signals in the device frame at the device's sample instants.
+struct ImuRecord {
+  std::vector<double> t_s;
+  std::vector<Eigen::Vector3d> angular_velocity_rad_s;
+  std::vector<Eigen::Vector3d> specific_force_m_s2;
+};
+
+struct InitialState {
+  double t_s = 0;
+  Eigen::Matrix3d orientation = Eigen::Matrix3d::Identity();  // device → world
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+};
+
+struct ReconstructionOptions {
+  Interpolation interpolation = Interpolation::cubic_spline;
+  double relative_tolerance = 1e-12;  // CVODE, eq. 1
+  double absolute_tolerance = 1e-14;  // CVODE, on each entry of R
+  long max_steps_per_sample = 100'000;
+  LobattoOptions quadrature;          // 1e-9 absolute, as the paper's quadl
+  double gravity_m_s2 = 9.80665;
+};
+
+struct PoseSample {
+  double t_s = 0;
+  Eigen::Matrix3d orientation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();
+  NauticalAngles angles;
+};
+
+struct ReconstructionStats {
+  long solver_steps = 0;
+  long solver_rhs_evaluations = 0;
+  long quadrature_evaluations = 0;
+  double max_orthogonality_error = 0;  // max over the samples of ‖RᵀR − I‖∞ (eq. 1 does not enforce it)
+};
+
+struct Trajectory {
+  std::vector<PoseSample> samples;  // at initial.t_s, then at every record instant after it
+  ReconstructionStats stats;
+};
+
+// Throws std::invalid_argument for an empty or inconsistent record, std::runtime_error if the solver fails.
+Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, const ReconstructionOptions& options = {});
+
+}  // namespace hil::reconstruction

@@ -1,0 +1,43 @@
+// Interpolation of a vector-valued signal known only at its sample instants (the device's ω and a′).
+//
+// Between samples the reconstruction needs ω(t) and a′(t) at whatever instants the integrator asks for.
+// At the device's 200 Hz a 1-Hz motion has 200 samples per period, and the interpolation error, not the
+// integrator's order, sets the floor: linear interpolation errs by h²/8·|ẍ| (about 4e-4 rad/s on the
+// paper's rotation), the not-a-knot cubic spline by (5/384)·h⁴·|x⁗| (about 4e-8 rad/s). The spline is the
+// default; linear and zero-order hold stay as options to measure that difference (docs/reconstruction.md).
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace hil::reconstruction {
+
+enum class Interpolation { zero_order_hold, linear, cubic_spline };
+
+class SampleInterpolant {
+ public:
+  // t_s strictly increasing, values[i] at t_s[i]; at least one sample. Throws std::invalid_argument.
+  // Cubic spline with fewer than 4 samples falls back to linear.
+  SampleInterpolant(std::vector<double> t_s, std::vector<Eigen::Vector3d> values, Interpolation kind);
+
+  // The value at t; outside [t_first, t_last] the end values are held (the signal is not extrapolated).
+  Eigen::Vector3d at(double t_s) const;
+
+  double t_first_s() const { return t_.front(); }
+  double t_last_s() const { return t_.back(); }
+  Interpolation kind() const { return kind_; }
+
+ private:
+  std::size_t interval_of(double t_s) const;
+
+  std::vector<double> t_;
+  std::vector<Eigen::Vector3d> y_;
+  std::vector<Eigen::Vector3d> slope_;  // dy/dt at each knot (cubic spline only)
+  Interpolation kind_;
+  mutable std::size_t last_interval_ = 0;  // integrators ask for nearby instants: start the search here
+};
+
+}  // namespace hil::reconstruction

@@ -1,0 +1,98 @@
+#include "hil/reconstruction/sample_interpolation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace hil::reconstruction {
+namespace {
+
+// Knot slopes of the not-a-knot cubic spline (third derivative continuous across the second and the
+// second-to-last knot), from the tridiagonal system in slopes; solved by the Thomas algorithm.
+std::vector<Eigen::Vector3d> not_a_knot_slopes(const std::vector<double>& x, const std::vector<Eigen::Vector3d>& y) {
+  const std::size_t n = x.size();
+  std::vector<double> h(n - 1);
+  std::vector<Eigen::Vector3d> delta(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    h[i] = x[i + 1] - x[i];
+    delta[i] = (y[i + 1] - y[i]) / h[i];
+  }
+  std::vector<double> lower(n, 0.0), diag(n, 0.0), upper(n, 0.0);
+  std::vector<Eigen::Vector3d> rhs(n, Eigen::Vector3d::Zero());
+  diag[0] = h[1];
+  upper[0] = h[0] + h[1];
+  rhs[0] = ((h[0] + 2.0 * upper[0]) * h[1] * delta[0] + h[0] * h[0] * delta[1]) / upper[0];
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    lower[i] = h[i];
+    diag[i] = 2.0 * (h[i - 1] + h[i]);
+    upper[i] = h[i - 1];
+    rhs[i] = 3.0 * (h[i] * delta[i - 1] + h[i - 1] * delta[i]);
+  }
+  const double end_sum = h[n - 2] + h[n - 3];
+  lower[n - 1] = end_sum;
+  diag[n - 1] = h[n - 3];
+  rhs[n - 1] = (h[n - 2] * h[n - 2] * delta[n - 3] + (2.0 * end_sum + h[n - 2]) * h[n - 3] * delta[n - 2]) / end_sum;
+  // Forward elimination, back substitution.
+  for (std::size_t i = 1; i < n; ++i) {
+    const double m = lower[i] / diag[i - 1];
+    diag[i] -= m * upper[i - 1];
+    rhs[i] -= m * rhs[i - 1];
+  }
+  std::vector<Eigen::Vector3d> slope(n);
+  slope[n - 1] = rhs[n - 1] / diag[n - 1];
+  for (std::size_t i = n - 1; i-- > 0;) slope[i] = (rhs[i] - upper[i] * slope[i + 1]) / diag[i];
+  return slope;
+}
+
+}  // namespace
+
+SampleInterpolant::SampleInterpolant(std::vector<double> t_s, std::vector<Eigen::Vector3d> values,
+                                     Interpolation kind)
+    : t_(std::move(t_s)), y_(std::move(values)), kind_(kind) {
+  if (t_.empty()) throw std::invalid_argument("interpolation: no samples");
+  if (t_.size() != y_.size()) throw std::invalid_argument("interpolation: times and values differ in count");
+  for (std::size_t i = 0; i < t_.size(); ++i) {
+    if (!std::isfinite(t_[i]) || !y_[i].allFinite()) {
+      throw std::invalid_argument("interpolation: sample " + std::to_string(i) + " is not finite");
+    }
+    if (i > 0 && !(t_[i] > t_[i - 1])) {
+      throw std::invalid_argument("interpolation: sample times must increase (sample " + std::to_string(i) + ")");
+    }
+  }
+  if (kind_ == Interpolation::cubic_spline && t_.size() < 4) kind_ = Interpolation::linear;
+  if (kind_ == Interpolation::cubic_spline) slope_ = not_a_knot_slopes(t_, y_);
+}
+
+std::size_t SampleInterpolant::interval_of(double t_s) const {
+  // The interval i with t_[i] <= t < t_[i+1]; callers have clamped t to [t_first, t_last].
+  std::size_t i = std::min(last_interval_, t_.size() - 2);
+  if (t_[i] <= t_s && t_s < t_[i + 1]) return i;
+  if (i + 2 < t_.size() && t_[i + 1] <= t_s && t_s < t_[i + 2]) return last_interval_ = i + 1;
+  const auto it = std::upper_bound(t_.begin(), t_.end(), t_s);
+  i = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - t_.begin()) - 1));
+  return last_interval_ = std::min(i, t_.size() - 2);
+}
+
+Eigen::Vector3d SampleInterpolant::at(double t_s) const {
+  if (t_.size() == 1 || t_s <= t_.front()) return y_.front();
+  if (t_s >= t_.back()) return y_.back();
+  const std::size_t i = interval_of(t_s);
+  const double h = t_[i + 1] - t_[i];
+  const double u = (t_s - t_[i]) / h;
+  switch (kind_) {
+    case Interpolation::zero_order_hold:
+      return y_[i];
+    case Interpolation::linear:
+      return (1.0 - u) * y_[i] + u * y_[i + 1];
+    case Interpolation::cubic_spline: {
+      // Cubic Hermite form with the spline's knot slopes.
+      const double u2 = u * u, u3 = u2 * u;
+      return (2 * u3 - 3 * u2 + 1) * y_[i] + (u3 - 2 * u2 + u) * h * slope_[i] + (-2 * u3 + 3 * u2) * y_[i + 1] +
+             (u3 - u2) * h * slope_[i + 1];
+    }
+  }
+  return y_[i];
+}
+
+}  // namespace hil::reconstruction

@@ -1,0 +1,7 @@
+# Tests of the reconstruction and calibration algorithms (no device, no transport).
+hil_add_test(nautical_test SOURCES nautical_test.cpp LIBS hil_reconstruction)
+hil_add_test(sample_interpolation_test SOURCES sample_interpolation_test.cpp LIBS hil_reconstruction)
+hil_add_test(lobatto_test SOURCES lobatto_test.cpp LIBS hil_reconstruction)
+hil_add_test(calibration_fit_test SOURCES calibration_fit_test.cpp LIBS hil_reconstruction)
+# The algorithm on ideal sampled signals of the paper's test motions (analytic laws from hil_rig).
+hil_add_test(reconstruction_test SOURCES reconstruction_test.cpp LIBS hil_reconstruction hil_rig)
