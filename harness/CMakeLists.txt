@@ -8,12 +8,13 @@ target_include_directories(hil_radio PUBLIC include)
 add_library(hil_harness STATIC
   src/characterize.cpp
   src/config.cpp
+  src/pose_comparison.cpp
   src/receiver.cpp
   src/runner.cpp
   src/svg_plot.cpp)
 target_include_directories(hil_harness PUBLIC include)
 target_link_libraries(hil_harness
-  PUBLIC hil_radio hil_transport hil_device hil_rig nlohmann_json::nlohmann_json
+  PUBLIC hil_radio hil_transport hil_device hil_rig hil_reconstruction nlohmann_json::nlohmann_json
   PRIVATE fw_hal_host fw_core yaml-cpp OpenSSL::Crypto)
 
 add_executable(hil src/main.cpp)

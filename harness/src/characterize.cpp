@@ -4,9 +4,6 @@
 #include "hil/device/adc_errors.hpp"
 #include "hil/harness/svg_plot.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -27,7 +24,6 @@
 #include "hil/device/sar_adc.hpp"
 #include "hil/device/sensor_model.hpp"
 
-extern char** environ;
 
 namespace hil::harness {
 
@@ -434,46 +430,6 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
   std::ofstream out(file, std::ios::binary);
   out << svg.str();
   if (!out) throw std::runtime_error("cannot write " + file.string());
-}
-
-std::optional<std::filesystem::path> find_on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return std::nullopt;
-  std::stringstream dirs(path);
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    if (dir.empty()) continue;
-    const auto candidate = std::filesystem::path(dir) / program;
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return std::nullopt;
-}
-
-std::filesystem::path require_rsvg_convert() {
-  const auto tool = find_on_path("rsvg-convert");
-  if (!tool) {
-    throw std::runtime_error("rsvg-convert not found on PATH: it converts the plots to PNG; install the Debian package "
-                             "librsvg2-bin (apt-get install librsvg2-bin)");
-  }
-  return *tool;
-}
-
-void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png) {
-  std::vector<std::string> args = {tool.string(), "--format=png", "--background-color=white", "-o", png.string(), svg.string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-    throw std::runtime_error("cannot start " + tool.string());
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error("waiting for rsvg-convert failed");
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !std::filesystem::exists(png)) {
-    throw std::runtime_error("rsvg-convert failed to convert " + svg.string());
-  }
 }
 
 // A CSV row builder for mixed text and numbers (numbers in their shortest round-trip form).

@@ -162,6 +162,21 @@ void Receiver::write_plot(const std::filesystem::path& file, const std::string& 
   write_svg_plot(file, title, panels);
 }
 
+DecodedImu Receiver::decoded_imu() const {
+  DecodedImu imu;
+  imu.t_s = decoded_t_s_;
+  imu.gyro_rad_s.assign(decoded_t_s_.size(), Eigen::Vector3d::Zero());
+  imu.acc_m_s2.assign(decoded_t_s_.size(), Eigen::Vector3d::Zero());
+  for (const auto& c : channels_) {
+    auto* triad = c.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER ? &imu.acc_m_s2
+                  : c.kind == hil::v1::CHANNEL_KIND_GYROSCOPE   ? &imu.gyro_rad_s
+                                                                : nullptr;
+    if (triad == nullptr) continue;
+    for (size_t k = 0; k < c.decoded.size() && k < triad->size(); ++k) (*triad)[k][c.axis] = c.decoded[k] / c.display_scale;
+  }
+  return imu;
+}
+
 std::string format_table(const nlohmann::json& s) {
   std::ostringstream out;
   auto num = [](const nlohmann::json& j, const char* key, int precision) {

@@ -19,7 +19,9 @@
 #include "hil/device/device_node.hpp"
 #include "hil/firmware_host/hal_host.hpp"
 #include "hil/harness/csv.hpp"
+#include "hil/harness/pose_comparison.hpp"
 #include "hil/harness/receiver.hpp"
+#include "hil/harness/svg_plot.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
 
@@ -410,12 +412,56 @@ class TruthRecorder {
       csv_.add(batch.temperature_c(k));
       csv_.end_row();
     }
+    record_poses(batch);
   }
   void close() { csv_.close(); }
+  const std::vector<TruthPose>& poses() const { return poses_; }
 
  private:
+  void record_poses(const hil::v1::RigStateBatch& batch) {
+    for (uint32_t j = 0; j < batch.pose_sample_count(); ++j) {
+      const int p = static_cast<int>(j);
+      TruthPose pose;
+      pose.t_s = static_cast<double>(batch.pose_t_first_ns() + static_cast<int64_t>(j) * batch.pose_sample_period_ns()) * 1e-9;
+      pose.orientation = Eigen::Quaterniond(batch.orientation_wxyz(4 * p), batch.orientation_wxyz(4 * p + 1),
+                                            batch.orientation_wxyz(4 * p + 2), batch.orientation_wxyz(4 * p + 3));
+      pose.position_m = Eigen::Vector3d(batch.position_m(3 * p), batch.position_m(3 * p + 1), batch.position_m(3 * p + 2));
+      poses_.push_back(pose);
+    }
+  }
   CsvWriter csv_;
+  std::vector<TruthPose> poses_;
 };
+
+// The reconstruction from the decoded stream against the truth (summary "pose", pose.csv, pose.svg/png).
+// A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
+void report_pose(const Scenario& scenario, const Receiver& receiver, const TruthRecorder& truth, const RunFolder& folder,
+                 nlohmann::json& summary) {
+  const DecodedImu imu = receiver.decoded_imu();
+  if (imu.t_s.size() < 2 || truth.poses().empty()) {
+    summary["pose"] = {{"error", "too few decoded scans to reconstruct"}};
+    return;
+  }
+  PoseComparisonOptions options;
+  options.lag_s = receiver.filter_lag_s();
+  options.gravity_m_s2 = scenario.rig.gravity_m_s2();
+  try {
+    const PoseComparison comparison = compare_pose(imu, truth.poses(), options);
+    summary["pose"] = comparison.summary;
+    if (!folder.enabled()) return;
+    write_pose_csv(folder.file("pose.csv"), comparison);
+    const auto svg = folder.file("pose.svg");
+    write_pose_plot(svg, scenario.name + ", seed " + std::to_string(scenario.seed) +
+                             ": reconstructed pose against the truth", comparison);
+    if (const auto tool = find_on_path("rsvg-convert")) {
+      svg_to_png(*tool, svg, folder.file("pose.png"));
+    } else {
+      summary["pose"]["png"] = "not written: rsvg-convert (Debian package librsvg2-bin) not found";
+    }
+  } catch (const std::exception& e) {
+    summary["pose"] = {{"error", e.what()}};
+  }
+}
 
 }  // namespace
 
@@ -648,6 +694,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                        {"modem_overflow_bytes", c.modem_overflow_bytes()},
                        {"modem_bytes_queued", c.modem_bytes_queued()}};
   receiver.report(summary);
+  report_pose(scenario, receiver, truth, folder, summary);
 
   RunResult result;
   result.interrupted = interrupted;

@@ -10,6 +10,7 @@
 
 #include "hil/device/analog_chain.hpp"
 #include "hil/harness/csv.hpp"
+#include "hil/harness/pose_comparison.hpp"
 #include "hil/harness/radio_decoder.hpp"
 #include "hil/v1/frames.pb.h"
 
@@ -35,6 +36,9 @@ class Receiver {
   // Delay of the decoded signal behind the truth: the low-pass filter's group delay at low frequency,
   // 1 / (Q ω0) (docs/analog-chain.md).
   double filter_lag_s() const { return filter_lag_s_; }
+
+  // The decoded accelerometer and gyro triads in the nominal conversion's SI units, for the reconstruction.
+  DecodedImu decoded_imu() const;
 
  private:
   struct Channel {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,5 +26,11 @@ std::string svg_number(double x);
 
 // Stacked panels sharing the time axis. Long series are thinned to about one point per pixel column.
 void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels);
+
+// PNG copies of the plots, by rsvg-convert (Debian's librsvg2-bin).
+std::optional<std::filesystem::path> find_on_path(const std::string& program);
+// The tool's path; throws std::runtime_error naming the package when it is missing.
+std::filesystem::path require_rsvg_convert();
+void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png);
 
 }  // namespace hil::harness
