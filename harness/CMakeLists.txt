@@ -6,6 +6,7 @@ target_include_directories(hil_radio PUBLIC include)
 
 # Scenarios, the lockstep coordinator, the receiver and the run's outputs.
 add_library(hil_harness STATIC
+  src/calibration.cpp
   src/characterize.cpp
   src/config.cpp
   src/pose_comparison.cpp
