@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "hil/device/device_node.hpp"
+#include "hil/harness/calibration.hpp"
 #include "hil/rig/motion_law.hpp"
 #include "hil/rig/rig_node.hpp"
 
@@ -364,6 +365,20 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   } else {
     s.rig.set_temperature_c(25.0);
     s.rig.set_gravity_m_s2(kStandardGravity_m_s2);
+  }
+  if (top.has("reconstruction")) {
+    Fields r = top.child("reconstruction");
+    if (r.has("calibration")) {
+      const YAML::Node at = r.raw("calibration");
+      s.calibration_file = file.parent_path() / r.required<std::string>("calibration");
+      try {
+        load_calibration_file(s.calibration_file);
+      } catch (const std::runtime_error& e) {
+        r.fail(at, "reconstruction.calibration", e.what());
+      }
+    }
+    s.interpolation = r.choice("interpolation", {"cubic_spline", "linear", "zero_order_hold"}, "cubic_spline");
+    r.finish();
   }
   if (top.has("output")) {
     Fields o = top.child("output");

@@ -18,6 +18,7 @@
 
 #include "hil/device/device_node.hpp"
 #include "hil/firmware_host/hal_host.hpp"
+#include "hil/harness/calibration.hpp"
 #include "hil/harness/csv.hpp"
 #include "hil/harness/pose_comparison.hpp"
 #include "hil/harness/receiver.hpp"
@@ -435,6 +436,8 @@ class TruthRecorder {
 
 // The reconstruction from the decoded stream against the truth (summary "pose", pose.csv, pose.svg/png).
 // A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
+using hil::reconstruction::Interpolation;
+
 void report_pose(const Scenario& scenario, const Receiver& receiver, const TruthRecorder& truth, const RunFolder& folder,
                  nlohmann::json& summary) {
   const DecodedImu imu = receiver.decoded_imu();
@@ -445,7 +448,16 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Truth
   PoseComparisonOptions options;
   options.lag_s = receiver.filter_lag_s();
   options.gravity_m_s2 = scenario.rig.gravity_m_s2();
+  options.reconstruction.interpolation = scenario.interpolation == "linear"            ? Interpolation::linear
+                                         : scenario.interpolation == "zero_order_hold" ? Interpolation::zero_order_hold
+                                                                                        : Interpolation::cubic_spline;
   try {
+    if (!scenario.calibration_file.empty()) {
+      const LoadedCalibration calibration = load_calibration_file(scenario.calibration_file);
+      options.accelerometer = calibration.accelerometer;
+      options.gyroscope = calibration.gyroscope;
+      options.calibration_source = scenario.calibration_file.filename().string();
+    }
     const PoseComparison comparison = compare_pose(imu, truth.poses(), options);
     summary["pose"] = comparison.summary;
     if (!folder.enabled()) return;

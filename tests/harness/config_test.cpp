@@ -3,6 +3,8 @@
 
 #include <fstream>
 
+#include <unistd.h>
+
 #include "hil/harness/config.hpp"
 
 namespace {
@@ -78,6 +80,26 @@ TEST(Config, ProfileErrorNamesFileLineAndField) {
     EXPECT_NE(std::string(e.what()).find(file.string() + ":"), std::string::npos) << e.what();
     EXPECT_GT(e.line(), 1);
   }
+}
+
+TEST(Config, ReconstructionCalibrationMustBeAReadableCalibrationFile) {
+  const auto dir = std::filesystem::temp_directory_path() / ("hil-config-test-calibration-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string head = "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: static\ndevice:\n  profile: paper\n";
+  std::ofstream(dir / "s.yaml") << head << "reconstruction:\n  calibration: missing.json\n";
+  try {
+    hil::harness::load_scenario(dir / "s.yaml", kProfiles);
+    FAIL() << "accepted a missing calibration file";
+  } catch (const hil::harness::ConfigError& e) {
+    EXPECT_EQ(e.field(), "reconstruction.calibration");
+    EXPECT_EQ(e.line(), 9);
+    EXPECT_NE(std::string(e.what()).find("cannot read"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "t.yaml") << head << "reconstruction:\n  interpolation: quadratic\n";
+  EXPECT_THROW(hil::harness::load_scenario(dir / "t.yaml", kProfiles), hil::harness::ConfigError);
+  std::ofstream(dir / "u.yaml") << head << "reconstruction:\n  interpolation: linear\n";
+  EXPECT_EQ(hil::harness::load_scenario(dir / "u.yaml", kProfiles).interpolation, "linear");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -31,6 +31,10 @@ struct Scenario {
   hil::v1::RigConfig rig;
   std::filesystem::path profile_file;
   hil::v1::DeviceProfile profile;
+  // The PC side's reconstruction (docs/reconstruction.md): a calibration file from `hil calibrate`
+  // (empty: the nominal conversion only) and the interpolation of ω and a′ between samples.
+  std::filesystem::path calibration_file;
+  std::string interpolation = "cubic_spline";
 };
 
 // Where named profiles live: <directory of the executables>/../share/hil/profiles.
