@@ -7,6 +7,8 @@ target_include_directories(hil_radio PUBLIC include)
 # Scenarios, the lockstep coordinator, the receiver and the run's outputs.
 add_library(hil_harness STATIC
   src/calibration.cpp
+  src/campaign.cpp
+  src/campaign_report.cpp
   src/characterize.cpp
   src/config.cpp
   src/pose_comparison.cpp

@@ -11,6 +11,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "hil/harness/campaign.hpp"
+#include "hil/harness/campaign_report.hpp"
 #include "hil/harness/characterize.hpp"
 #include "hil/harness/config.hpp"
 #include "hil/harness/runner.hpp"
@@ -100,6 +102,51 @@ int run_characterize(const CharacterizeArgs& args) {
   return 0;
 }
 
+struct CampaignArgs {
+  std::string spec_file, out_dir, shard, profiles_dir;
+  int jobs = 1;
+  bool resume = false, force = false;
+  std::vector<std::string> shard_dirs;
+};
+
+std::filesystem::path profiles_or_default(const std::string& dir) {
+  return dir.empty() ? hil::harness::default_profiles_dir() : std::filesystem::path(dir);
+}
+
+// `hil campaign SPEC`: the trials of a campaign spec in parallel worker processes (docs/campaigns.md).
+int run_campaign_command(const CampaignArgs& args) {
+  const auto spec = hil::harness::load_campaign_spec(args.spec_file, profiles_or_default(args.profiles_dir));
+  hil::harness::CampaignOptions options;
+  options.out_dir = args.out_dir.empty() ? std::filesystem::path("runs") / ("campaign-" + spec.name) : std::filesystem::path(args.out_dir);
+  options.jobs = args.jobs;
+  options.resume = args.resume;
+  options.force = args.force;
+  if (!args.shard.empty()) {
+    options.shard = hil::harness::parse_shard(args.shard);
+  } else if (const auto from_env = hil::harness::shard_from_environment()) {
+    options.shard = *from_env;
+  }
+  if (options.shard.count > 1 && args.out_dir.empty()) {
+    options.out_dir += "-shard" + std::to_string(options.shard.index) + "of" + std::to_string(options.shard.count);
+  }
+  options.worker_executable = std::filesystem::read_symlink("/proc/self/exe");
+  options.profiles_dir = args.profiles_dir;
+  options.progress_bar = ::isatty(STDERR_FILENO) != 0;
+  const auto outcome = hil::harness::run_campaign(spec, options);
+  std::cout << hil::harness::read_campaign_table(options.out_dir) << "output: " << options.out_dir.string() << "\n";
+  if (outcome.interrupted) return kExitInterrupted;
+  return outcome.passed ? 0 : 1;
+}
+
+int run_merge_command(const CampaignArgs& args) {
+  const auto spec = hil::harness::load_campaign_spec(args.spec_file, profiles_or_default(args.profiles_dir));
+  if (args.out_dir.empty()) throw hil::harness::UsageError("--out: the merged campaign's folder is required");
+  std::vector<std::filesystem::path> dirs(args.shard_dirs.begin(), args.shard_dirs.end());
+  const auto outcome = hil::harness::merge_campaigns(spec, dirs, args.out_dir, args.force);
+  std::cout << hil::harness::read_campaign_table(args.out_dir) << "output: " << args.out_dir << "\n";
+  return outcome.passed ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -139,6 +186,30 @@ int main(int argc, char** argv) {
   characterize->add_option("--profiles", char_args.profiles_dir, "folder of named device profiles");
   characterize->add_flag("--force", char_args.force, "replace the output folder if it exists");
 
+  CampaignArgs campaign_args;
+  CLI::App* campaign = app.add_subcommand("campaign", "run the seeded trials of a campaign spec in parallel, resumable");
+  campaign->add_option("spec", campaign_args.spec_file, "campaign spec (scenarios/campaigns/*.yaml)")->required();
+  campaign->add_option("--out", campaign_args.out_dir, "campaign folder (default runs/campaign-<name>)");
+  campaign->add_option("-j,--jobs", campaign_args.jobs, "worker processes (default 1)")->check(CLI::Range(1, 256));
+  campaign->add_option("--shard", campaign_args.shard,
+                       "I/N: run only trials k with k mod N = I (default: from SLURM_ARRAY_TASK_ID/COUNT or "
+                       "JOB_COMPLETION_INDEX with HIL_SHARD_COUNT)");
+  campaign->add_option("--profiles", campaign_args.profiles_dir, "folder of named device profiles");
+  campaign->add_flag("--resume", campaign_args.resume, "continue the campaign in --out: run only the trials it lacks");
+  campaign->add_flag("--force", campaign_args.force, "discard the campaign folder if it exists and start again");
+
+  CLI::App* merge = app.add_subcommand("merge", "combine the folders of a sharded campaign into one report");
+  merge->add_option("spec", campaign_args.spec_file, "the campaign spec the shards ran")->required();
+  merge->add_option("shards", campaign_args.shard_dirs, "the shards' campaign folders")->required();
+  merge->add_option("--out", campaign_args.out_dir, "folder of the merged report")->required();
+  merge->add_option("--profiles", campaign_args.profiles_dir, "folder of named device profiles");
+  merge->add_flag("--force", campaign_args.force, "replace --out if it exists");
+
+  // Started by `hil campaign` itself: trial indices on stdin, one result line each on stdout.
+  CLI::App* worker = app.add_subcommand("campaign-worker", "")->group("");
+  worker->add_option("spec", campaign_args.spec_file)->required();
+  worker->add_option("--profiles", campaign_args.profiles_dir);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -146,6 +217,14 @@ int main(int argc, char** argv) {
   }
 
   if (characterize->parsed()) return with_exit_codes([&] { return run_characterize(char_args); });
+  if (campaign->parsed()) return with_exit_codes([&] { return run_campaign_command(campaign_args); });
+  if (merge->parsed()) return with_exit_codes([&] { return run_merge_command(campaign_args); });
+  if (worker->parsed()) {
+    return with_exit_codes([&] {
+      return hil::harness::campaign_worker(
+          hil::harness::load_campaign_spec(campaign_args.spec_file, profiles_or_default(campaign_args.profiles_dir)));
+    });
+  }
 
   return with_exit_codes([&]() -> int {
     hil::harness::Scenario scenario = hil::harness::load_scenario(

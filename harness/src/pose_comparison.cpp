@@ -135,6 +135,20 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
                   {"rhs_evaluations", trajectory.stats.solver_rhs_evaluations},
                   {"quadrature_evaluations", trajectory.stats.quadrature_evaluations},
                   {"max_orthogonality_error", trajectory.stats.max_orthogonality_error}}}};
+  // A coarse time series of the errors (every 0.25 s of motion time) for campaigns: the growth of the
+  // orientation error against eq. 7 is fitted over trials from it.
+  nlohmann::json series_t = nlohmann::json::array(), series_angle = nlohmann::json::array(),
+                 series_displacement = nlohmann::json::array();
+  constexpr double kSeriesStepS = 0.25;
+  double next_t = std::ceil(out.t_s.front() / kSeriesStepS) * kSeriesStepS;
+  for (size_t i = 0; i < out.t_s.size(); ++i) {
+    if (out.t_s[i] + 1e-9 < next_t) continue;
+    series_t.push_back(next_t);
+    series_angle.push_back(out.angle_error_deg[i]);
+    series_displacement.push_back(out.displacement_error_m[i]);
+    next_t += kSeriesStepS;
+  }
+  s["series"] = {{"t_s", series_t}, {"angle_error_deg", series_angle}, {"displacement_error_m", series_displacement}};
   out.summary = s;
   return out;
 }

@@ -23,6 +23,7 @@
 #include "hil/harness/pose_comparison.hpp"
 #include "hil/harness/receiver.hpp"
 #include "hil/harness/svg_plot.hpp"
+#include "sha256.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
 
@@ -317,24 +318,6 @@ class Coordinator {
   hil::transport::Context context_;          // destroyed last: every link of it is gone by then
   std::optional<hil::transport::ScratchDir> scratch_;
   std::array<Node, 3> nodes_;
-};
-
-class Sha256 {
- public:
-  Sha256() : context_(EVP_MD_CTX_new()) { EVP_DigestInit_ex(context_, EVP_sha256(), nullptr); }
-  ~Sha256() { EVP_MD_CTX_free(context_); }
-  void update(const std::string& data) { EVP_DigestUpdate(context_, data.data(), data.size()); }
-  std::string hex() {
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int size = 0;
-    EVP_DigestFinal_ex(context_, digest, &size);
-    std::ostringstream s;
-    for (unsigned int i = 0; i < size; ++i) s << std::hex << std::setw(2) << std::setfill('0') << int(digest[i]);
-    return s.str();
-  }
-
- private:
-  EVP_MD_CTX* context_;
 };
 
 // The run's folder is written under a temporary name and renamed when complete, so that no reader ever

@@ -42,7 +42,8 @@ std::string svg_number(double x) {
   return s.str();
 }
 
-void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels) {
+void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels,
+                    const std::string& x_unit) {
   double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
   for (const auto& panel : panels) {
     for (const auto& s : panel.series) {
@@ -85,9 +86,9 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
     svg << "<text x='" << kLeft - 6 << "' y='" << y_top + 10 << "' text-anchor='end'>" << svg_number(hi) << "</text>\n";
     svg << "<text x='" << kLeft - 6 << "' y='" << y_top + kPanelHeight << "' text-anchor='end'>" << svg_number(lo)
         << "</text>\n";
-    svg << "<text x='" << kLeft << "' y='" << y_top + kPanelHeight + 14 << "'>" << svg_number(t0) << " s</text>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top + kPanelHeight + 14 << "'>" << svg_number(t0) << " " << svg_escape(x_unit) << "</text>\n";
     svg << "<text x='" << kLeft + plot_w << "' y='" << y_top + kPanelHeight + 14 << "' text-anchor='end'>"
-        << svg_number(t1) << " s</text>\n";
+        << svg_number(t1) << " " << svg_escape(x_unit) << "</text>\n";
     double legend_x = kLeft + plot_w;
     for (auto it = panel.series.rbegin(); it != panel.series.rend(); ++it) {
       svg << "<text x='" << legend_x << "' y='" << y_top - 4 << "' text-anchor='end' fill='" << it->colour << "'>"

@@ -8,3 +8,5 @@ hil_add_test(characterize_test SOURCES characterize_test.cpp LIBS hil_harness TI
 hil_add_test(run_test SOURCES run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(run_test hil)
 add_subdirectory(reconstruction)
+hil_add_test(campaign_test SOURCES campaign_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(campaign_test hil)

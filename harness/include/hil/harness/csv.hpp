@@ -43,6 +43,12 @@ class CsvWriter {
     buffer_.append(text, result.ptr);
     return *this;
   }
+  // Text as it is: callers pass names and states, never commas or quotes.
+  CsvWriter& add(const std::string& text) {
+    separator();
+    buffer_ += text;
+    return *this;
+  }
   void end_row() {
     buffer_.push_back('\n');
     first_in_row_ = true;

@@ -24,8 +24,10 @@ struct PlotPanel {
 std::string svg_escape(const std::string& text);
 std::string svg_number(double x);
 
-// Stacked panels sharing the time axis. Long series are thinned to about one point per pixel column.
-void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels);
+// Stacked panels sharing the horizontal axis (time unless x_unit says otherwise; PlotSeries::t_s holds
+// the abscissa). Long series are thinned to about one point per pixel column.
+void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels,
+                    const std::string& x_unit = "s");
 
 // PNG copies of the plots, by rsvg-convert (Debian's librsvg2-bin).
 std::optional<std::filesystem::path> find_on_path(const std::string& program);
