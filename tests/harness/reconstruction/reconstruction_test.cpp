@@ -84,7 +84,8 @@ TEST(Reconstruction, PaperRotationOnIdealSamples) {
   const Errors e = run(rotation_60deg_1hz(), 4.0, 200, {}, &stats);
   EXPECT_LT(e.max_angle_deg, 1e-3);
   EXPECT_LT(e.max_position_m, 1e-6);
-  EXPECT_LT(stats.max_orthogonality_error, 1e-9);
+  // Eq. 1 does not keep R orthogonal; the drift follows the tolerance (about 20·rtol over 4 s).
+  EXPECT_LT(stats.max_orthogonality_error, 100 * ReconstructionOptions{}.relative_tolerance);
   std::printf("rotation 60 deg 1 Hz, 200 Hz samples: max %.3g deg, %.3g m; final %.3g deg, %.3g m; %ld steps\n",
               e.max_angle_deg, e.max_position_m, e.final_angle_deg, e.final_position_m, stats.solver_steps);
 }

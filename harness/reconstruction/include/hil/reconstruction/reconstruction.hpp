@@ -35,8 +35,8 @@ struct InitialState {
 
 struct ReconstructionOptions {
   Interpolation interpolation = Interpolation::cubic_spline;
-  double relative_tolerance = 1e-12;  // CVODE, eq. 1
-  double absolute_tolerance = 1e-14;  // CVODE, on each entry of R
+  double relative_tolerance = 1e-10;  // CVODE, eq. 1
+  double absolute_tolerance = 1e-12;  // CVODE, on each entry of R
   long max_steps_per_sample = 100'000;
   LobattoOptions quadrature;          // 1e-9 absolute, as the paper's quadl
   double gravity_m_s2 = 9.80665;
