@@ -9,6 +9,7 @@ add_library(hil_harness STATIC
   src/characterize.cpp
   src/config.cpp
   src/receiver.cpp
+  src/rig_outputs.cpp
   src/runner.cpp
   src/svg_plot.cpp)
 target_include_directories(hil_harness PUBLIC include)

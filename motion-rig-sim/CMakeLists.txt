@@ -1,6 +1,5 @@
-# motion-rig-sim: truth kinematics of the motion rig. The node serves analytic laws today; the library
-# also holds the DMC-1410 servo model (SUNDIALS CVODE), the law shapes, calibration motions, the oven,
-# locomotion tasks and the virtual VICON reference, not yet wired into the node.
+# motion-rig-sim: truth kinematics of the motion rig: analytic laws, calibration motions and locomotion
+# tasks, or the DMC-1410 servo's achieved motion (SUNDIALS CVODE); the oven; the virtual VICON reference.
 add_library(hil_rig STATIC
   src/motion_law.cpp
   src/rig_node.cpp
@@ -9,7 +8,9 @@ add_library(hil_rig STATIC
   src/calibration_motions.cpp
   src/oven.cpp
   src/locomotion.cpp
-  src/vicon.cpp)
+  src/vicon.cpp
+  src/servo_trajectory.cpp
+  src/truth_source.cpp)
 target_include_directories(hil_rig PUBLIC include)
 target_link_libraries(hil_rig PUBLIC hil_proto hil_transport hil_analog Eigen3::Eigen
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared

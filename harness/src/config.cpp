@@ -10,7 +10,10 @@
 
 #include "hil/device/device_node.hpp"
 #include "hil/rig/motion_law.hpp"
+#include "hil/rig/locomotion.hpp"
 #include "hil/rig/rig_node.hpp"
+#include "hil/rig/servo_trajectory.hpp"
+#include "hil/rig/truth_source.hpp"
 
 namespace hil::harness {
 
@@ -179,6 +182,184 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
   f.finish();
 }
 
+
+// ---------------------------------------------------------------------------------------------------
+// Rig fidelity: calibration motions, locomotion tasks, the servo, the VICON reference, the board layout
+// (docs/scenarios.md). Kept apart from the core loader above.
+
+// motion.kind calibration_faces / calibration_rates / locomotion: the fields of each program.
+void read_motion_program(Fields& m, const std::string& kind, uint64_t seed, hil::v1::MotionLaw& law) {
+  law.set_start_time_s(m.number("start_time_s", 0, 86400, 0.0));
+  if (kind == "calibration_faces") {
+    law.set_kind(hil::v1::MOTION_KIND_CALIBRATION_FACES);
+    law.set_calibration_dwell_s(m.number("dwell_s", 1e-3, 3600, 6.0));  // paper II.D: 6 s per face
+    law.set_calibration_turn_s(m.number("turn_s", 1e-3, 3600, 2.0));
+    return;
+  }
+  if (kind == "calibration_rates") {
+    law.set_kind(hil::v1::MOTION_KIND_CALIBRATION_RATES);
+    std::vector<double> rates_deg_s = {10, 20, 30, 40, 50, 60};  // paper II.D: 10 to 60 deg/s
+    if (m.has("rates_deg_s")) {
+      const YAML::Node at = m.raw("rates_deg_s");
+      if (!at.IsSequence() || at.size() == 0) m.fail(at, m.name("rates_deg_s"), "must be a list of rates in deg/s");
+      rates_deg_s.clear();
+      for (size_t i = 0; i < at.size(); ++i) {
+        double r = 0;
+        try {
+          r = at[i].as<double>();
+        } catch (const YAML::Exception&) {
+          m.fail(at[i], m.name("rates_deg_s") + "[" + std::to_string(i) + "]", "must be a number");
+        }
+        if (!(r > 0 && r <= 300)) {
+          m.fail(at[i], m.name("rates_deg_s") + "[" + std::to_string(i) + "]",
+                 "must be in (0, 300] (both directions are run), got " + at[i].Scalar());
+        }
+        rates_deg_s.push_back(r);
+      }
+    }
+    for (const double r : rates_deg_s) law.add_calibration_rates_rad_s(r * kDegToRad);
+    law.set_calibration_dwell_s(m.number("plateau_s", 1e-3, 3600, 6.0));
+    law.set_calibration_ramp_s(m.number("ramp_s", 1e-3, 3600, 1.0));
+    law.set_calibration_rest_s(m.number("rest_s", 1e-3, 3600, 1.0));
+    law.set_calibration_turn_s(m.number("turn_s", 1e-3, 3600, 2.0));
+    return;
+  }
+  // A locomotion task: the subject's parameters drawn from the scenario's seed (or the nominal subject),
+  // then any parameter the scenario sets.
+  law.set_kind(hil::v1::MOTION_KIND_LOCOMOTION);
+  const YAML::Node task_at = m.has("task") ? m.raw("task") : m.raw("kind");
+  const auto task_name = m.choice("task", {"sit_to_stand", "stand_to_sit", "gait_initiation"});
+  const auto task = hil::rig::locomotion_task_from_name(task_name, m.name("task"));
+  const bool variability = m.optional<bool>("variability", true);
+  const auto subject = static_cast<uint64_t>(m.number("subject", 0, 1e9, 0.0));
+  hil::rig::LocomotionParams p =
+      variability ? hil::rig::draw_subject(task, seed, subject) : hil::rig::nominal_locomotion(task);
+  p.duration_s = m.number("duration_s", 0, 100, p.duration_s);
+  p.peak_pitch_rad = m.number("peak_pitch_deg", -90, 90, p.peak_pitch_rad / kDegToRad) * kDegToRad;
+  p.anteroposterior_m = m.number("anteroposterior_m", -10, 10, p.anteroposterior_m);
+  p.vertical_m = m.number("vertical_m", -10, 10, p.vertical_m);
+  try {
+    hil::rig::validate(p);
+  } catch (const std::invalid_argument& e) {
+    m.fail(task_at, m.name("task"), e.what());
+  }
+  law.set_locomotion_task(task == hil::rig::LocomotionTask::sit_to_stand   ? hil::v1::LOCOMOTION_TASK_SIT_TO_STAND
+                          : task == hil::rig::LocomotionTask::stand_to_sit ? hil::v1::LOCOMOTION_TASK_STAND_TO_SIT
+                                                                           : hil::v1::LOCOMOTION_TASK_GAIT_INITIATION);
+  law.set_locomotion_duration_s(p.duration_s);
+  law.set_locomotion_peak_pitch_rad(p.peak_pitch_rad);
+  law.set_locomotion_peak_pitch_fraction(p.peak_pitch_fraction);
+  law.set_locomotion_anteroposterior_m(p.anteroposterior_m);
+  law.set_locomotion_vertical_m(p.vertical_m);
+  law.set_locomotion_vertical_onset_fraction(p.vertical_onset_fraction);
+}
+
+// rig: the servo in the loop (docs/motion-rig.md: servo model). Off by default: the paper's Tables I/II
+// are simulations of the commanded law; its bench (Table III) turns it on.
+void read_rig_section(Fields r, hil::v1::RigConfig& rig) {
+  const hil::rig::ServoOptions rotary = hil::rig::default_rotary_servo();
+  const hil::rig::ServoOptions linear = hil::rig::default_linear_servo();
+  auto* servo = rig.mutable_servo();
+  servo->set_enabled(r.optional<bool>("servo", false));
+  servo->set_gear_ratio(r.number("gear_ratio", 1e-3, 1e4, rotary.transmission.gear_ratio));
+  servo->set_payload_inertia_kg_m2(r.number("payload_inertia_kg_m2", 0, 10, rotary.transmission.payload_inertia_kg_m2));
+  servo->set_drive_ratio_m_per_rad(r.number("drive_ratio_m_per_rad", 1e-5, 10, linear.transmission.drive_ratio_m_per_rad));
+  servo->set_payload_mass_kg(r.number("payload_mass_kg", 0, 1000, linear.transmission.payload_mass_kg));
+  servo->set_coulomb_friction_nm(r.number("coulomb_friction_nm", 0, 10, rotary.friction.coulomb_nm));
+  servo->set_viscous_friction_nm_s_per_rad(
+      r.number("viscous_friction_nm_s_per_rad", 0, 10, rotary.friction.viscous_nm_s_per_rad));
+  servo->set_current_limit_a(r.number("current_limit_a", 1e-3, 100, rotary.amplifier.current_limit_a));
+  r.finish();
+}
+
+// output.vicon: the virtual stereophotogrammetric reference (docs/motion-rig.md: VICON).
+hil::rig::ViconOptions read_vicon(Fields v, uint64_t seed) {
+  hil::rig::ViconOptions o;
+  o.seed = seed;
+  o.marker_noise_sd_m = v.number("marker_noise_sd_m", 0, 1e-2, o.marker_noise_sd_m);
+  o.trigger_offset_ns = std::llround(v.number("trigger_offset_ms", -1000, 1000, 0.0) * 1e6);
+  v.finish();
+  return o;
+}
+
+// A board layout file: the six inertial sensors' positions and sensitive axes on the board, applied to
+// the profile's channels of the same names.
+void apply_board_layout(const std::filesystem::path& file, hil::v1::DeviceProfile& profile) {
+  Fields top(parse_file(file), "", file);
+  top.required<std::string>("name");
+  double half_x_m = 0, half_y_m = 0, half_z_m = 0;
+  {
+    const YAML::Node size = top.raw("size_mm");
+    if (!size || !size.IsSequence() || size.size() != 3) {
+      top.fail(size ? size : YAML::Node(), "size_mm", "must be [x, y, z] in mm (the paper's board: 40 x 50)");
+    }
+    half_x_m = 0.5e-3 * size[0].as<double>();
+    half_y_m = 0.5e-3 * size[1].as<double>();
+    half_z_m = 0.5e-3 * size[2].as<double>();
+    if (!(half_x_m > 0 && half_y_m > 0 && half_z_m >= 0)) top.fail(size, "size_mm", "must be positive");
+  }
+  const YAML::Node sensors = top.raw("sensors");
+  if (!sensors || !sensors.IsSequence()) top.fail(sensors ? sensors : YAML::Node(), "sensors", "must be a list");
+  std::set<std::string> seen;
+  for (size_t i = 0; i < sensors.size(); ++i) {
+    Fields f(sensors[i], "sensors[" + std::to_string(i) + "]", file);
+    const YAML::Node name_at = f.has("name") ? f.raw("name") : sensors[i];
+    const auto name = f.required<std::string>("name");
+    hil::v1::AnalogChannel* channel = nullptr;
+    for (auto& c : *profile.mutable_channels()) {
+      if (c.name() == name) channel = &c;
+    }
+    if (channel == nullptr || channel->kind() == hil::v1::CHANNEL_KIND_THERMAL) {
+      f.fail(name_at, f.name("name"), "no accelerometer or gyroscope '" + name + "' in profile " + profile.name());
+    }
+    if (!seen.insert(name).second) f.fail(name_at, f.name("name"), "'" + name + "' is listed twice");
+    channel->set_axis(parse_axis(f.choice("axis", {"x", "y", "z"})));
+    const YAML::Node at = f.raw("position_mm");
+    if (!at || !at.IsSequence() || at.size() != 3) f.fail(at ? at : YAML::Node(), f.name("position_mm"), "must be [x, y, z] in mm");
+    double p[3];
+    for (size_t k = 0; k < 3; ++k) {
+      try {
+        p[k] = at[k].as<double>() * 1e-3;
+      } catch (const YAML::Exception&) {
+        f.fail(at[k], f.name("position_mm"), "must be numbers in mm");
+      }
+    }
+    if (std::abs(p[0]) > half_x_m || std::abs(p[1]) > half_y_m || std::abs(p[2]) > half_z_m) {
+      f.fail(at, f.name("position_mm"), "lies outside the board (size_mm, centred on the device origin)");
+    }
+    // Only an accelerometer's position matters (its lever arm); a gyroscope's is recorded, not used.
+    channel->clear_position_m();
+    for (double x : p) channel->add_position_m(x);
+    f.finish();
+  }
+  top.finish();
+  try {
+    hil::device::validate_profile(profile);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(file, sensors.Mark().line + 1, "sensors", e.what());
+  }
+}
+
+// The law's own checks, and the servo's reach when it is on ("rate above the motor's reach").
+void check_rig(const std::filesystem::path& file, int motion_line, int rig_line, const Scenario& s) {
+  try {
+    hil::rig::make_commanded_source(s.rig);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(file, motion_line, "motion", e.what());
+  }
+  if (!s.rig.servo().enabled()) return;
+  try {
+    hil::rig::servo_options_for(s.rig);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(file, rig_line, "rig.servo", e.what());
+  }
+  try {
+    hil::rig::check_servo_reach(s.rig);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(file, motion_line, "motion", std::string(e.what()) + " (rig.servo is on: lower motion.amplitude or motion.frequency_hz)");
+  }
+}
+
 }  // namespace
 
 ConfigError::ConfigError(const std::filesystem::path& file, int line, const std::string& field, const std::string& message)
@@ -267,7 +448,8 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file) {
   return p;
 }
 
-Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir) {
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
+                       std::optional<uint64_t> seed_override) {
   Fields top(parse_file(file), "", file);
   Scenario s;
   s.file = file;
@@ -280,6 +462,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   } catch (const YAML::Exception&) {
     top.fail(seed, "seed", "must be a non-negative integer, got '" + seed.Scalar() + "'");
   }
+  if (seed_override) s.seed = *seed_override;
   const double quantum_ms = top.number("quantum_ms", 0.1, 1000, 250.0);
   s.quantum_ns = static_cast<int64_t>(std::llround(quantum_ms * 1e6));
 
@@ -292,8 +475,21 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
     if (!std::filesystem::exists(s.profile_file)) {
       device.fail(at, "device.profile", "no profile '" + profile + "' (looked for " + s.profile_file.string() + ")");
     }
+    std::string layout;
+    const bool has_layout = device.has("board_layout");
+    const YAML::Node layout_at = has_layout ? device.raw("board_layout") : YAML::Node();
+    if (has_layout) layout = device.required<std::string>("board_layout");
     device.finish();
     s.profile = load_profile(s.profile_file);
+    if (!layout.empty()) {
+      const bool layout_is_path = layout.find('/') != std::string::npos || layout.ends_with(".yaml");
+      s.board_layout_file = layout_is_path ? file.parent_path() / layout : profiles_dir / (layout + ".yaml");
+      if (!std::filesystem::exists(s.board_layout_file)) {
+        device.fail(layout_at, "device.board_layout",
+                    "no board layout '" + layout + "' (looked for " + s.board_layout_file.string() + ")");
+      }
+      apply_board_layout(s.board_layout_file, s.profile);
+    }
   }
   if (s.quantum_ns % s.profile.analog_step_ns() != 0) {
     throw ConfigError(file, top.line(), "quantum_ms", "must be a multiple of the profile's analog step (" +
@@ -301,10 +497,14 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   }
 
   auto* law = s.rig.mutable_law();
+  int motion_line = top.line(), rig_line = top.line(), vicon_line = top.line();
   {
     Fields m = top.child("motion");
-    const auto kind = m.choice("kind", {"static", "rotation", "translation"});
-    if (kind == "static") {
+    motion_line = m.line();
+    const auto kind = m.choice("kind", {"static", "rotation", "translation", "calibration_faces", "calibration_rates", "locomotion"});
+    if (kind.starts_with("calibration_") || kind == "locomotion") {
+      read_motion_program(m, kind, s.seed, *law);
+    } else if (kind == "static") {
       law->set_kind(hil::v1::MOTION_KIND_STATIC);
     } else {
       law->set_kind(kind == "rotation" ? hil::v1::MOTION_KIND_ROTATION : hil::v1::MOTION_KIND_TRANSLATION);
@@ -365,9 +565,20 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
     s.rig.set_temperature_c(25.0);
     s.rig.set_gravity_m_s2(kStandardGravity_m_s2);
   }
+  if (top.has("rig")) {
+    Fields r = top.child("rig");
+    rig_line = r.line();
+    read_rig_section(std::move(r), s.rig);
+  } else {
+    read_rig_section(Fields(YAML::Load("{}"), "rig", file), s.rig);
+  }
   if (top.has("output")) {
     Fields o = top.child("output");
     s.truth_rate_hz = o.number("truth_rate_hz", 1, 1e5, 1000.0);
+    if (o.has("vicon")) {
+      vicon_line = o.line();
+      s.vicon = read_vicon(o.child("vicon"), s.seed);
+    }
     o.finish();
   }
   top.finish();
@@ -380,15 +591,30 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
                           " Hz) evenly");
   }
   s.rig.set_pose_sample_period_ns(truth_steps * s.profile.analog_step_ns());
+  check_rig(file, motion_line, rig_line, s);
+  if (s.vicon) {
+    // VICON frames fall on the truth grid: each is a truth sample, reconstructed from noisy markers.
+    const int64_t pose_ns = s.rig.pose_sample_period_ns();
+    const auto vicon_ns = std::llround(1e9 / s.vicon->sample_rate_hz);
+    if (vicon_ns % pose_ns != 0 || s.vicon->trigger_offset_ns % pose_ns != 0) {
+      throw ConfigError(file, vicon_line, "output.vicon",
+                        "its 1000 Hz frames and trigger_offset_ms must fall on the truth grid (output.truth_rate_hz)");
+    }
+    try {
+      hil::rig::ViconReference check(*s.vicon);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(file, vicon_line, "output.vicon", e.what());
+    }
+  }
   try {
-    hil::rig::MotionLawModel check(s.rig.law(), s.rig.gravity_m_s2());
     if (s.rig.oven().stages_size() > 0) {
       hil::v1::Configure configure;
       *configure.mutable_rig() = s.rig;
+      configure.mutable_rig()->mutable_servo()->set_enabled(false);  // the servo was checked above
       hil::rig::RigNode().configure(configure);  // the oven's own checks (range, rates)
     }
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(file, top.line(), s.rig.oven().stages_size() > 0 ? "environment.oven" : "motion", e.what());
+    throw ConfigError(file, top.line(), "environment.oven", e.what());
   }
   return s;
 }

@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hil: hardware-in-the-loop harness of the wearable inertial unit"};
   app.require_subcommand(1);
 
-  std::string scenario_file, out_dir, transport = "ipc", profiles_dir;
+  std::string scenario_file, out_dir, transport = "ipc", profiles_dir, rig_cache_dir;
   std::optional<uint64_t> seed;
   std::optional<double> duration_s, quantum_ms;
   double node_timeout_s = 10.0;
@@ -125,6 +125,7 @@ int main(int argc, char** argv) {
   run->add_option("--node-timeout-s", node_timeout_s, "wall seconds a node may take to answer a frame")
       ->check(CLI::Range(0.1, 3600.0));
   run->add_option("--inject-node-fault", faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests");
+  run->add_option("--rig-cache", rig_cache_dir, "folder where servo trajectories are kept and reused across runs");
   run->add_flag("--force", force, "replace the output folder if it exists");
   run->add_flag("--quiet", quiet, "print nothing on success");
 
@@ -149,8 +150,8 @@ int main(int argc, char** argv) {
 
   return with_exit_codes([&]() -> int {
     hil::harness::Scenario scenario = hil::harness::load_scenario(
-        scenario_file, profiles_dir.empty() ? hil::harness::default_profiles_dir() : std::filesystem::path(profiles_dir));
-    if (seed) scenario.seed = *seed;
+        scenario_file, profiles_dir.empty() ? hil::harness::default_profiles_dir() : std::filesystem::path(profiles_dir),
+        seed);
     if (duration_s) {
       if (!(*duration_s > 0)) throw hil::harness::UsageError("--duration: must be > 0");
       scenario.duration_s = *duration_s;
@@ -168,6 +169,7 @@ int main(int argc, char** argv) {
     options.out_dir = out_dir.empty() ? std::filesystem::path("runs") / (scenario.name + "-seed" + std::to_string(scenario.seed))
                                       : std::filesystem::path(out_dir);
     options.force = force;
+    options.rig_cache_dir = rig_cache_dir;
     options.node_timeout_s = node_timeout_s;
     options.scenario_file_label = scenario_file;
     for (const auto& f : faults) options.faults.push_back(hil::harness::parse_node_fault(f));

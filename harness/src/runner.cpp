@@ -20,6 +20,7 @@
 #include "hil/firmware_host/hal_host.hpp"
 #include "hil/harness/csv.hpp"
 #include "hil/harness/receiver.hpp"
+#include "hil/harness/rig_outputs.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
 
@@ -427,6 +428,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
 
   Receiver receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path());
   TruthRecorder truth(folder);
+  RigOutputs rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path());
   std::ofstream radio_bin;
   if (folder.enabled()) radio_bin.open(folder.file("radio.bin"), std::ios::binary);
   Sha256 radio_sha;
@@ -516,6 +518,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         hil::v1::Frame f;
         *f.mutable_configure()->mutable_rig() = scenario.rig;
         f.mutable_configure()->mutable_rig()->set_device_input_endpoint(device_ready.ready().input_endpoint());
+        f.mutable_configure()->mutable_rig()->set_duration_ns(end_ns);
+        f.mutable_configure()->mutable_rig()->set_trajectory_cache_dir(options.rig_cache_dir.string());
         configure(run.rig(), f);
       }
       {
@@ -554,6 +558,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         }
         // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
         truth.record(rig_frame.rig_state(), receiver);
+        rig_outputs.record(rig_frame.rig_state());
 
         hil::v1::Frame device_frame;
         auto* step = device_frame.mutable_device_step();
@@ -598,6 +603,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   receiver.finish();
   uart_decoder.finish();
   truth.close();
+  rig_outputs.close();
   if (radio_bin.is_open()) radio_bin.close();
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
@@ -648,6 +654,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                        {"modem_overflow_bytes", c.modem_overflow_bytes()},
                        {"modem_bytes_queued", c.modem_bytes_queued()}};
   receiver.report(summary);
+  rig_outputs.report(summary);
 
   RunResult result;
   result.interrupted = interrupted;

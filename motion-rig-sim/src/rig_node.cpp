@@ -12,7 +12,7 @@ hil::v1::Frame RigNode::configure(const hil::v1::Configure& configure) {
   if (pose_period_ns_ < 0 || pose_period_ns_ % config_.sample_period_ns() != 0) {
     throw std::invalid_argument("rig: pose_sample_period_ns must be a multiple of sample_period_ns");
   }
-  law_.emplace(config_.law(), config_.gravity_m_s2());
+  source_ = make_truth_source(config_);
   oven_.reset();
   if (config_.oven().stages_size() > 0) {
     OvenOptions options;
@@ -41,10 +41,11 @@ hil::v1::Frame RigNode::configure(const hil::v1::Configure& configure) {
 
 hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   if (!frame.has_rig_step()) throw std::invalid_argument("rig node: expected RigStep");
-  if (!law_) throw std::logic_error("rig node: step before Configure");
+  if (!source_) throw std::logic_error("rig node: step before Configure");
   const int64_t t_end_ns = frame.rig_step().t_end_ns();
   const int64_t period_ns = config_.sample_period_ns();
   const int64_t count = next_sample_ns_ <= t_end_ns ? (t_end_ns - next_sample_ns_) / period_ns + 1 : 0;
+  if (count > 0) source_->prepare(next_sample_ns_ + (count - 1) * period_ns);
   // The first pose sample of this batch: the first multiple of the pose period at or after t_first.
   const int64_t pose_first_ns = (next_sample_ns_ + pose_period_ns_ - 1) / pose_period_ns_ * pose_period_ns_;
 
@@ -72,7 +73,7 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   uint32_t pose_count = 0;
   for (int64_t i = 0; i < count; ++i) {
     const int64_t t_ns = next_sample_ns_ + i * period_ns;
-    const Kinematics k = law_->at(static_cast<double>(t_ns) * 1e-9);
+    const Kinematics k = source_->at(t_ns);
     const double ambient_c = oven_ ? oven_->at(static_cast<double>(t_ns) * 1e-9).temperature_c : config_.temperature_c();
     for (int j = 0; j < 3; ++j) {
       rate->AddAlreadyReserved(k.angular_velocity_rad_s[j]);

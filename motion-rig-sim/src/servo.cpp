@@ -5,6 +5,7 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <cmath>
@@ -49,6 +50,9 @@ struct MatrixDeleter {
 struct LinearSolverDeleter {
   void operator()(SUNLinearSolver ls) const { SUNLinSolFree(ls); }
 };
+struct NonlinearSolverDeleter {
+  void operator()(SUNNonlinearSolver nls) const { SUNNonlinSolFree(nls); }
+};
 struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
@@ -56,6 +60,7 @@ using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDel
 using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
 using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
 using LinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+using NonlinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
 void require(bool ok, const std::string& field, const char* rule) {
@@ -172,6 +177,8 @@ struct ServoPlant::Impl {
   VectorPtr y;
   MatrixPtr a;
   LinearSolverPtr ls;
+  NonlinearSolverPtr nls;
+  long steps_before_restart = 0;  // CVodeReInit zeroes CVODE's own step counter
   CvodePtr mem;
 
   double current_a(double omega) const {
@@ -217,7 +224,8 @@ ServoPlant::ServoPlant(const ServoOptions& options, double motor_angle_rad, doub
   m.y.reset(check_created(N_VNew_Serial(2, ctx), "N_VNew_Serial"));
   N_VGetArrayPointer(m.y.get())[0] = motor_angle_rad;
   N_VGetArrayPointer(m.y.get())[1] = motor_rate_rad_s;
-  m.mem.reset(check_created(CVodeCreate(CV_BDF, ctx), "CVodeCreate"));
+  const bool adams = options.solver.method == SolverMethod::adams;
+  m.mem.reset(check_created(CVodeCreate(adams ? CV_ADAMS : CV_BDF, ctx), "CVodeCreate"));
   void* mem = m.mem.get();
   m.check(CVodeSetErrHandlerFn(mem, &Impl::on_error, &m), "CVodeSetErrHandlerFn");
   m.check(CVodeInit(mem, &Impl::rhs, t_s, m.y.get()), "CVodeInit");
@@ -226,9 +234,15 @@ ServoPlant::ServoPlant(const ServoOptions& options, double motor_angle_rad, doub
   N_VGetArrayPointer(abstol.get())[0] = options.solver.absolute_tolerance_rad;
   N_VGetArrayPointer(abstol.get())[1] = options.solver.absolute_tolerance_rad_s;
   m.check(CVodeSVtolerances(mem, options.solver.relative_tolerance, abstol.get()), "CVodeSVtolerances");
-  m.a.reset(check_created(SUNDenseMatrix(2, 2, ctx), "SUNDenseMatrix"));
-  m.ls.reset(check_created(SUNLinSol_Dense(m.y.get(), m.a.get(), ctx), "SUNLinSol_Dense"));
-  m.check(CVodeSetLinearSolver(mem, m.ls.get(), m.a.get()), "CVodeSetLinearSolver");
+  if (adams) {
+    // Non-stiff: fixed-point iteration, no Jacobian and no linear solve per step.
+    m.nls.reset(check_created(SUNNonlinSol_FixedPoint(m.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
+    m.check(CVodeSetNonlinearSolver(mem, m.nls.get()), "CVodeSetNonlinearSolver");
+  } else {
+    m.a.reset(check_created(SUNDenseMatrix(2, 2, ctx), "SUNDenseMatrix"));
+    m.ls.reset(check_created(SUNLinSol_Dense(m.y.get(), m.a.get(), ctx), "SUNLinSol_Dense"));
+    m.check(CVodeSetLinearSolver(mem, m.ls.get(), m.a.get()), "CVodeSetLinearSolver");
+  }
   m.check(CVodeSetMaxNumSteps(mem, options.solver.max_steps_per_call), "CVodeSetMaxNumSteps");
 }
 
@@ -241,6 +255,9 @@ void ServoPlant::set_amplifier_input_v(double u_v) {
   if (u_v == m.u_v) return;
   m.u_v = u_v;
   // The input steps here: restart the multistep history instead of integrating across the jump.
+  long n = 0;
+  m.check(CVodeGetNumSteps(m.mem.get(), &n), "CVodeGetNumSteps");
+  m.steps_before_restart += n;
   m.check(CVodeReInit(m.mem.get(), m.t_s, m.y.get()), "CVodeReInit");
 }
 
@@ -263,7 +280,7 @@ double ServoPlant::amplifier_input_v() const { return impl_->u_v; }
 long ServoPlant::solver_steps() const {
   long n = 0;
   check_sundials(CVodeGetNumSteps(impl_->mem.get(), &n), "CVodeGetNumSteps");
-  return n;
+  return impl_->steps_before_restart + n;
 }
 
 // ---------------------------------------------------------------------------------------------------

@@ -3,9 +3,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
+#include "hil/rig/vicon.hpp"
 #include "hil/v1/frames.pb.h"
 
 namespace hil::harness {
@@ -31,6 +33,8 @@ struct Scenario {
   hil::v1::RigConfig rig;
   std::filesystem::path profile_file;
   hil::v1::DeviceProfile profile;
+  std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
+  std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
 };
 
 // Where named profiles live: <directory of the executables>/../share/hil/profiles.
@@ -38,6 +42,8 @@ std::filesystem::path default_profiles_dir();
 
 hil::v1::DeviceProfile load_profile(const std::filesystem::path& file);
 // `profile:` is a name (looked up in profiles_dir) or a path relative to the scenario file.
-Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir);
+// `seed_override` replaces the file's seed before anything is drawn from it (a locomotion subject, VICON).
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
+                       std::optional<uint64_t> seed_override = std::nullopt);
 
 }  // namespace hil::harness

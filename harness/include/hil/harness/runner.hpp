@@ -46,6 +46,7 @@ struct RunOptions {
   double node_timeout_s = 10.0;           // wall time a node may take to answer one frame
   std::vector<NodeFaultRequest> faults;
   std::string scenario_file_label;        // how the scenario file is named in summary.json
+  std::filesystem::path rig_cache_dir;    // servo trajectories reused across runs; empty: computed each run
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far

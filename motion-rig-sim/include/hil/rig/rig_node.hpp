@@ -6,6 +6,7 @@
 
 #include "hil/rig/motion_law.hpp"
 #include "hil/rig/oven.hpp"
+#include "hil/rig/truth_source.hpp"
 #include "hil/transport/node.hpp"
 
 namespace hil::rig {
@@ -25,7 +26,7 @@ class RigNode : public hil::transport::NodeHandler {
   hil::transport::Context* context_;
   std::optional<hil::transport::Link> device_link_;
   hil::v1::RigConfig config_;
-  std::optional<MotionLawModel> law_;
+  std::unique_ptr<TruthSource> source_;  // the commanded law, or the servo's achieved motion
   std::optional<OvenProfile> oven_;  // the ambient, when the scenario drives one
   int64_t next_sample_ns_ = 0;
   int64_t pose_period_ns_ = 0;

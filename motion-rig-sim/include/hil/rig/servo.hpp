@@ -81,8 +81,13 @@ struct GalilPidParams {
   bool quantise_dac = true;
 };
 
-// CVODE settings: BDF with a dense direct solver; restarted at every controller sample.
+// CVODE settings; restarted at every controller sample. Adams-Moulton with fixed-point iteration by
+// default: the plant is not stiff (its fastest rate, the smoothed Coulomb slope Tc/(ω_s·J), is about
+// 1e3 1/s against the 0.1 ms interval), so no Jacobian or linear solve is needed; BDF with a dense
+// direct solver is kept as the reference (docs/motion-rig.md: integration; docs/performance.md).
+enum class SolverMethod { adams, bdf };
 struct SolverOptions {
+  SolverMethod method = SolverMethod::adams;
   double relative_tolerance = 1e-10;
   double absolute_tolerance_rad = 1e-12;
   double absolute_tolerance_rad_s = 1e-10;

@@ -1,0 +1,162 @@
+#include "hil/rig/truth_source.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "hil/rig/calibration_motions.hpp"
+#include "hil/rig/locomotion.hpp"
+
+namespace hil::rig {
+
+namespace {
+
+class LawSource final : public TruthSource {
+ public:
+  explicit LawSource(const hil::v1::RigConfig& c) : model_(c.law(), c.gravity_m_s2()) {}
+  Kinematics at(std::int64_t t_ns) const override { return model_.at(static_cast<double>(t_ns) * 1e-9); }
+
+ private:
+  MotionLawModel model_;
+};
+
+// A schedule whose device origin stays at the start position (calibration) or moves relative to it.
+class CalibrationSource final : public TruthSource {
+ public:
+  CalibrationSource(CalibrationSchedule schedule, Eigen::Vector3d origin_m, double start_s)
+      : schedule_(std::move(schedule)), origin_m_(std::move(origin_m)), start_s_(start_s) {}
+  Kinematics at(std::int64_t t_ns) const override {
+    Kinematics k = schedule_.at(static_cast<double>(t_ns) * 1e-9 - start_s_);
+    k.position_m += origin_m_;
+    return k;
+  }
+
+ private:
+  CalibrationSchedule schedule_;
+  Eigen::Vector3d origin_m_;
+  double start_s_;
+};
+
+class LocomotionSource final : public TruthSource {
+ public:
+  explicit LocomotionSource(LocomotionTrajectory trajectory) : trajectory_(std::move(trajectory)) {}
+  Kinematics at(std::int64_t t_ns) const override { return trajectory_.at(static_cast<double>(t_ns) * 1e-9); }
+
+ private:
+  LocomotionTrajectory trajectory_;
+};
+
+// The achieved motion of the servo axis, from a trajectory built once for the run (or reused).
+class ServoSource final : public TruthSource {
+ public:
+  ServoSource(const hil::v1::RigConfig& c)
+      : builder_(c, c.duration_ns(), c.trajectory_cache_dir()),
+        placement_(rig_placement_for(c)),
+        rotation_(c.law().kind() == hil::v1::MOTION_KIND_ROTATION) {}
+  void prepare(std::int64_t t_end_ns) override { builder_.extend_to(t_end_ns); }
+  const TrajectoryCacheStats* trajectory_stats() const override { return &builder_.stats(); }
+  Kinematics at(std::int64_t t_ns) const override {
+    const ServoTrajectory& t = builder_.trajectory();
+    if (t_ns < 0 || t_ns % t.period_ns != 0 || t_ns / t.period_ns >= static_cast<std::int64_t>(t.size())) {
+      throw std::out_of_range("rig: the servo trajectory has no sample at t = " + std::to_string(t_ns) +
+                              " ns (it covers the run's duration_ns on the sample grid)");
+    }
+    const auto k = static_cast<std::size_t>(t_ns / t.period_ns);
+    AxisSample s;
+    s.t_ns = t_ns;
+    s.position = t.position[k];
+    s.rate = t.rate[k];
+    s.acceleration = t.acceleration[k];
+    return rotation_ ? rig_kinematics(placement_, &s, 0.0, nullptr, 0.0)
+                     : rig_kinematics(placement_, nullptr, 0.0, &s, 0.0);
+  }
+
+ private:
+  ServoTrajectoryBuilder builder_;
+  RigPlacement placement_;
+  bool rotation_;
+};
+
+LocomotionParams locomotion_params_of(const hil::v1::MotionLaw& law) {
+  LocomotionParams p;
+  switch (law.locomotion_task()) {
+    case hil::v1::LOCOMOTION_TASK_SIT_TO_STAND: p.task = LocomotionTask::sit_to_stand; break;
+    case hil::v1::LOCOMOTION_TASK_STAND_TO_SIT: p.task = LocomotionTask::stand_to_sit; break;
+    case hil::v1::LOCOMOTION_TASK_GAIT_INITIATION: p.task = LocomotionTask::gait_initiation; break;
+    default: throw std::invalid_argument("motion.task: must be sit_to_stand, stand_to_sit or gait_initiation");
+  }
+  p.duration_s = law.locomotion_duration_s();
+  p.peak_pitch_rad = law.locomotion_peak_pitch_rad();
+  p.peak_pitch_fraction = law.locomotion_peak_pitch_fraction();
+  p.anteroposterior_m = law.locomotion_anteroposterior_m();
+  p.vertical_m = law.locomotion_vertical_m();
+  p.vertical_onset_fraction = law.locomotion_vertical_onset_fraction();
+  validate(p);
+  return p;
+}
+
+}  // namespace
+
+RigPlacement rig_placement_for(const hil::v1::RigConfig& c) {
+  const auto& law = c.law();
+  RigPlacement p;
+  p.initial_orientation =
+      Eigen::Quaterniond(rotation_from_ypr(law.initial_roll_rad(), law.initial_pitch_rad(), law.initial_yaw_rad()));
+  p.initial_position_m = {law.initial_position_x_m(), law.initial_position_y_m(), law.initial_position_z_m()};
+  if (law.kind() == hil::v1::MOTION_KIND_ROTATION || law.kind() == hil::v1::MOTION_KIND_TRANSLATION) {
+    // The unit is mounted so that the table's axis (or the carriage's direction) is the law's device
+    // axis at the start pose: world direction R0·n.
+    p.rotation_axis_device = axis_vector(law.axis());
+    p.translation_axis_device = axis_vector(law.axis());
+  }
+  p.gravity_m_s2 = c.gravity_m_s2();
+  return p;
+}
+
+std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& c) {
+  const auto& law = c.law();
+  switch (law.kind()) {
+    case hil::v1::MOTION_KIND_CALIBRATION_FACES: {
+      StaticFacesOptions o;
+      o.dwell_s = law.calibration_dwell_s();
+      o.turn_s = law.calibration_turn_s();
+      o.gravity_m_s2 = c.gravity_m_s2();
+      const RigPlacement p = rig_placement_for(c);
+      return std::make_unique<CalibrationSource>(CalibrationSchedule::static_faces(o), p.initial_position_m,
+                                                 law.start_time_s());
+    }
+    case hil::v1::MOTION_KIND_CALIBRATION_RATES: {
+      ConstantRateOptions o;
+      o.rates_deg_s.clear();
+      for (const double r : law.calibration_rates_rad_s()) o.rates_deg_s.push_back(r * 180.0 / std::numbers::pi);
+      o.plateau_s = law.calibration_dwell_s();
+      o.ramp_s = law.calibration_ramp_s();
+      o.rest_s = law.calibration_rest_s();
+      o.turn_s = law.calibration_turn_s();
+      o.gravity_m_s2 = c.gravity_m_s2();
+      const RigPlacement p = rig_placement_for(c);
+      return std::make_unique<CalibrationSource>(CalibrationSchedule::constant_rates(o), p.initial_position_m,
+                                                 law.start_time_s());
+    }
+    case hil::v1::MOTION_KIND_LOCOMOTION: {
+      const RigPlacement p = rig_placement_for(c);
+      LocomotionPlacement lp;
+      lp.start_time_s = law.start_time_s();
+      lp.initial_position_m = p.initial_position_m;
+      lp.mounting = p.initial_orientation;
+      lp.gravity_m_s2 = c.gravity_m_s2();
+      return std::make_unique<LocomotionSource>(LocomotionTrajectory(locomotion_params_of(law), lp));
+    }
+    default: return std::make_unique<LawSource>(c);
+  }
+}
+
+std::unique_ptr<TruthSource> make_truth_source(const hil::v1::RigConfig& c) {
+  if (!c.servo().enabled()) return make_commanded_source(c);
+  make_commanded_source(c);  // the law's own checks first
+  if (c.duration_ns() <= 0) throw std::invalid_argument("rig.duration_ns: the servo needs the run's duration (> 0)");
+  return std::make_unique<ServoSource>(c);
+}
+
+}  // namespace hil::rig
