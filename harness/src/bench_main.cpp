@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <fstream>
 #include <iomanip>
@@ -17,6 +18,7 @@
 #include "hil/harness/config.hpp"
 #include "hil/harness/runner.hpp"
 #include "hil/rig/rig_node.hpp"
+#include "hil/rig/servo_trajectory.hpp"
 #include "hil/transport/node.hpp"
 
 namespace {
@@ -97,6 +99,102 @@ double device_cpu_per_second(const hil::harness::Scenario& scenario, const hil::
   return (cpu_seconds() - cpu0) / scenario.duration_s;
 }
 
+// The rig node alone over `duration_s` (inputs inline, no device link): CPU seconds per device second.
+double rig_cpu_per_second(const hil::harness::Scenario& scenario, double duration_s, bool servo,
+                          const std::filesystem::path& cache_dir) {
+  hil::rig::RigNode rig;
+  hil::v1::Configure configure;
+  *configure.mutable_rig() = scenario.rig;
+  const auto end_ns = static_cast<int64_t>(std::llround(duration_s * 1e9));
+  configure.mutable_rig()->mutable_servo()->set_enabled(servo);
+  configure.mutable_rig()->set_duration_ns(end_ns);
+  configure.mutable_rig()->set_trajectory_cache_dir(cache_dir.string());
+  const double cpu0 = cpu_seconds();
+  rig.configure(configure);
+  uint64_t samples = 0;
+  for (int64_t t = 0; t < end_ns; t += scenario.quantum_ns) {
+    hil::v1::Frame step;
+    step.mutable_rig_step()->set_t_end_ns(std::min(t + scenario.quantum_ns, end_ns));
+    samples += rig.step(step).rig_state().sample_count();
+  }
+  if (samples == 0) throw std::runtime_error("benchmark: the rig produced no samples");
+  return (cpu_seconds() - cpu0) / duration_s;
+}
+
+// The servo axis alone with one integration method: CPU seconds per device second and CVODE steps.
+std::pair<double, long> servo_axis_cost(const hil::harness::Scenario& scenario, double duration_s,
+                                        hil::rig::SolverMethod method) {
+  hil::rig::ServoOptions options = hil::rig::servo_options_for(scenario.rig);
+  options.solver.method = method;
+  hil::rig::ServoAxis axis(options, hil::rig::axis_law_for(scenario.rig.law()).commanded());
+  const auto end_ns = static_cast<int64_t>(std::llround(duration_s * 1e9));
+  const double cpu0 = cpu_seconds();
+  double sum = 0;
+  for (int64_t t = 0; t <= end_ns; t += scenario.rig.sample_period_ns()) {
+    axis.advance_to(t);
+    sum += axis.sample().position;
+  }
+  if (!std::isfinite(sum)) throw std::runtime_error("benchmark: the servo diverged");
+  return {(cpu_seconds() - cpu0) / duration_s, axis.solver_steps()};
+}
+
+// Rig cost per device second with the servo off and on (computed, reused from the cache file, reused
+// in memory), and the servo axis alone with each integration method.
+nlohmann::json rig_figures(const std::string& scenario_file, double duration_s, int repeats,
+                           const std::filesystem::path& scratch) {
+  const auto scenario = hil::harness::load_scenario(scenario_file, hil::harness::default_profiles_dir());
+  if (!scenario.rig.servo().enabled()) throw std::runtime_error("--rig-scenario: needs a scenario with rig.servo on");
+  nlohmann::json f;
+  f["scenario"] = scenario.name;
+  f["duration_s"] = duration_s;
+  auto measure = [&](auto&& once) {
+    std::vector<double> v;
+    for (int i = 0; i < repeats; ++i) v.push_back(once(i));
+    return median(v);
+  };
+  const double off = measure([&](int) { return rig_cpu_per_second(scenario, duration_s, false, {}); });
+  const double computed = measure([&](int i) {
+    hil::rig::clear_servo_trajectory_memory();
+    return rig_cpu_per_second(scenario, duration_s, true, scratch / ("rig-cache-" + std::to_string(i)));
+  });
+  const double from_file = measure([&](int i) {
+    hil::rig::clear_servo_trajectory_memory();
+    return rig_cpu_per_second(scenario, duration_s, true, scratch / ("rig-cache-" + std::to_string(i)));
+  });
+  const double from_memory = measure([&](int) { return rig_cpu_per_second(scenario, duration_s, true, {}); });
+  hil::rig::clear_servo_trajectory_memory();
+  std::cout << "\nrig node alone, " << scenario.name << ", " << duration_s << " device s: CPU s per device s\n";
+  auto line = [](const std::string& name, double cost, double off_cost) {
+    std::cout << std::left << std::setw(46) << name << std::right << std::scientific << std::setprecision(3)
+              << std::setw(12) << cost << std::fixed << std::setprecision(1) << std::setw(10) << cost / off_cost
+              << " x off\n";
+  };
+  line("servo off (commanded law)", off, off);
+  line("servo on, trajectory computed", computed, off);
+  line("servo on, trajectory from the cache file", from_file, off);
+  line("servo on, trajectory reused in memory", from_memory, off);
+  f["rig_cpu_s_per_device_s"] = {{"servo_off", off},
+                                 {"servo_on_computed", computed},
+                                 {"servo_on_cache_file", from_file},
+                                 {"servo_on_memory", from_memory},
+                                 {"ratio_on_computed_to_off", computed / off}};
+  for (const auto method : {hil::rig::SolverMethod::adams, hil::rig::SolverMethod::bdf}) {
+    const char* name = method == hil::rig::SolverMethod::adams ? "adams" : "bdf";
+    long steps = 0;
+    const double cost = measure([&](int) {
+      const auto [c, n] = servo_axis_cost(scenario, duration_s, method);
+      steps = n;
+      return c;
+    });
+    std::cout << std::left << std::setw(46) << (std::string("servo axis alone, CVODE ") + name) << std::right
+              << std::scientific << std::setprecision(3) << std::setw(12) << cost << std::fixed
+              << std::setprecision(2) << std::setw(10) << static_cast<double>(steps) / (duration_s * 1e4)
+              << " steps per servo sample\n";
+    f["servo_axis_alone"][name] = {{"cpu_s_per_device_s", cost}, {"cvode_steps", steps}};
+  }
+  return f;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,6 +210,10 @@ int main(int argc, char** argv) {
   app.add_option("--repeats", repeats, "runs per figure (the median is reported)")->check(CLI::Range(1, 50));
   app.add_option("--transports", transports, "transports to measure");
   app.add_option("--json", json_out, "also write the figures to this JSON file");
+  std::string rig_scenario = "scenarios/bench_rotation_60deg_1hz.yaml";
+  bool rig_only = false;
+  app.add_option("--rig-scenario", rig_scenario, "scenario with rig.servo on for the rig's cost (servo on vs off)");
+  app.add_flag("--rig-only", rig_only, "measure only the rig's cost");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -124,6 +226,12 @@ int main(int argc, char** argv) {
     figures["duration_s"] = duration_s;
     figures["repeats"] = repeats;
 
+    if (rig_only) {
+      figures["rig"] = rig_figures(rig_scenario, duration_s, repeats, scratch);
+      std::filesystem::remove_all(scratch);
+      if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
+      return 0;
+    }
     std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, "
               << duration_s << " s sustained runs, median of " << repeats << "\n\n";
     std::cout << std::left << std::setw(38) << "configuration" << std::right << std::setw(10) << "wall s"
@@ -192,6 +300,7 @@ int main(int argc, char** argv) {
           scenario.duration_s, cpu);
       figures["end_to_end_ipc"] = {{"device_s", scenario.duration_s}, {"wall_s", wall}, {"cpu_s", cpu}};
     }
+    figures["rig"] = rig_figures(rig_scenario, duration_s, repeats, scratch);
     std::filesystem::remove_all(scratch);
     if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
     return 0;

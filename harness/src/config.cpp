@@ -351,12 +351,16 @@ void check_rig(const std::filesystem::path& file, int motion_line, int rig_line,
   try {
     hil::rig::servo_options_for(s.rig);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(file, rig_line, "rig.servo", e.what());
+    std::string what = e.what();
+    if (what.starts_with("rig.servo: ")) what = what.substr(11);
+    throw ConfigError(file, rig_line, "rig.servo", what);
   }
   try {
     hil::rig::check_servo_reach(s.rig);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(file, motion_line, "motion", std::string(e.what()) + " (rig.servo is on: lower motion.amplitude or motion.frequency_hz)");
+    throw ConfigError(file, motion_line, "motion",
+                      std::string("rig.servo is on and cannot follow this law: ") + e.what() +
+                          "; lower the amplitude or motion.frequency_hz");
   }
 }
 

@@ -6,3 +6,6 @@ hil_add_test(characterize_test SOURCES characterize_test.cpp LIBS hil_harness TI
 # These run build/bin/hil as a user would, over real processes.
 hil_add_test(run_test SOURCES run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(run_test hil)
+hil_add_test(rig_config_test SOURCES rig_config_test.cpp LIBS hil_harness)
+hil_add_test(rig_run_test SOURCES rig_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(rig_run_test hil)

@@ -5,3 +5,5 @@ hil_add_test(calibration_motions_test SOURCES calibration_motions_test.cpp LIBS 
 hil_add_test(oven_test SOURCES oven_test.cpp LIBS hil_rig)
 hil_add_test(locomotion_test SOURCES locomotion_test.cpp LIBS hil_rig)
 hil_add_test(vicon_test SOURCES vicon_test.cpp LIBS hil_rig)
+hil_add_test(servo_trajectory_test SOURCES servo_trajectory_test.cpp LIBS hil_rig)
+hil_add_test(truth_source_test SOURCES truth_source_test.cpp LIBS hil_rig)

@@ -322,3 +322,29 @@ TEST(RigKinematics, CombinedRotationAndTranslationFollowTheAnalyticLawsWithinThe
 }
 
 }  // namespace
+
+namespace {
+
+// The default (Adams-Moulton, fixed-point) and the reference (BDF, dense Newton) integration agree with
+// the closed form of a held-input sequence alike.
+TEST(ServoPlant, BothIntegrationMethodsMatchTheClosedFormAcrossSampleInstants) {
+  for (const SolverMethod method : {SolverMethod::adams, SolverMethod::bdf}) {
+    ServoOptions o = linear_ode_options();
+    o.solver.method = method;
+    ServoPlant plant(o);
+    OpenLoopState exact{0.0, 0.0};
+    double worst = 0, scale = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const double current_a = k % 7 < 3 ? 1.5 : -0.5;  // steps at sample instants
+      plant.set_amplifier_input_v(current_a / o.amplifier.gain_a_per_v);
+      plant.advance_to((k + 1) * 1e-4);
+      exact = open_loop(o, current_a, exact, 1e-4);
+      scale = std::max(scale, std::abs(exact.omega_rad_s));
+      worst = std::max(worst, std::abs(plant.motor_rate_rad_s() - exact.omega_rad_s));
+    }
+    EXPECT_LT(worst / scale, 1e-9) << (method == SolverMethod::adams ? "adams" : "bdf");
+    EXPECT_GT(plant.solver_steps(), 2000);  // counted across the restarts
+  }
+}
+
+}  // namespace
