@@ -48,9 +48,10 @@ std::vector<hil::v1::Frame> device_steps(const hil::harness::Scenario& scenario)
   hil::rig::RigNode rig;
   hil::v1::Configure rig_config;
   *rig_config.mutable_rig() = scenario.rig;
+  const int64_t end_ns = static_cast<int64_t>(scenario.duration_s * 1e9);
+  rig_config.mutable_rig()->set_duration_ns(end_ns);  // a servo scenario computes its trajectory for it
   rig.configure(rig_config);
   std::vector<hil::v1::Frame> steps;
-  const int64_t end_ns = static_cast<int64_t>(scenario.duration_s * 1e9);
   for (int64_t t = 0; t < end_ns; t += scenario.quantum_ns) {
     hil::v1::Frame step;
     step.mutable_rig_step()->set_t_begin_ns(t);
