@@ -254,6 +254,14 @@ void read_motion_program(Fields& m, const std::string& kind, uint64_t seed, hil:
   law.set_locomotion_vertical_onset_fraction(p.vertical_onset_fraction);
 }
 
+// motion.kind combined: a rotation (axis, amplitude_deg) and a translation (translation_axis,
+// amplitude_m) at once, with the same shape and timing; the table rides on the carriage.
+void read_combined_translation(Fields& m, hil::v1::MotionLaw& law) {
+  law.set_amplitude_rad(m.number("amplitude_deg", 0, 360) * kDegToRad);
+  law.set_translation_axis(parse_axis(m.choice("translation_axis", {"x", "y", "z"})));
+  law.set_translation_amplitude_m(m.number("amplitude_m", 0, 10));
+}
+
 // rig: the servo in the loop (docs/motion-rig.md: servo model). Off by default: the paper's Tables I/II
 // are simulations of the commanded law; its bench (Table III) turns it on.
 void read_rig_section(Fields r, hil::v1::RigConfig& rig) {
@@ -505,13 +513,15 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   {
     Fields m = top.child("motion");
     motion_line = m.line();
-    const auto kind = m.choice("kind", {"static", "rotation", "translation", "calibration_faces", "calibration_rates", "locomotion"});
+    const auto kind = m.choice("kind", {"static", "rotation", "translation", "combined", "calibration_faces", "calibration_rates", "locomotion"});
     if (kind.starts_with("calibration_") || kind == "locomotion") {
       read_motion_program(m, kind, s.seed, *law);
     } else if (kind == "static") {
       law->set_kind(hil::v1::MOTION_KIND_STATIC);
     } else {
-      law->set_kind(kind == "rotation" ? hil::v1::MOTION_KIND_ROTATION : hil::v1::MOTION_KIND_TRANSLATION);
+      law->set_kind(kind == "rotation"      ? hil::v1::MOTION_KIND_ROTATION
+                    : kind == "translation" ? hil::v1::MOTION_KIND_TRANSLATION
+                                            : hil::v1::MOTION_KIND_COMBINED);
       law->set_axis(parse_axis(m.choice("axis", {"x", "y", "z"})));
       const auto shape = m.choice("shape", {"one_minus_cos", "sine", "cycloidal", "minimum_jerk"}, "one_minus_cos");
       law->set_shape(shape == "sine"        ? hil::v1::MOTION_SHAPE_SINE
@@ -520,8 +530,10 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
                                                : hil::v1::MOTION_SHAPE_ONE_MINUS_COS);
       if (kind == "rotation") {
         law->set_amplitude_rad(m.number("amplitude_deg", 0, 360) * kDegToRad);
-      } else {
+      } else if (kind == "translation") {
         law->set_amplitude_m(m.number("amplitude_m", 0, 10));
+      } else {
+        read_combined_translation(m, *law);
       }
       law->set_frequency_hz(m.number("frequency_hz", 1e-3, 100));
       law->set_periods(static_cast<uint32_t>(m.number("periods", 0, 1e6, 0.0)));

@@ -25,6 +25,7 @@ const char* motion_kind_name(hil::v1::MotionKind kind) {
     case hil::v1::MOTION_KIND_CALIBRATION_FACES: return "calibration_faces";
     case hil::v1::MOTION_KIND_CALIBRATION_RATES: return "calibration_rates";
     case hil::v1::MOTION_KIND_LOCOMOTION: return "locomotion";
+    case hil::v1::MOTION_KIND_COMBINED: return "combined";
     default: return "unknown";
   }
 }
@@ -111,7 +112,16 @@ void RigOutputs::report(nlohmann::json& summary) const {
   r["within_paper_figure"] = tracking_.angle_max_rad * kDeg < 2e-2 && tracking_.position_max_m < 1e-3;
   if (rig.servo().enabled()) {
     const auto& s = rig.servo();
-    r["servo"] = {{"axis", law.kind() == hil::v1::MOTION_KIND_ROTATION ? "rotary table" : "linear carriage"},
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto axis : {hil::rig::AxisKind::rotary, hil::rig::AxisKind::linear}) {
+      const auto single = hil::rig::single_axis_config(rig, axis);
+      const bool on_axis = single.law().kind() == (axis == hil::rig::AxisKind::rotary ? hil::v1::MOTION_KIND_ROTATION
+                                                                                       : hil::v1::MOTION_KIND_TRANSLATION);
+      if (on_axis) files.push_back(hil::rig::servo_trajectory_file_name(hil::rig::servo_trajectory_key(single)));
+    }
+    r["servo"] = {{"axis", law.kind() == hil::v1::MOTION_KIND_ROTATION      ? "rotary table"
+                           : law.kind() == hil::v1::MOTION_KIND_TRANSLATION ? "linear carriage"
+                                                                            : "rotary table on the linear carriage"},
                   {"gear_ratio", s.gear_ratio()},
                   {"payload_inertia_kg_m2", s.payload_inertia_kg_m2()},
                   {"drive_ratio_m_per_rad", s.drive_ratio_m_per_rad()},
@@ -119,7 +129,7 @@ void RigOutputs::report(nlohmann::json& summary) const {
                   {"coulomb_friction_nm", s.coulomb_friction_nm()},
                   {"viscous_friction_nm_s_per_rad", s.viscous_friction_nm_s_per_rad()},
                   {"current_limit_a", s.current_limit_a()},
-                  {"trajectory_file", hil::rig::servo_trajectory_file_name(hil::rig::servo_trajectory_key(rig))}};
+                  {"trajectory_files", files}};
   }
   if (law.kind() == hil::v1::MOTION_KIND_LOCOMOTION) {
     r["locomotion"] = {{"duration_s", law.locomotion_duration_s()},

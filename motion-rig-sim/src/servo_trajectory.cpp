@@ -123,8 +123,12 @@ ServoOptions servo_options_for(const hil::v1::RigConfig& config) {
     require_non_negative(s.payload_mass_kg(), "payload_mass_kg");
     o.transmission.drive_ratio_m_per_rad = s.drive_ratio_m_per_rad();
     o.transmission.payload_mass_kg = s.payload_mass_kg();
+  } else if (law.kind() == hil::v1::MOTION_KIND_COMBINED) {
+    // Both axes must be valid; the rotary table's options stand for the pair here.
+    servo_options_for(single_axis_config(config, AxisKind::linear));
+    return servo_options_for(single_axis_config(config, AxisKind::rotary));
   } else {
-    throw std::invalid_argument("rig.servo: only rotation and translation laws run on the servo");
+    throw std::invalid_argument("rig.servo: only rotation, translation and combined laws run on the servo");
   }
   // The controller keeps the bench's tuning (gains and feed-forward of the nominal payload): a payload
   // that differs shows up as tracking error, as it would on the bench.
@@ -138,7 +142,30 @@ ServoOptions servo_options_for(const hil::v1::RigConfig& config) {
   return o;
 }
 
+hil::v1::RigConfig single_axis_config(const hil::v1::RigConfig& config, AxisKind axis) {
+  if (config.law().kind() != hil::v1::MOTION_KIND_COMBINED) return config;
+  hil::v1::RigConfig c = config;
+  auto* law = c.mutable_law();
+  if (axis == AxisKind::rotary) {
+    law->set_kind(hil::v1::MOTION_KIND_ROTATION);
+    law->set_amplitude_m(0.0);
+  } else {
+    law->set_kind(hil::v1::MOTION_KIND_TRANSLATION);
+    law->set_axis(config.law().translation_axis());
+    law->set_amplitude_m(config.law().translation_amplitude_m());
+    law->set_amplitude_rad(0.0);
+  }
+  law->set_translation_axis(hil::v1::AXIS_UNSPECIFIED);
+  law->set_translation_amplitude_m(0.0);
+  return c;
+}
+
 void check_servo_reach(const hil::v1::RigConfig& config) {
+  if (config.law().kind() == hil::v1::MOTION_KIND_COMBINED) {
+    check_servo_reach(single_axis_config(config, AxisKind::rotary));
+    check_servo_reach(single_axis_config(config, AxisKind::linear));
+    return;
+  }
   const ServoOptions o = servo_options_for(config);
   const AxisLaw law = axis_law_for(config.law());
   // One period holds every extreme of a periodic law (checked whole, however short the run).

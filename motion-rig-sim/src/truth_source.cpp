@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -47,17 +48,64 @@ class LocomotionSource final : public TruthSource {
   LocomotionTrajectory trajectory_;
 };
 
-// The achieved motion of the servo axis, from a trajectory built once for the run (or reused).
+// A combined law in closed form: the table (rotation about `axis`) rides on the carriage (translation
+// along `translation_axis`), both with the law's shape.
+class CombinedLawSource final : public TruthSource {
+ public:
+  explicit CombinedLawSource(const hil::v1::RigConfig& c)
+      : rotation_(axis_law_for(single_axis_config(c, AxisKind::rotary).law())),
+        translation_(axis_law_for(single_axis_config(c, AxisKind::linear).law())),
+        placement_(rig_placement_for(c)) {}
+  Kinematics at(std::int64_t t_ns) const override {
+    const double t = static_cast<double>(t_ns) * 1e-9;
+    const AxisSample r = sample(rotation_, t_ns, t), p = sample(translation_, t_ns, t);
+    return rig_kinematics(placement_, &r, 0.0, &p, 0.0);
+  }
+
+ private:
+  static AxisSample sample(const AxisLaw& law, std::int64_t t_ns, double t_s) {
+    const AxisCommand c = law.at(t_s);
+    AxisSample s;
+    s.t_ns = t_ns;
+    s.position = c.position;
+    s.rate = c.rate;
+    s.acceleration = c.acceleration;
+    s.commanded_position = c.position;
+    return s;
+  }
+  AxisLaw rotation_, translation_;
+  RigPlacement placement_;
+};
+
+// The achieved motion of the servo axes (the rotary table, the linear carriage, or both), from
+// trajectories built once for the run (or reused).
 class ServoSource final : public TruthSource {
  public:
-  ServoSource(const hil::v1::RigConfig& c)
-      : builder_(c, c.duration_ns(), c.trajectory_cache_dir()),
-        placement_(rig_placement_for(c)),
-        rotation_(c.law().kind() == hil::v1::MOTION_KIND_ROTATION) {}
-  void prepare(std::int64_t t_end_ns) override { builder_.extend_to(t_end_ns); }
-  const TrajectoryCacheStats* trajectory_stats() const override { return &builder_.stats(); }
+  explicit ServoSource(const hil::v1::RigConfig& c) : placement_(rig_placement_for(c)) {
+    const auto kind = c.law().kind();
+    if (kind == hil::v1::MOTION_KIND_ROTATION || kind == hil::v1::MOTION_KIND_COMBINED) {
+      rotation_.emplace(single_axis_config(c, AxisKind::rotary), c.duration_ns(), c.trajectory_cache_dir());
+    }
+    if (kind == hil::v1::MOTION_KIND_TRANSLATION || kind == hil::v1::MOTION_KIND_COMBINED) {
+      translation_.emplace(single_axis_config(c, AxisKind::linear), c.duration_ns(), c.trajectory_cache_dir());
+    }
+  }
+  void prepare(std::int64_t t_end_ns) override {
+    if (rotation_) rotation_->extend_to(t_end_ns);
+    if (translation_) translation_->extend_to(t_end_ns);
+  }
+  const TrajectoryCacheStats* trajectory_stats() const override {
+    return rotation_ ? &rotation_->stats() : &translation_->stats();
+  }
   Kinematics at(std::int64_t t_ns) const override {
-    const ServoTrajectory& t = builder_.trajectory();
+    AxisSample r, p;
+    if (rotation_) r = sample(rotation_->trajectory(), t_ns);
+    if (translation_) p = sample(translation_->trajectory(), t_ns);
+    return rig_kinematics(placement_, rotation_ ? &r : nullptr, 0.0, translation_ ? &p : nullptr, 0.0);
+  }
+
+ private:
+  static AxisSample sample(const ServoTrajectory& t, std::int64_t t_ns) {
     if (t_ns < 0 || t_ns % t.period_ns != 0 || t_ns / t.period_ns >= static_cast<std::int64_t>(t.size())) {
       throw std::out_of_range("rig: the servo trajectory has no sample at t = " + std::to_string(t_ns) +
                               " ns (it covers the run's duration_ns on the sample grid)");
@@ -68,14 +116,10 @@ class ServoSource final : public TruthSource {
     s.position = t.position[k];
     s.rate = t.rate[k];
     s.acceleration = t.acceleration[k];
-    return rotation_ ? rig_kinematics(placement_, &s, 0.0, nullptr, 0.0)
-                     : rig_kinematics(placement_, nullptr, 0.0, &s, 0.0);
+    return s;
   }
-
- private:
-  ServoTrajectoryBuilder builder_;
   RigPlacement placement_;
-  bool rotation_;
+  std::optional<ServoTrajectoryBuilder> rotation_, translation_;
 };
 
 LocomotionParams locomotion_params_of(const hil::v1::MotionLaw& law) {
@@ -109,6 +153,9 @@ RigPlacement rig_placement_for(const hil::v1::RigConfig& c) {
     // axis at the start pose: world direction R0·n.
     p.rotation_axis_device = axis_vector(law.axis());
     p.translation_axis_device = axis_vector(law.axis());
+  } else if (law.kind() == hil::v1::MOTION_KIND_COMBINED) {
+    p.rotation_axis_device = axis_vector(law.axis());
+    p.translation_axis_device = axis_vector(law.translation_axis());
   }
   p.gravity_m_s2 = c.gravity_m_s2();
   return p;
@@ -147,6 +194,10 @@ std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& c) 
       lp.mounting = p.initial_orientation;
       lp.gravity_m_s2 = c.gravity_m_s2();
       return std::make_unique<LocomotionSource>(LocomotionTrajectory(locomotion_params_of(law), lp));
+    }
+    case hil::v1::MOTION_KIND_COMBINED: {
+      rig_placement_for(c);  // both axes named
+      return std::make_unique<CombinedLawSource>(c);
     }
     default: return std::make_unique<LawSource>(c);
   }

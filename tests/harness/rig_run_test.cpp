@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRig{"servo_on_a_locomotion",
                "name: x\nduration_s: 1\nseed: 1\nmotion:\n  kind: locomotion\n  task: sit_to_stand\nrig:\n  servo: on\n"
                "device:\n  profile: paper\n",
-               "8: rig.servo: only rotation and translation"},
+               "8: rig.servo: only rotation, translation and combined"},
         BadRig{"unknown_task",
                "name: x\nduration_s: 1\nseed: 1\nmotion:\n  kind: locomotion\n  task: jump\ndevice:\n  profile: paper\n",
                "6: motion.task: must be one of"},

@@ -133,6 +133,39 @@ TEST(ServoTruth, WithoutTheServoTheTruthIsTheCommandedLawBitForBit) {
   }
 }
 
+TEST(ServoTruth, ACombinedLawRunsBothAxesWithinThePapersRigFigure) {
+  // The table (60 deg about z) rides on the carriage (0.5 m along x), mounted yawed by 30 deg.
+  clear_servo_trajectory_memory();
+  auto c = bench(hil::v1::MOTION_KIND_COMBINED, 60.0 / kDeg, hil::v1::AXIS_Z, 1'000'000'000);
+  c.mutable_law()->set_amplitude_rad(60.0 / kDeg);
+  c.mutable_law()->set_amplitude_m(0.0);
+  c.mutable_law()->set_translation_axis(hil::v1::AXIS_X);
+  c.mutable_law()->set_translation_amplitude_m(0.5);
+  c.mutable_law()->set_initial_yaw_rad(kPi / 6);
+  const auto r = track_through_the_node(c);
+  EXPECT_LT(r.angle_max_deg, 2e-2);
+  EXPECT_LT(r.position_max_m, 1e-3);
+  EXPECT_GT(r.angle_max_deg, 1e-4);
+  EXPECT_GT(r.position_max_m, 1e-6);
+  // The commanded combination is the rotation law's orientation and the translation law's position.
+  const auto combined = make_commanded_source(c);
+  auto rotation = c, translation = c;
+  rotation.mutable_law()->set_kind(hil::v1::MOTION_KIND_ROTATION);
+  translation.mutable_law()->set_kind(hil::v1::MOTION_KIND_TRANSLATION);
+  translation.mutable_law()->set_axis(hil::v1::AXIS_X);
+  translation.mutable_law()->set_amplitude_m(0.5);
+  const MotionLawModel rot(rotation.law(), 9.80665), trans(translation.law(), 9.80665);
+  for (std::int64_t t = 0; t <= 1'000'000'000; t += 7'000'000) {
+    const Kinematics k = combined->at(t), kr = rot.at(t * 1e-9), kt = trans.at(t * 1e-9);
+    EXPECT_LT(angle_between(k.orientation, kr.orientation), 1e-12);
+    EXPECT_LT((k.position_m - kt.position_m).norm(), 1e-12);
+    EXPECT_LT((k.angular_velocity_rad_s - kr.angular_velocity_rad_s).norm(), 1e-12);
+    // Specific force in the turning frame: R^T (a - g) with the carriage's a.
+    EXPECT_LT((k.specific_force_m_s2 - k.orientation.conjugate() * (kt.acceleration_m_s2 + Eigen::Vector3d(0, 0, 9.80665))).norm(), 1e-9);
+  }
+  clear_servo_trajectory_memory();
+}
+
 TEST(ServoTruth, TheServoNeedsTheRunsDuration) {
   auto c = bench(hil::v1::MOTION_KIND_ROTATION, 1.0, hil::v1::AXIS_Z, 0);
   try {

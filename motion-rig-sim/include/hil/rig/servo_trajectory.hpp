@@ -19,10 +19,13 @@ namespace hil::rig {
 // std::invalid_argument naming the field ("rig.servo.gear_ratio: must be > 0",
 // "rig.servo: only rotation and translation laws run on the servo").
 ServoOptions servo_options_for(const hil::v1::RigConfig& config);
+// One axis of a combined law (MOTION_KIND_COMBINED) as a configuration of its own: the rotation about
+// `axis` or the translation along `translation_axis`. Other kinds are returned as they are.
+hil::v1::RigConfig single_axis_config(const hil::v1::RigConfig& config, AxisKind axis);
 // The configuration's law as the servo's input (output units: rad or m).
 AxisLaw axis_law_for(const hil::v1::MotionLaw& law);
 // Rejects a law the servo cannot follow (field "motion.rate" / "motion.acceleration", via
-// check_law_within_reach) over its first period.
+// check_law_within_reach) over its first period; a combined law, each of its axes.
 void check_servo_reach(const hil::v1::RigConfig& config);
 
 // The achieved motion on the configuration's sample grid, sample k at k·period_ns.
