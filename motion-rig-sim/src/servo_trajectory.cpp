@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -77,7 +78,10 @@ std::shared_ptr<const ServoTrajectory> read_cache_file(const std::filesystem::pa
 // processes writing the same key write the same bytes.
 void write_cache_file(const std::filesystem::path& file, const ServoTrajectory& t) {
   std::filesystem::create_directories(file.parent_path());
-  const auto tmp = file.parent_path() / (file.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  // Unique per process and per writer within it (parallel in-process trials may write the same key).
+  static std::atomic<unsigned> writers{0};
+  const auto tmp = file.parent_path() / (file.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                                         std::to_string(writers.fetch_add(1)));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     const std::uint64_t key_size = t.key.size(), count = t.size();

@@ -163,6 +163,12 @@ RigPlacement rig_placement_for(const hil::v1::RigConfig& c) {
 
 std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& c) {
   const auto& law = c.law();
+  const bool calibration = law.kind() == hil::v1::MOTION_KIND_CALIBRATION_FACES ||
+                           law.kind() == hil::v1::MOTION_KIND_CALIBRATION_RATES;
+  if (calibration && (law.initial_roll_rad() != 0 || law.initial_pitch_rad() != 0 || law.initial_yaw_rad() != 0)) {
+    // The schedule's faces are the orientations; a start attitude would silently be ignored.
+    throw std::invalid_argument("motion.initial_pose: calibration motions set the orientation themselves (position only)");
+  }
   switch (law.kind()) {
     case hil::v1::MOTION_KIND_CALIBRATION_FACES: {
       StaticFacesOptions o;

@@ -103,6 +103,10 @@ INSTANTIATE_TEST_SUITE_P(
                "name: x\nduration_s: 1\nseed: 1\nmotion:\n  kind: calibration_rates\n  rates_deg_s: [10, -20]\n"
                "device:\n  profile: paper\n",
                "6: motion.rates_deg_s[1]: must be in (0, 300]"},
+        BadRig{"calibration_with_attitude",
+               "name: x\nduration_s: 1\nseed: 1\nmotion:\n  kind: calibration_faces\n  initial_pose: {roll_deg: 10}\n"
+               "device:\n  profile: paper\n",
+               "5: motion: motion.initial_pose: calibration motions set the orientation"},
         BadRig{"vicon_off_grid",
                "name: x\nduration_s: 1\nseed: 1\nmotion:\n  kind: static\ndevice:\n  profile: paper\noutput:\n"
                "  vicon: {trigger_offset_ms: 0.25}\n",
