@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <sstream>
 
 #include "run_helpers.hpp"
 
@@ -55,6 +56,26 @@ TEST(RigRun, AReusedServoTrajectoryGivesTheSameBits) {
     EXPECT_EQ(summary(a)["radio"]["radio_bin_sha256"], summary(d)["radio"]["radio_bin_sha256"]) << d;
   }
   EXPECT_LT(summary(a)["rig"]["tracking_error"]["position_max_m"].get<double>(), 1e-3);  // paper II.C
+}
+
+TEST(RigRun, TheViconTriggerOffsetShiftsItsFramesAgainstTheRigClock) {
+  // VICON 2 ms behind the rig: frame k is taken at rig time k + 2 ms.
+  const auto dir = scratch("vicon-offset");
+  std::filesystem::create_directories(dir.parent_path());
+  const auto file = dir.string() + ".yaml";
+  std::ofstream(file) << "name: x\nduration_s: 0.1\nseed: 3\nmotion:\n  kind: rotation\n  axis: z\n  amplitude_deg: 60\n"
+                         "  frequency_hz: 1\ndevice:\n  profile: ideal\noutput:\n  vicon: {trigger_offset_ms: -2}\n";
+  ASSERT_EQ(hil(file + " --transport inproc --quiet --out " + dir.string(), dir).exit_code, 0);
+  std::istringstream csv(read_file(dir / "vicon.csv"));
+  std::string header, first;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  EXPECT_EQ(header.rfind("frame,t_vicon_s,t_rig_s,", 0), 0u) << header;
+  EXPECT_EQ(first.rfind("0,0,0.002,", 0), 0u) << first;
+  const auto s = summary(dir);
+  EXPECT_EQ(s["vicon"]["frames"].get<int>(), 99);  // rig times 2..100 ms
+  EXPECT_EQ(s["vicon"]["trigger"]["offset_ns"].get<int64_t>(), -2'000'000);
+  EXPECT_LT(s["vicon"]["reconstruction_error"]["angle_max_deg"].get<double>(), 1e-2);
 }
 
 struct BadRig {
