@@ -169,7 +169,8 @@ int main(int argc, char** argv) {
     options.out_dir = out_dir.empty() ? std::filesystem::path("runs") / (scenario.name + "-seed" + std::to_string(scenario.seed))
                                       : std::filesystem::path(out_dir);
     options.force = force;
-    options.rig_cache_dir = rig_cache_dir;
+    // Absolute: the rig node may run as its own process.
+    if (!rig_cache_dir.empty()) options.rig_cache_dir = std::filesystem::absolute(rig_cache_dir);
     options.node_timeout_s = node_timeout_s;
     options.scenario_file_label = scenario_file;
     for (const auto& f : faults) options.faults.push_back(hil::harness::parse_node_fault(f));
