@@ -13,6 +13,7 @@ add_library(hil_harness STATIC
   src/config.cpp
   src/pose_comparison.cpp
   src/receiver.cpp
+  src/rig_outputs.cpp
   src/runner.cpp
   src/svg_plot.cpp)
 target_include_directories(hil_harness PUBLIC include)

@@ -229,6 +229,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   Fields top(root, "", file);
   CampaignSpec spec;
   spec.file = file;
+  spec.profiles_dir = profiles_dir;
   spec.name = top.required<std::string>("name");
   spec.title = top.optional<std::string>("title", spec.name);
   spec.seed = static_cast<uint64_t>(top.number("seed", 0, 9.0e15));
@@ -256,8 +257,9 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
       r.fail(scenario_at, r.name("scenario"), "no scenario file " + row.scenario_file.string());
     }
     row.scenario = load_scenario(row.scenario_file, profiles_dir);
-    if (duration_s) row.scenario.duration_s = *duration_s;
-    if (r.has("duration_s")) row.scenario.duration_s = r.number("duration_s", 1e-3, 86400);
+    row.duration_s = duration_s;
+    if (r.has("duration_s")) row.duration_s = r.number("duration_s", 1e-3, 86400);
+    if (row.duration_s) row.scenario.duration_s = *row.duration_s;
     if (r.has("paper")) {
       Fields p = r.child("paper");
       auto figure = [&](const char* key) {
@@ -311,13 +313,16 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
   const size_t row_index = trial_index / spec.trials;
   if (row_index >= spec.rows.size()) throw std::out_of_range("trial " + std::to_string(trial_index) + " is not in the campaign");
   const CampaignRow& row = spec.rows[row_index];
-  Scenario scenario = row.scenario;
-  scenario.seed = trial_seed(spec.seed, trial_index);
-  nlohmann::json result = {{"trial", trial_index}, {"row", row.name}, {"seed", scenario.seed}};
+  const uint64_t seed = trial_seed(spec.seed, trial_index);
+  nlohmann::json result = {{"trial", trial_index}, {"row", row.name}, {"seed", seed}};
   RunOptions options;
   options.transport = transport_of(spec.transport);
   options.scenario_file_label = row.scenario_file.filename().string();
   try {
+    // Loaded again with the trial's seed: what the file draws while loading (a locomotion subject, the
+    // VICON noise) must come from it too.
+    Scenario scenario = load_scenario(row.scenario_file, spec.profiles_dir, seed);
+    if (row.duration_s) scenario.duration_s = *row.duration_s;
     const RunResult run = run_scenario(scenario, options);
     const auto& s = run.summary;
     result["status"] = s.value("status", "unknown");

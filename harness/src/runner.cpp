@@ -24,6 +24,7 @@
 #include "hil/harness/receiver.hpp"
 #include "hil/harness/svg_plot.hpp"
 #include "sha256.hpp"
+#include "hil/harness/rig_outputs.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
 
@@ -468,6 +469,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
 
   Receiver receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path());
   TruthRecorder truth(folder);
+  RigOutputs rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path());
   std::ofstream radio_bin;
   if (folder.enabled()) radio_bin.open(folder.file("radio.bin"), std::ios::binary);
   Sha256 radio_sha;
@@ -557,6 +559,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         hil::v1::Frame f;
         *f.mutable_configure()->mutable_rig() = scenario.rig;
         f.mutable_configure()->mutable_rig()->set_device_input_endpoint(device_ready.ready().input_endpoint());
+        f.mutable_configure()->mutable_rig()->set_duration_ns(end_ns);
+        f.mutable_configure()->mutable_rig()->set_trajectory_cache_dir(options.rig_cache_dir.string());
         configure(run.rig(), f);
       }
       {
@@ -595,6 +599,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         }
         // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
         truth.record(rig_frame.rig_state(), receiver);
+        rig_outputs.record(rig_frame.rig_state());
 
         hil::v1::Frame device_frame;
         auto* step = device_frame.mutable_device_step();
@@ -639,6 +644,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   receiver.finish();
   uart_decoder.finish();
   truth.close();
+  rig_outputs.close();
   if (radio_bin.is_open()) radio_bin.close();
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
@@ -690,6 +696,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                        {"modem_bytes_queued", c.modem_bytes_queued()}};
   receiver.report(summary);
   report_pose(scenario, receiver, truth, folder, summary);
+  rig_outputs.report(summary);
 
   RunResult result;
   result.interrupted = interrupted;

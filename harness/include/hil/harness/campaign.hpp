@@ -25,7 +25,8 @@ struct PaperRow {
 struct CampaignRow {
   std::string name;
   std::filesystem::path scenario_file;
-  Scenario scenario;
+  Scenario scenario;                    // as loaded with the file's own seed (checked, for the report)
+  std::optional<double> duration_s;     // the spec's override of the scenario's duration
   PaperRow paper;
 };
 
@@ -46,6 +47,7 @@ struct CampaignSpec {
   std::vector<CampaignRow> rows;
   std::vector<PassCriterion> pass;
   std::string fingerprint;         // SHA-256 of the spec and its scenario and profile files
+  std::filesystem::path profiles_dir;  // where the scenarios' named profiles are
 
   size_t total_trials() const { return rows.size() * trials; }
 };

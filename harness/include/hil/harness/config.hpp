@@ -3,9 +3,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
+#include "hil/rig/vicon.hpp"
 #include "hil/v1/frames.pb.h"
 
 namespace hil::harness {
@@ -35,6 +37,8 @@ struct Scenario {
   // (empty: the nominal conversion only) and the interpolation of ω and a′ between samples.
   std::filesystem::path calibration_file;
   std::string interpolation = "cubic_spline";
+  std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
+  std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
 };
 
 // Where named profiles live: <directory of the executables>/../share/hil/profiles.
@@ -42,6 +46,8 @@ std::filesystem::path default_profiles_dir();
 
 hil::v1::DeviceProfile load_profile(const std::filesystem::path& file);
 // `profile:` is a name (looked up in profiles_dir) or a path relative to the scenario file.
-Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir);
+// `seed_override` replaces the file's seed before anything is drawn from it (a locomotion subject, VICON).
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
+                       std::optional<uint64_t> seed_override = std::nullopt);
 
 }  // namespace hil::harness
