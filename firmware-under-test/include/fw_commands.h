@@ -46,6 +46,10 @@ extern "C" {
 #define FW_CMD_RESET 0xDu            /* N = 1: FW_CMD_RESET_KEY, so that one corrupted byte cannot reset */
 
 #define FW_CMD_RESET_KEY 0xA5u
+/* N = 1: FW_CMD_WATCHDOG_TEST_KEY. The watchdog self-test of a production check: the firmware
+ * acknowledges, then stops kicking and spins (a main-loop hang) until the watchdog resets it. */
+#define FW_CMD_WATCHDOG_TEST 0xEu
+#define FW_CMD_WATCHDOG_TEST_KEY 0x5Au
 #define FW_CMD_MIN_SCAN_PERIOD_US 1000u  /* 1 kHz: ten 98 us conversion sequences fit */
 #define FW_CMD_MAX_SCAN_PERIOD_US 50000u /* 20 Hz */
 #define FW_CMD_NVM_BLOCK_MAX 64u
@@ -81,7 +85,7 @@ typedef struct {
     uint16_t nvm_offset;                      /* FW_CMD_READ_NVM, FW_CMD_WRITE_NVM */
     uint8_t nvm_length;                       /* FW_CMD_READ_NVM, FW_CMD_WRITE_NVM */
     uint8_t nvm_data[FW_CMD_NVM_BLOCK_MAX];   /* FW_CMD_WRITE_NVM */
-    uint8_t reset_key;                        /* FW_CMD_RESET */
+    uint8_t reset_key;                        /* FW_CMD_RESET, FW_CMD_WATCHDOG_TEST */
 } fw_command_t;
 
 typedef struct {

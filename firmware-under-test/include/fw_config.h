@@ -15,9 +15,16 @@
 #define FW_SCANS_PER_PACKET 4u
 #endif
 
-/* A status packet after every 200 accepted scans: one per second at the default scan period. */
+/* A status packet after every 200 accepted scans: one per second at the default scan period. At another
+ * scan period (the set-rate command) the count is scaled so that status packets stay once a second. */
 #ifndef FW_STATUS_PERIOD_SCANS
 #define FW_STATUS_PERIOD_SCANS 200u
+#endif
+
+/* Thermal zeroing re-trims a gyro's DAC only when the ideal code is more than this many codes away from
+ * the one in effect; the digital correction takes the remainder either way (docs/firmware.md). */
+#ifndef FW_DAC_RETRIM_HYSTERESIS_CODES
+#define FW_DAC_RETRIM_HYSTERESIS_CODES 4u
 #endif
 
 /* Code written to every gyro reference trim DAC at start: the middle of the 8-bit range. */
@@ -40,7 +47,7 @@
 #define FW_VERSION_MAJOR 0u
 #endif
 #ifndef FW_VERSION_MINOR
-#define FW_VERSION_MINOR 1u
+#define FW_VERSION_MINOR 2u
 #endif
 
 #endif /* FW_CONFIG_H */

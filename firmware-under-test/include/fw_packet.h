@@ -41,7 +41,7 @@ extern "C" {
 #define FW_SAMPLE_PAYLOAD_BYTES(scan_count) (3u + FW_PACK12_BYTES((scan_count) * HAL_ADC_CHANNELS))
 #define FW_SAMPLE_MAX_SCANS 24u /* FW_SAMPLE_PAYLOAD_BYTES(24) = 255, the largest that fits */
 
-#define FW_STATUS_PAYLOAD_BYTES 18u
+#define FW_STATUS_PAYLOAD_BYTES 47u /* docs/radio-protocol.md, "Status payload" */
 
 /* Mux order of the codes in a scan. */
 enum {
@@ -60,15 +60,29 @@ typedef struct {
     uint64_t t_ns; /* hal_time_ns() at the interrupt */
 } fw_scan_t;
 
+/* Status state bits. */
+#define FW_STATUS_STATE_TRANSMITTING 0x01u /* sample packets are being sent (start / stop commands) */
+
 /* Fields of the status payload, in payload order. */
 typedef struct {
     uint32_t packets_sent;          /* packets enqueued before this one */
     uint32_t tx_overflows;          /* packets dropped whole because the transmit queue was full */
     uint32_t adc_overruns;          /* scans lost (ring full) plus scans flagged HAL_ADC_FLAG_OVERRUN */
-    uint16_t fault_flags;           /* 0 in v1; every bit reserved */
+    uint16_t fault_flags;           /* fw_fault_flags.h */
     uint16_t last_temperature_code; /* temperature channel code of the last accepted scan */
     uint8_t version_major;
     uint8_t version_minor;
+    uint32_t uptime_ms;             /* since this boot (wraps after 49.7 days) */
+    uint16_t battery_mv;            /* 0: not measured */
+    uint32_t commands_received;     /* CRC-good command packets */
+    uint32_t commands_rejected;     /* every rejected command packet (header, CRC, type, length, argument) */
+    uint16_t resets;                /* warm resets since power-up (watchdog and software) */
+    uint8_t reset_cause;            /* hal_reset_cause_t of this boot */
+    uint8_t state;                  /* FW_STATUS_STATE_* */
+    uint16_t scan_period_us;
+    uint8_t dac_codes[HAL_DAC_CHANNELS]; /* gyro x, y, z reference trims in effect */
+    uint16_t sample_packets;        /* sample packets enqueued since the previous status packet */
+    uint32_t sample_crc32;          /* CRC-32 of their payloads, in order (the end-to-end check) */
 } fw_status_report_t;
 
 /*
@@ -79,7 +93,7 @@ typedef struct {
 int fw_packet_build_samples(uint8_t *packet, size_t packet_capacity, uint16_t sequence,
                             uint16_t scan_period_us, const fw_scan_t *scans, size_t scan_count);
 
-/* Builds a status packet; returns its length (30 bytes) or FW_ERR_ARG / FW_ERR_BUFFER_TOO_SMALL. */
+/* Builds a status packet; returns its length (59 bytes) or FW_ERR_ARG / FW_ERR_BUFFER_TOO_SMALL. */
 int fw_packet_build_status(uint8_t *packet, size_t packet_capacity, uint16_t sequence,
                            uint32_t device_time_us, const fw_status_report_t *status);
 

@@ -52,9 +52,42 @@ size_t hal_uart_write(const uint8_t *data, size_t len);
 size_t hal_uart_tx_free(void);
 uint32_t hal_uart_baud(void);
 
-/* Sleeps until at least one interrupt has run (WFI). HAL_OK to go on, HAL_STOP at power-down,
+/* Sleeps until at least one interrupt has run (WFI): an end of scan or a received UART byte. HAL_OK to go on, HAL_STOP at power-down,
  * HAL_ERR_IO if the backend lost the device. */
 hal_status_t hal_wait_for_event(void);
+
+/* ---- Watchdog: once started it cannot be stopped (an independent watchdog); a reset follows when no
+ * kick came for timeout_us. ---- */
+hal_status_t hal_watchdog_start(uint32_t timeout_us);
+void hal_watchdog_kick(void);
+
+/* ---- Resets. ---- */
+typedef enum {
+    HAL_RESET_POWER_ON = 0,  /* power-up: RAM, retained RAM included, is undefined */
+    HAL_RESET_WATCHDOG = 1,  /* the watchdog expired */
+    HAL_RESET_SOFTWARE = 2   /* hal_reset() */
+} hal_reset_cause_t;
+
+/* Why the MCU last came out of reset. */
+hal_reset_cause_t hal_reset_cause(void);
+/* Resets the MCU; returns only if the backend cannot (HAL_ERR_UNSUPPORTED). */
+hal_status_t hal_reset(void);
+/* A few bytes of RAM that keep their contents across a watchdog or software reset (not across power-up:
+ * the firmware validates them itself). NULL and *bytes = 0 if the backend has none. */
+void *hal_retained_ram(size_t *bytes);
+
+/* ---- Non-volatile memory holding the calibration image (docs/firmware.md, "NVM image"). Erased bytes
+ * read 0xFF. offset + len must lie within hal_nvm_size(). ---- */
+size_t hal_nvm_size(void);
+hal_status_t hal_nvm_read(uint32_t offset, uint8_t *buffer, size_t len);
+hal_status_t hal_nvm_write(uint32_t offset, const uint8_t *data, size_t len);
+
+/* ---- UART receive path (the downlink from the PC): non-blocking, copies at most capacity bytes of the
+ * receive FIFO and returns how many. A byte arriving at a full FIFO is lost (counted by the backend). ---- */
+size_t hal_uart_read(uint8_t *buffer, size_t capacity);
+
+/* ---- Battery voltage in mV; HAL_ERR_UNSUPPORTED where the board has no measurement. ---- */
+hal_status_t hal_battery_mv(uint16_t *millivolts);
 
 /* Called by FW_ASSERT; never returns. The host backend reports it as a test failure. */
 void hal_assert_failed(const char *file, int line, const char *expression);

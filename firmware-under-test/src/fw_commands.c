@@ -88,6 +88,12 @@ static uint8_t decode(const uint8_t *payload, size_t len, fw_command_t *command)
         }
         command->reset_key = payload[0];
         return command->reset_key == FW_CMD_RESET_KEY ? FW_ACK_OK : FW_ACK_BAD_ARGUMENT;
+    case FW_CMD_WATCHDOG_TEST:
+        if (len != 1u) {
+            return FW_ACK_BAD_LENGTH;
+        }
+        command->reset_key = payload[0];
+        return command->reset_key == FW_CMD_WATCHDOG_TEST_KEY ? FW_ACK_OK : FW_ACK_BAD_ARGUMENT;
     default:
         return FW_ACK_UNKNOWN_COMMAND;
     }
@@ -203,6 +209,7 @@ int fw_cmd_build(uint8_t *packet, size_t capacity, const fw_command_t *command, 
         break;
     }
     case FW_CMD_RESET:
+    case FW_CMD_WATCHDOG_TEST:
         payload[0] = command->reset_key;
         natural = 1u;
         break;

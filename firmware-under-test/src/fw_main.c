@@ -1,7 +1,9 @@
 /*
  * The firmware's main loop. The scan ISR only copies codes and a time stamp into a ring; the main loop,
- * woken by hal_wait_for_event, turns accepted scans into packets and moves packet bytes to the UART.
- * All state is file-scope and reset by fw_main, so fw_main can run again in the same process.
+ * woken by hal_wait_for_event, checks and zeroes the scans, turns them into packets, executes the PC's
+ * commands and moves packet bytes to the UART. It kicks the watchdog only when it made progress.
+ * All state is file-scope and reset by fw_main, so fw_main can run again in the same process (a reset);
+ * what must survive a warm reset (sequence number, reset count) lives in the HAL's retained RAM.
  */
 #include "fw_main.h"
 
@@ -11,22 +13,34 @@
 
 #include "fw_assert.h"
 #include "fw_byte_queue.h"
+#include "fw_commands.h"
 #include "fw_config.h"
+#include "fw_crc32.h"
 #include "fw_error.h"
+#include "fw_fault_flags.h"
+#include "fw_nvm.h"
 #include "fw_packet.h"
+#include "fw_plausibility.h"
+#include "fw_thermal_table.h"
+#include "fw_watchdog.h"
 #include "hal.h"
 
 _Static_assert((FW_SCAN_RING & (FW_SCAN_RING - 1u)) == 0u && FW_SCAN_RING >= 2u,
                "FW_SCAN_RING must be a power of two (free-running ring counters wrap at 2^32)");
 _Static_assert(FW_SCANS_PER_PACKET >= 1u && FW_SCANS_PER_PACKET <= FW_SAMPLE_MAX_SCANS,
                "FW_SCANS_PER_PACKET must fit the one-byte payload length");
-_Static_assert(FW_SCAN_PERIOD_US >= 1u && FW_SCAN_PERIOD_US <= 0xFFFFu,
-               "the scan period field of a sample packet is 16 bits of microseconds");
+_Static_assert(FW_SCAN_PERIOD_US >= FW_CMD_MIN_SCAN_PERIOD_US && FW_SCAN_PERIOD_US <= FW_CMD_MAX_SCAN_PERIOD_US,
+               "the default scan period must be one the set-rate command could choose");
 _Static_assert(FW_STATUS_PERIOD_SCANS >= 1u, "FW_STATUS_PERIOD_SCANS must be at least 1");
 _Static_assert(FW_DAC_MID_CODE <= 0xFFu, "the trim DACs are 8 bits");
 _Static_assert(FW_PACKET_BYTES(FW_SAMPLE_PAYLOAD_BYTES(FW_SCANS_PER_PACKET)) <= FW_TX_QUEUE_BYTES &&
-                   FW_PACKET_BYTES(FW_STATUS_PAYLOAD_BYTES) <= FW_TX_QUEUE_BYTES,
+                   FW_PACKET_BYTES(FW_STATUS_PAYLOAD_BYTES) <= FW_TX_QUEUE_BYTES &&
+                   FW_PACKET_BYTES(FW_ACK_MAX_PAYLOAD_BYTES) <= FW_TX_QUEUE_BYTES,
                "the transmit queue must hold at least one packet of each type");
+_Static_assert(HAL_DAC_CHANNELS == FW_THERMAL_GYROS, "one trim DAC per gyro");
+
+/* Gyro channels in mux order, and the DAC that trims each (docs/device-profile.md). */
+#define FW_FIRST_GYRO_CHANNEL FW_CHANNEL_GYRO_X
 
 /* ---- Scan ring: the ISR is the only writer of head, the main loop the only writer of tail. ----
  * Counters run free, so head - tail is the fill level across wrap. volatile because the ISR interrupts
@@ -36,20 +50,57 @@ static volatile uint32_t scan_ring_head;
 static volatile uint32_t scan_ring_tail;
 static volatile uint32_t adc_overruns; /* written by the ISR only; a 32-bit read is atomic */
 
+/* ---- What survives a warm reset, in the HAL's retained RAM, checked by a magic and a complement. ---- */
+#define FW_RETAINED_MAGIC 0x52544E44u /* "RTND" */
+typedef struct {
+    uint32_t magic;
+    uint16_t next_sequence;
+    uint16_t resets;
+    uint32_t check; /* ~(magic ^ next_sequence ^ (resets << 16)) */
+} fw_retained_t;
+
 /* ---- Main-loop state. ---- */
 static fw_scan_t pending_scans[FW_SCANS_PER_PACKET]; /* scans of the sample packet being filled */
 static size_t pending_scan_count;
 static uint64_t previous_scan_t_ns;
 static uint32_t scans_since_status;
 static uint16_t last_temperature_code;
-static uint16_t next_sequence; /* shared by all packet types, wraps 65535 -> 0 */
+static bool have_temperature;
+static uint16_t next_sequence; /* shared by all packet types, wraps 65535 -> 0; kept across warm resets */
+static uint16_t resets;
+static hal_reset_cause_t reset_cause;
+static uint64_t boot_time_ns;
 static uint32_t scans_accepted;
 static uint32_t packets_built;
 static uint32_t packets_sent;
 static uint32_t tx_overflows;
 static uint32_t tx_bytes_written;
+static uint32_t loop_iterations;
 static fw_byte_queue_t tx_queue;
 static uint8_t packet_buffer[FW_PACKET_MAX_BYTES];
+
+static bool transmitting;       /* sample packets on (start / stop); the ADC scans either way */
+static uint16_t scan_period_us; /* the ADC timer's period */
+static uint32_t status_period_scans;
+static uint16_t sample_packets_since_status;
+static uint32_t sample_crc_state; /* CRC-32 over the sample payloads enqueued since the last status */
+
+/* NVM: the image as read (and as written by commands) and what the firmware runs on. */
+static uint8_t nvm_image[FW_NVM_IMAGE_BYTES];
+static fw_nvm_contents_t nvm;
+static int nvm_status;
+
+/* Thermal zeroing. */
+static fw_thermal_params_t thermal_params;
+static uint8_t dac_codes[HAL_DAC_CHANNELS];
+static float gyro_remainder_codes[FW_THERMAL_GYROS]; /* subtracted from each gyro code */
+static uint16_t thermal_flags;
+
+static fw_plaus_state_t plausibility;
+static fw_watchdog_policy_t watchdog;
+static bool watchdog_running;
+static bool scanning;
+static fw_cmd_parser_t command_parser;
 
 static void reset_state(void)
 {
@@ -66,13 +117,84 @@ static void reset_state(void)
     previous_scan_t_ns = 0;
     scans_since_status = 0;
     last_temperature_code = 0;
+    have_temperature = false;
     next_sequence = 0;
+    resets = 0;
+    reset_cause = HAL_RESET_POWER_ON;
+    boot_time_ns = 0;
     scans_accepted = 0;
     packets_built = 0;
     packets_sent = 0;
     tx_overflows = 0;
     tx_bytes_written = 0;
+    loop_iterations = 0;
     fw_byte_queue_reset(&tx_queue);
+    transmitting = true;
+    scan_period_us = (uint16_t)FW_SCAN_PERIOD_US;
+    status_period_scans = FW_STATUS_PERIOD_SCANS;
+    sample_packets_since_status = 0;
+    sample_crc_state = FW_CRC32_INIT;
+    nvm_status = FW_OK;
+    fw_nvm_nominal(&nvm);
+    fw_thermal_default_params(&thermal_params);
+    for (size_t i = 0; i < HAL_DAC_CHANNELS; ++i) {
+        dac_codes[i] = (uint8_t)FW_DAC_MID_CODE;
+        gyro_remainder_codes[i] = 0.0f;
+    }
+    thermal_flags = 0;
+    fw_plaus_config_t plaus_config;
+    fw_plaus_default_config(&plaus_config);
+    fw_plaus_reset(&plausibility, &plaus_config);
+    fw_watchdog_progress_t initial = {true, 0u, 0u, 0u};
+    fw_watchdog_policy_reset(&watchdog, &initial);
+    watchdog_running = false;
+    scanning = false;
+    fw_cmd_parser_reset(&command_parser);
+}
+
+/* ---- Retained RAM: byte copies, so that the HAL's area needs no particular alignment. ---- */
+static uint32_t retained_check(const fw_retained_t *r)
+{
+    return ~(r->magic ^ (uint32_t)r->next_sequence ^ ((uint32_t)r->resets << 16));
+}
+
+static void retained_copy(void *to, const void *from, size_t bytes)
+{
+    unsigned char *t = (unsigned char *)to;
+    const unsigned char *f = (const unsigned char *)from;
+    for (size_t i = 0; i < bytes; ++i) {
+        t[i] = f[i];
+    }
+}
+
+static void retained_save(void)
+{
+    size_t bytes = 0;
+    void *area = hal_retained_ram(&bytes);
+    if (area == NULL || bytes < sizeof(fw_retained_t)) {
+        return;
+    }
+    fw_retained_t r = {FW_RETAINED_MAGIC, next_sequence, resets, 0u};
+    r.check = retained_check(&r);
+    retained_copy(area, &r, sizeof r);
+}
+
+/* After a warm reset the sequence goes on where it was (receivers see no restart) and the reset is
+ * counted; after power-up, or if the retained bytes do not check, both start at 0. */
+static void retained_restore(void)
+{
+    size_t bytes = 0;
+    void *area = hal_retained_ram(&bytes);
+    if (reset_cause == HAL_RESET_POWER_ON || area == NULL || bytes < sizeof(fw_retained_t)) {
+        return;
+    }
+    fw_retained_t r;
+    retained_copy(&r, area, sizeof r);
+    if (r.magic != FW_RETAINED_MAGIC || r.check != retained_check(&r)) {
+        return;
+    }
+    next_sequence = r.next_sequence;
+    resets = r.resets == UINT16_MAX ? r.resets : (uint16_t)(r.resets + 1u);
 }
 
 /* End-of-scan interrupt: as short as possible, no packet work here. */
@@ -98,19 +220,21 @@ static void on_scan_complete(const uint16_t codes[HAL_ADC_CHANNELS], uint32_t fl
 
 /* A packet takes the next sequence number whether or not it fits the queue, so a packet dropped here
  * shows at the receiver as a sequence gap, and the status packet's tx_overflows says where it went. */
-static void enqueue_packet(int packet_bytes)
+static bool enqueue_packet(int packet_bytes)
 {
     FW_ASSERT(packet_bytes > 0);
     if (packet_bytes <= 0) {
-        return;
+        return false;
     }
     next_sequence = (uint16_t)(next_sequence + 1u);
+    retained_save();
     packets_built++;
     if (fw_byte_queue_push_all(&tx_queue, packet_buffer, (size_t)packet_bytes)) {
         packets_sent++;
-    } else {
-        tx_overflows++;
+        return true;
     }
+    tx_overflows++;
+    return false;
 }
 
 static void flush_sample_packet(void)
@@ -118,51 +242,128 @@ static void flush_sample_packet(void)
     if (pending_scan_count == 0u) {
         return;
     }
-    enqueue_packet(fw_packet_build_samples(packet_buffer, sizeof packet_buffer, next_sequence,
-                                           (uint16_t)FW_SCAN_PERIOD_US, pending_scans,
-                                           pending_scan_count));
+    int bytes = fw_packet_build_samples(packet_buffer, sizeof packet_buffer, next_sequence, scan_period_us,
+                                        pending_scans, pending_scan_count);
+    if (enqueue_packet(bytes)) {
+        /* The end-to-end check covers what left the firmware; a packet dropped here is a gap instead. */
+        sample_crc_state = fw_crc32_update(sample_crc_state, &packet_buffer[FW_PACKET_HEADER_BYTES],
+                                           (size_t)bytes - FW_PACKET_HEADER_BYTES - FW_PACKET_CRC_BYTES);
+        sample_packets_since_status++;
+    }
     pending_scan_count = 0;
+}
+
+static uint16_t fault_flags_now(void)
+{
+    uint16_t flags = thermal_flags;
+    if (nvm_status != FW_OK) {
+        flags |= FW_FAULT_NVM_INVALID;
+    }
+    if (reset_cause == HAL_RESET_WATCHDOG) {
+        flags |= FW_FAULT_WATCHDOG_RESET;
+    }
+    return (uint16_t)(flags | fw_plaus_take_latched(&plausibility));
 }
 
 static void emit_status_packet(void)
 {
+    uint16_t battery_mv = 0;
+    if (hal_battery_mv(&battery_mv) != HAL_OK) {
+        battery_mv = 0;
+    }
+    const fw_cmd_counters_t *commands = fw_cmd_parser_counters(&command_parser);
+    uint64_t now_ns = hal_time_ns();
     fw_status_report_t status = {
         .packets_sent = packets_sent,
         .tx_overflows = tx_overflows,
         .adc_overruns = adc_overruns,
-        .fault_flags = 0,
+        .fault_flags = fault_flags_now(),
         .last_temperature_code = last_temperature_code,
         .version_major = (uint8_t)FW_VERSION_MAJOR,
         .version_minor = (uint8_t)FW_VERSION_MINOR,
+        .uptime_ms = (uint32_t)((now_ns - boot_time_ns) / 1000000u),
+        .battery_mv = battery_mv,
+        .commands_received = fw_cmd_commands_received(commands),
+        .commands_rejected = fw_cmd_commands_rejected(commands),
+        .resets = resets,
+        .reset_cause = (uint8_t)reset_cause,
+        .state = transmitting ? FW_STATUS_STATE_TRANSMITTING : 0u,
+        .scan_period_us = scan_period_us,
+        .dac_codes = {dac_codes[0], dac_codes[1], dac_codes[2]},
+        .sample_packets = sample_packets_since_status,
+        .sample_crc32 = fw_crc32_final(sample_crc_state),
     };
-    uint32_t now_us = (uint32_t)(hal_time_ns() / 1000u);
-    enqueue_packet(fw_packet_build_status(packet_buffer, sizeof packet_buffer, next_sequence, now_us,
-                                          &status));
+    sample_packets_since_status = 0;
+    sample_crc_state = FW_CRC32_INIT;
+    enqueue_packet(fw_packet_build_status(packet_buffer, sizeof packet_buffer, next_sequence,
+                                          (uint32_t)(now_ns / 1000u), &status));
+}
+
+/* Thermal zeroing (docs/firmware.md): the table's offsets at the LM335's temperature. A DAC is re-trimmed
+ * only when its ideal code is more than the hysteresis away (DAC steps disturb the analog chain; the
+ * digital correction is exact either way), and the remainder against the trim in effect is subtracted
+ * from that gyro's codes. */
+static void update_thermal_zeroing(void)
+{
+    if (!have_temperature) {
+        return;
+    }
+    fw_thermal_zeroing_t zeroing;
+    if (fw_thermal_zeroing(&nvm.thermal, &thermal_params, last_temperature_code, &zeroing) != FW_OK) {
+        thermal_flags = FW_FAULT_THERMAL_SATURATED; /* the table was validated at load: not expected */
+        return;
+    }
+    thermal_flags = (uint16_t)((zeroing.saturated ? FW_FAULT_THERMAL_SATURATED : 0u) |
+                               (zeroing.out_of_range ? FW_FAULT_THERMAL_OUT_OF_RANGE : 0u));
+    const float lsb_v = thermal_params.adc_reference_v / (float)(1u << HAL_ADC_BITS);
+    for (uint8_t gyro = 0; gyro < FW_THERMAL_GYROS; ++gyro) {
+        uint8_t ideal = zeroing.gyro[gyro].dac_code;
+        int distance = (int)ideal - (int)dac_codes[gyro];
+        if (distance > (int)FW_DAC_RETRIM_HYSTERESIS_CODES || -distance > (int)FW_DAC_RETRIM_HYSTERESIS_CODES ||
+            zeroing.gyro[gyro].saturated) {
+            if (ideal != dac_codes[gyro] && hal_dac_write(gyro, ideal) == HAL_OK) {
+                dac_codes[gyro] = ideal;
+            }
+        }
+        float trim_v = ((float)dac_codes[gyro] - (float)thermal_params.dac_mid_code) * thermal_params.dac_trim_step_v;
+        float remainder_v = zeroing.lookup.gyro_offset_v[gyro] - trim_v;
+        gyro_remainder_codes[gyro] = remainder_v * thermal_params.gain / lsb_v;
+    }
 }
 
 /* The receiver dates scan i of a packet as device_time + i * scan_period. A scan more than half a
  * period off that grid (scans lost to a full ring, a missed trigger) must start a new packet. */
 static bool follows_on_period_grid(uint64_t t_ns)
 {
-    const uint64_t period_ns = (uint64_t)FW_SCAN_PERIOD_US * 1000u;
+    const uint64_t period_ns = (uint64_t)scan_period_us * 1000u;
     uint64_t step_ns = t_ns - previous_scan_t_ns;
     return step_ns >= period_ns / 2u && step_ns <= period_ns + period_ns / 2u;
 }
 
-static void accept_scan(const fw_scan_t *scan)
+static void accept_scan(fw_scan_t *scan)
 {
-    if (pending_scan_count > 0u && !follows_on_period_grid(scan->t_ns)) {
-        flush_sample_packet();
-    }
-    pending_scans[pending_scan_count++] = *scan;
-    previous_scan_t_ns = scan->t_ns;
+    /* Plausibility on the raw codes: a stuck or railed converter must be seen as it is. */
+    (void)fw_plaus_update(&plausibility, scan->codes);
     last_temperature_code = scan->codes[FW_CHANNEL_TEMPERATURE];
-    scans_accepted++;
-    if (pending_scan_count == FW_SCANS_PER_PACKET) {
-        flush_sample_packet();
+    have_temperature = true;
+    for (size_t gyro = 0; gyro < FW_THERMAL_GYROS; ++gyro) {
+        size_t channel = FW_FIRST_GYRO_CHANNEL + gyro;
+        scan->codes[channel] = fw_thermal_correct_code(scan->codes[channel], gyro_remainder_codes[gyro]);
     }
-    if (++scans_since_status == FW_STATUS_PERIOD_SCANS) {
+    scans_accepted++;
+    if (transmitting) {
+        if (pending_scan_count > 0u && !follows_on_period_grid(scan->t_ns)) {
+            flush_sample_packet();
+        }
+        pending_scans[pending_scan_count++] = *scan;
+        previous_scan_t_ns = scan->t_ns;
+        if (pending_scan_count == FW_SCANS_PER_PACKET) {
+            flush_sample_packet();
+        }
+    }
+    if (++scans_since_status >= status_period_scans) {
         scans_since_status = 0;
+        update_thermal_zeroing();
         emit_status_packet();
     }
 }
@@ -210,6 +411,151 @@ static int error_from_hal(hal_status_t status)
     return (int)status < 0 ? (int)status : FW_ERR_HAL_STATUS;
 }
 
+static void send_ack(const fw_command_t *command, uint8_t status, uint16_t nvm_offset, uint8_t data_length,
+                     const uint8_t *data)
+{
+    fw_ack_t ack = {command->sequence, command->type, status, nvm_offset, data_length, data};
+    enqueue_packet(fw_ack_build(packet_buffer, sizeof packet_buffer, next_sequence,
+                                (uint32_t)(hal_time_ns() / 1000u), &ack));
+}
+
+/* Restarts the ADC timer at the current period; status packets stay once a second. */
+static hal_status_t restart_scanning(void);
+
+/* The watchdog self-test: acknowledge, then hang the main loop the way a busy wait on a dead peripheral
+ * would: interrupts still run and the UART is still fed (so the acknowledgement leaves), but no scan is
+ * drained and the watchdog is never kicked again. Returns only at power-down. */
+static hal_status_t hang_for_watchdog_test(void)
+{
+    hal_status_t status;
+    while ((status = hal_wait_for_event()) == HAL_OK) {
+        pump_tx();
+    }
+    return status;
+}
+
+/* Executes one CRC-good command (the parser decided its status) and acknowledges it. A hang requested by
+ * the watchdog test is reported through *hang. */
+static void execute_command(const fw_command_t *command, bool *hang)
+{
+    if (command->status != FW_ACK_OK) {
+        send_ack(command, command->status, 0u, 0u, NULL);
+        return;
+    }
+    switch (command->type) {
+    case FW_CMD_START:
+        transmitting = true;
+        send_ack(command, FW_ACK_OK, 0u, 0u, NULL);
+        break;
+    case FW_CMD_STOP:
+        flush_sample_packet();
+        transmitting = false;
+        send_ack(command, FW_ACK_OK, 0u, 0u, NULL);
+        break;
+    case FW_CMD_SET_SCAN_PERIOD:
+        /* Only while stopped: a period change mid-stream would break the packets' time grid, and the
+         * watchdog's timeout must cover 4 scan periods. */
+        if (transmitting || fw_watchdog_check_timeout(FW_WATCHDOG_TIMEOUT_US, command->scan_period_us) != FW_OK) {
+            send_ack(command, FW_ACK_REFUSED, 0u, 0u, NULL);
+            break;
+        }
+        scan_period_us = command->scan_period_us;
+        send_ack(command, restart_scanning() == HAL_OK ? FW_ACK_OK : FW_ACK_HAL_ERROR, 0u, 0u, NULL);
+        break;
+    case FW_CMD_READ_NVM:
+        send_ack(command, FW_ACK_OK, command->nvm_offset, command->nvm_length, &nvm_image[command->nvm_offset]);
+        break;
+    case FW_CMD_WRITE_NVM: {
+        if (hal_nvm_write(command->nvm_offset, command->nvm_data, command->nvm_length) != HAL_OK) {
+            send_ack(command, FW_ACK_NVM_ERROR, 0u, 0u, NULL);
+            break;
+        }
+        for (size_t i = 0; i < command->nvm_length; ++i) {
+            nvm_image[command->nvm_offset + i] = command->nvm_data[i];
+        }
+        /* A block at a time: the image becomes the one the firmware runs on once it is whole and valid. */
+        fw_nvm_contents_t parsed;
+        if (fw_nvm_parse(nvm_image, sizeof nvm_image, &parsed) == FW_OK) {
+            nvm = parsed;
+            nvm_status = FW_OK;
+        }
+        send_ack(command, FW_ACK_OK, 0u, 0u, NULL);
+        break;
+    }
+    case FW_CMD_RESET:
+        send_ack(command, FW_ACK_OK, 0u, 0u, NULL);
+        /* The acknowledgement goes out first: a reset with its answer lost would be retransmitted. */
+        while (fw_byte_queue_count(&tx_queue) > 0u && hal_wait_for_event() == HAL_OK) {
+            pump_tx();
+        }
+        (void)hal_reset();
+        break; /* only if the backend cannot reset */
+    case FW_CMD_WATCHDOG_TEST:
+        send_ack(command, watchdog_running ? FW_ACK_OK : FW_ACK_REFUSED, 0u, 0u, NULL);
+        *hang = watchdog_running;
+        break;
+    default:
+        send_ack(command, FW_ACK_UNKNOWN_COMMAND, 0u, 0u, NULL);
+        break;
+    }
+}
+
+static void receive_commands(bool *hang)
+{
+    uint8_t bytes[16];
+    size_t count;
+    while ((count = hal_uart_read(bytes, sizeof bytes)) > 0u) {
+        for (size_t i = 0; i < count; ++i) {
+            fw_command_t command;
+            while (!fw_cmd_parser_push(&command_parser, bytes[i])) {
+                while (fw_cmd_parser_poll(&command_parser, &command)) {
+                    execute_command(&command, hang);
+                }
+            }
+            while (fw_cmd_parser_poll(&command_parser, &command)) {
+                execute_command(&command, hang);
+            }
+        }
+    }
+}
+
+static hal_status_t restart_scanning(void)
+{
+    if (scanning) {
+        (void)hal_adc_stop();
+    }
+    flush_sample_packet();
+    status_period_scans = (uint32_t)((uint64_t)FW_STATUS_PERIOD_SCANS * FW_SCAN_PERIOD_US / scan_period_us);
+    if (status_period_scans == 0u) {
+        status_period_scans = 1u;
+    }
+    scans_since_status = 0;
+    hal_status_t status = hal_adc_start_scan(scan_period_us, on_scan_complete);
+    scanning = status == HAL_OK;
+    return status;
+}
+
+static void kick_watchdog_on_progress(void)
+{
+    loop_iterations++;
+    fw_watchdog_progress_t now = {true, scans_accepted, scan_ring_head - scan_ring_tail, loop_iterations};
+    if (watchdog_running && fw_watchdog_policy_step(&watchdog, &now)) {
+        hal_watchdog_kick();
+    }
+}
+
+static void boot_nvm(void)
+{
+    size_t size = hal_nvm_size();
+    hal_status_t status = size >= sizeof nvm_image ? hal_nvm_read(0u, nvm_image, sizeof nvm_image) : HAL_ERR_UNSUPPORTED;
+    if (status != HAL_OK) {
+        for (size_t i = 0; i < sizeof nvm_image; ++i) {
+            nvm_image[i] = 0xFFu; /* no NVM: as if erased */
+        }
+    }
+    nvm_status = fw_nvm_load(nvm_image, sizeof nvm_image, &nvm);
+}
+
 int fw_main(void)
 {
     hal_status_t status = hal_init();
@@ -217,19 +563,33 @@ int fw_main(void)
     if (status != HAL_OK) {
         return error_from_hal(status);
     }
+    boot_time_ns = hal_time_ns();
+    reset_cause = hal_reset_cause();
+    retained_restore();
+    retained_save();
+    boot_nvm();
     for (uint8_t channel = 0; channel < HAL_DAC_CHANNELS; ++channel) {
         status = hal_dac_write(channel, (uint8_t)FW_DAC_MID_CODE);
         if (status != HAL_OK) {
             return error_from_hal(status);
         }
     }
-    status = hal_adc_start_scan(FW_SCAN_PERIOD_US, on_scan_complete);
+    status = restart_scanning();
     if (status != HAL_OK) {
         return error_from_hal(status);
     }
+    /* A backend without a watchdog runs without one; the status packets then never show its reset. */
+    watchdog_running = hal_watchdog_start(FW_WATCHDOG_TIMEOUT_US) == HAL_OK;
     while ((status = hal_wait_for_event()) == HAL_OK) {
+        bool hang = false;
         drain_scans();
+        receive_commands(&hang);
         pump_tx();
+        if (hang) {
+            status = hang_for_watchdog_test();
+            break;
+        }
+        kick_watchdog_on_progress();
     }
     return status == HAL_STOP ? FW_OK : error_from_hal(status);
 }

@@ -68,5 +68,18 @@ int fw_packet_build_status(uint8_t *packet, size_t packet_capacity, uint16_t seq
     fw_put_u16_le(&payload[14], status->last_temperature_code);
     payload[16] = status->version_major;
     payload[17] = status->version_minor;
+    fw_put_u32_le(&payload[18], status->uptime_ms);
+    fw_put_u16_le(&payload[22], status->battery_mv);
+    fw_put_u32_le(&payload[24], status->commands_received);
+    fw_put_u32_le(&payload[28], status->commands_rejected);
+    fw_put_u16_le(&payload[32], status->resets);
+    payload[34] = status->reset_cause;
+    payload[35] = status->state;
+    fw_put_u16_le(&payload[36], status->scan_period_us);
+    for (size_t i = 0; i < HAL_DAC_CHANNELS; ++i) {
+        payload[38u + i] = status->dac_codes[i];
+    }
+    fw_put_u16_le(&payload[41], status->sample_packets);
+    fw_put_u32_le(&payload[43], status->sample_crc32);
     return put_crc(packet, FW_STATUS_PAYLOAD_BYTES);
 }

@@ -25,6 +25,16 @@ Device& reset() {
   return the_device;
 }
 
+Device& warm_reset(hal_reset_cause_t cause) {
+  const auto retained = the_device.retained;
+  const auto nvm = the_device.nvm;
+  the_device = Device{};
+  the_device.retained = retained;
+  the_device.nvm = nvm;
+  the_device.reset_cause = cause;
+  return the_device;
+}
+
 void Device::deliver_scan(std::uint32_t flags) {
   ASSERT_NE(isr, nullptr) << "a scan before hal_adc_start_scan";
   now_ns += std::uint64_t{scan_period_us} * 1000u;
@@ -75,11 +85,71 @@ uint32_t hal_uart_baud(void) { return 57600; }
 
 hal_status_t hal_wait_for_event(void) {
   auto& d = fake_hal::device();
+  if (d.watchdog_timeout_us != 0 && d.watchdog_enforced && d.watchdog_expired_at_ns == 0) {
+    const std::uint64_t last = d.watchdog_kicks_ns.empty() ? 0 : d.watchdog_kicks_ns.back();
+    const std::uint64_t deadline = std::max(last, d.watchdog_started_ns) + std::uint64_t{d.watchdog_timeout_us} * 1000u;
+    if (d.now_ns >= deadline) d.watchdog_expired_at_ns = deadline;
+  }
+  if (d.watchdog_expired_at_ns != 0 || d.reset_requested) return HAL_STOP;  // the MCU resets: fw_main ends
   if (d.events >= d.events_before_stop) {
     return d.final_status;
   }
   d.uart_fifo_level -= std::min(d.uart_fifo_level, d.uart_drain_bytes_per_event);
   d.on_event(d, d.events++);
+  return HAL_OK;
+}
+
+hal_status_t hal_watchdog_start(uint32_t timeout_us) {
+  auto& d = fake_hal::device();
+  d.watchdog_timeout_us = timeout_us;
+  d.watchdog_started_ns = d.now_ns;
+  return HAL_OK;
+}
+
+void hal_watchdog_kick(void) { fake_hal::device().watchdog_kicks_ns.push_back(fake_hal::device().now_ns); }
+
+hal_reset_cause_t hal_reset_cause(void) { return fake_hal::device().reset_cause; }
+
+hal_status_t hal_reset(void) {
+  fake_hal::device().reset_requested = true;
+  return HAL_OK;
+}
+
+void* hal_retained_ram(size_t* bytes) {
+  *bytes = fake_hal::device().retained.size();
+  return fake_hal::device().retained.data();
+}
+
+size_t hal_nvm_size(void) { return fake_hal::device().nvm.size(); }
+
+hal_status_t hal_nvm_read(uint32_t offset, uint8_t* buffer, size_t len) {
+  auto& d = fake_hal::device();
+  if (offset > d.nvm.size() || len > d.nvm.size() - offset) return HAL_ERR_ARG;
+  std::copy_n(d.nvm.begin() + offset, len, buffer);
+  return HAL_OK;
+}
+
+hal_status_t hal_nvm_write(uint32_t offset, const uint8_t* data, size_t len) {
+  auto& d = fake_hal::device();
+  if (offset > d.nvm.size() || len > d.nvm.size() - offset) return HAL_ERR_ARG;
+  if (d.nvm_write_status != HAL_OK) return d.nvm_write_status;
+  std::copy_n(data, len, d.nvm.begin() + offset);
+  d.nvm_writes.emplace_back(offset, std::vector<std::uint8_t>(data, data + len));
+  return HAL_OK;
+}
+
+size_t hal_uart_read(uint8_t* buffer, size_t capacity) {
+  auto& d = fake_hal::device();
+  size_t n = 0;
+  while (n < capacity && !d.uart_rx.empty()) {
+    buffer[n++] = d.uart_rx.front();
+    d.uart_rx.pop_front();
+  }
+  return n;
+}
+
+hal_status_t hal_battery_mv(uint16_t* millivolts) {
+  *millivolts = fake_hal::device().battery_mv;
   return HAL_OK;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <deque>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -34,6 +35,13 @@ struct Device {
     d.deliver_scan();
   };
   std::function<Scan(std::uint32_t scan_index)> scan_codes = pattern_scan;
+  std::vector<std::uint8_t> nvm = std::vector<std::uint8_t>(1024, 0xFF);  // erased flash
+  hal_status_t nvm_write_status = HAL_OK;
+  std::deque<std::uint8_t> uart_rx;          // bytes the "PC" sent, read by hal_uart_read
+  hal_reset_cause_t reset_cause = HAL_RESET_POWER_ON;
+  std::array<std::uint8_t, 32> retained{};   // survives warm_reset(), not reset()
+  std::uint16_t battery_mv = 3700;
+  bool watchdog_enforced = true;             // an expired watchdog ends fw_main (as HAL_STOP)
 
   // ---- recorded ----
   int init_calls = 0;
@@ -46,13 +54,21 @@ struct Device {
   std::uint32_t scans_delivered = 0;
   std::vector<std::uint64_t> scan_times_ns;  // time of each delivered scan's interrupt
   std::vector<std::string> assert_failures;
+  std::uint32_t watchdog_timeout_us = 0;     // 0: not started
+  std::uint64_t watchdog_started_ns = 0;
+  std::vector<std::uint64_t> watchdog_kicks_ns;
+  std::uint64_t watchdog_expired_at_ns = 0;  // 0: never expired
+  bool reset_requested = false;
+  std::vector<std::pair<std::uint32_t, std::vector<std::uint8_t>>> nvm_writes;
 
   // Advances time by one scan period and runs the scan ISR with the next pattern codes.
   void deliver_scan(std::uint32_t flags = 0);
 };
 
 Device& device();
-// A fresh device; call before each fw_main.
+// A fresh device (power-up); call before each fw_main.
 Device& reset();
+// A warm reset: a fresh device that keeps the retained RAM and the NVM, with the given cause.
+Device& warm_reset(hal_reset_cause_t cause);
 
 }  // namespace fake_hal

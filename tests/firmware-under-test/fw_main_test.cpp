@@ -9,6 +9,8 @@
 #include "fake_hal.hpp"
 #include "fw_config.h"
 #include "fw_crc16.h"
+#include "fw_crc32.h"
+#include "fw_fault_flags.h"
 #include "fw_error.h"
 #include "fw_main.h"
 #include "fw_pack12.h"
@@ -140,10 +142,26 @@ TEST_F(FwMain, OneStatusPacketPerTwoHundredScans) {
   EXPECT_EQ(u32_le(s + 0), 50u) << "packets enqueued before this one";
   EXPECT_EQ(u32_le(s + 4), 0u);
   EXPECT_EQ(u32_le(s + 8), 0u);
-  EXPECT_EQ(u16_le(s + 12), 0u);
+  EXPECT_EQ(u16_le(s + 12) & FW_FAULT_NVM_INVALID, FW_FAULT_NVM_INVALID) << "the fake's NVM is erased";
+  EXPECT_EQ(u16_le(s + 12) & FW_FAULT_WATCHDOG_RESET, 0u) << "a power-up";
   EXPECT_EQ(u16_le(s + 14), fake_hal::pattern_scan(199)[FW_CHANNEL_TEMPERATURE]);
   EXPECT_EQ(s[16], FW_VERSION_MAJOR);
   EXPECT_EQ(s[17], FW_VERSION_MINOR);
+  EXPECT_EQ(u32_le(s + 18), (dev().scan_times_ns[199] - 1'000'000'000u) / 1'000'000u) << "uptime, ms";
+  EXPECT_EQ(u16_le(s + 22), 3700u) << "battery, mV";
+  EXPECT_EQ(u32_le(s + 24), 0u) << "commands received";
+  EXPECT_EQ(u32_le(s + 28), 0u) << "commands rejected";
+  EXPECT_EQ(u16_le(s + 32), 0u) << "resets";
+  EXPECT_EQ(s[34], HAL_RESET_POWER_ON);
+  EXPECT_EQ(s[35], FW_STATUS_STATE_TRANSMITTING);
+  EXPECT_EQ(u16_le(s + 36), FW_SCAN_PERIOD_US);
+  EXPECT_EQ(s[38], FW_DAC_MID_CODE) << "nominal table: no trim";
+  EXPECT_EQ(u16_le(s + 41), 50u) << "sample packets since the previous status";
+  std::uint32_t crc = FW_CRC32_INIT;
+  for (std::size_t i = 0; i < 50; ++i) {
+    crc = fw_crc32_update(crc, stream.packets[i].payload.data(), stream.packets[i].payload.size());
+  }
+  EXPECT_EQ(u32_le(s + 43), fw_crc32_final(crc)) << "end-to-end check over the sample payloads";
   EXPECT_EQ(first_status.device_time_us, dev().scan_times_ns[199] / 1000u) << "now, at the 200th scan";
   EXPECT_EQ(u32_le(stream.packets[101].payload.data()), 101u);
 }

@@ -141,24 +141,46 @@ TEST(FwPacket, StatusPacketByteByByte) {
   const fw_status_report_t status{.packets_sent = 0x11223344,
                                   .tx_overflows = 5,
                                   .adc_overruns = 0x00010002,
-                                  .fault_flags = 0,
+                                  .fault_flags = 0x8003,
                                   .last_temperature_code = 0x0ABC,
                                   .version_major = 0,
-                                  .version_minor = 1};
+                                  .version_minor = 2,
+                                  .uptime_ms = 0x00ABCDEF,
+                                  .battery_mv = 3700,
+                                  .commands_received = 7,
+                                  .commands_rejected = 2,
+                                  .resets = 1,
+                                  .reset_cause = 1,
+                                  .state = FW_STATUS_STATE_TRANSMITTING,
+                                  .scan_period_us = 5000,
+                                  .dac_codes = {0x80, 0x7E, 0x83},
+                                  .sample_packets = 50,
+                                  .sample_crc32 = 0xDEADBEEF};
   std::array<std::uint8_t, FW_PACKET_MAX_BYTES> packet{};
-  ASSERT_EQ(fw_packet_build_status(packet.data(), packet.size(), 0xBEEF, 0x01020304, &status), 30);
+  ASSERT_EQ(fw_packet_build_status(packet.data(), packet.size(), 0xBEEF, 0x01020304, &status), 59);
   const std::vector<std::uint8_t> expected{
-      0xEB, 0x90, 0x12, 0x12,  // sync, version 1 type 2 (status), N = 18
+      0xEB, 0x90, 0x12, 0x2F,  // sync, version 1 type 2 (status), N = 47
       0xEF, 0xBE,              // sequence
       0x04, 0x03, 0x02, 0x01,  // device time us
       0x44, 0x33, 0x22, 0x11,  // packets_sent
       0x05, 0x00, 0x00, 0x00,  // tx_overflows
       0x02, 0x00, 0x01, 0x00,  // adc_overruns
-      0x00, 0x00,              // fault_flags
+      0x03, 0x80,              // fault_flags
       0xBC, 0x0A,              // last temperature code
-      0x00, 0x01,              // firmware version 0.1
-      0xDA, 0x70};             // CRC
-  EXPECT_THAT(std::vector<std::uint8_t>(packet.begin(), packet.begin() + 30), ElementsAreArray(expected));
+      0x00, 0x02,              // firmware version 0.2
+      0xEF, 0xCD, 0xAB, 0x00,  // uptime ms
+      0x74, 0x0E,              // battery 3700 mV
+      0x07, 0x00, 0x00, 0x00,  // commands received
+      0x02, 0x00, 0x00, 0x00,  // commands rejected
+      0x01, 0x00,              // resets
+      0x01,                    // reset cause: watchdog
+      0x01,                    // state: transmitting
+      0x88, 0x13,              // scan period 5000 us
+      0x80, 0x7E, 0x83,        // DAC trims x, y, z
+      0x32, 0x00,              // sample packets since the previous status
+      0xEF, 0xBE, 0xAD, 0xDE,  // their payloads' CRC-32
+      0xE4, 0xF8};             // CRC
+  EXPECT_THAT(std::vector<std::uint8_t>(packet.begin(), packet.begin() + 59), ElementsAreArray(expected));
 }
 
 TEST(FwPacket, LargestSamplePacketFillsThePayloadLengthByte) {

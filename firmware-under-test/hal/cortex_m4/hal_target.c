@@ -4,6 +4,9 @@
  * device clock and USART2 (PA2, polled, 57600 8N1 from the 16 MHz HSI) to the radio modem. The 7-input
  * timer-triggered ADC scan and the three 8-bit trim DACs are not modelled yet and report
  * HAL_ERR_UNSUPPORTED (the part's own DAC has two 12-bit channels; the board needs an external one).
+ * Also: the independent watchdog (IWDG, LSI ~32 kHz), the reset cause from RCC_CSR, a software reset
+ * through SCB_AIRCR, retained RAM in .noinit, USART2 receive (PA3, polled), and the NVM image read from
+ * the last flash sector (writing needs a sector erase and programming sequence: not modelled yet).
  * Built by scripts/build-firmware-target.sh (docs/firmware.md, "Cortex-M4 build").
  */
 #include <stdint.h>
@@ -31,6 +34,9 @@
 #define USART2_BRR REG32(USART2_BASE + 0x08u)
 #define USART2_CR1 REG32(USART2_BASE + 0x0Cu)
 #define USART_SR_TXE (1u << 7)
+#define USART_SR_RXNE (1u << 5)
+#define USART_SR_ORE (1u << 3)
+#define USART_CR1_RE (1u << 2)
 #define USART_CR1_UE (1u << 13)
 #define USART_CR1_TE (1u << 3)
 
@@ -41,6 +47,32 @@
 #define DWT_CYCCNT REG32(0xE0001004u)
 #define DWT_CTRL_CYCCNTENA (1u << 0)
 
+/* Independent watchdog: clocked by the ~32 kHz LSI; prescaler /32 gives 1 ms per count. */
+#define IWDG_BASE 0x40003000u
+#define IWDG_KR REG32(IWDG_BASE + 0x00u)
+#define IWDG_PR REG32(IWDG_BASE + 0x04u)
+#define IWDG_RLR REG32(IWDG_BASE + 0x08u)
+#define IWDG_SR REG32(IWDG_BASE + 0x0Cu)
+#define IWDG_KEY_ENABLE 0xCCCCu
+#define IWDG_KEY_ACCESS 0x5555u
+#define IWDG_KEY_RELOAD 0xAAAAu
+#define IWDG_PR_DIV32 3u
+#define IWDG_RLR_MAX 0xFFFu
+
+/* Reset flags. */
+#define RCC_CSR REG32(RCC_BASE + 0x74u)
+#define RCC_CSR_RMVF (1u << 24)
+#define RCC_CSR_SFTRSTF (1u << 28)
+#define RCC_CSR_IWDGRSTF (1u << 29)
+
+/* System control block: software reset. */
+#define SCB_AIRCR REG32(0xE000ED0Cu)
+#define SCB_AIRCR_SYSRESETREQ 0x05FA0004u
+
+/* The NVM image lives at the start of flash sector 7 (128 KB at 0x08060000), outside the program. */
+#define NVM_BASE 0x08060000u
+#define NVM_BYTES 1024u
+
 #define CORE_CLOCK_HZ 16000000u /* HSI after reset; no PLL set-up in this skeleton */
 #define UART_BAUD 57600u
 
@@ -48,6 +80,9 @@
 #define USART2_BRR_57600 ((17u << 4) | 6u)
 
 static uint32_t cycles_last;
+static hal_reset_cause_t reset_cause;
+/* Survives a watchdog or software reset: the startup code neither copies nor zeroes .noinit. */
+static uint8_t retained_ram[32] __attribute__((section(".noinit")));
 static uint64_t cycles_high; /* the 32-bit counter's wraps, extended to 64 bits */
 
 hal_status_t hal_init(void)
@@ -58,12 +93,18 @@ hal_status_t hal_init(void)
     cycles_last = 0u;
     cycles_high = 0u;
 
+    uint32_t csr = RCC_CSR;
+    reset_cause = (csr & RCC_CSR_IWDGRSTF) != 0u   ? HAL_RESET_WATCHDOG
+                  : (csr & RCC_CSR_SFTRSTF) != 0u ? HAL_RESET_SOFTWARE
+                                                  : HAL_RESET_POWER_ON;
+    RCC_CSR = csr | RCC_CSR_RMVF; /* clear the flags so the next reset reports its own cause */
+
     RCC_AHB1ENR |= RCC_AHB1ENR_GPIOAEN;
     RCC_APB1ENR |= RCC_APB1ENR_USART2EN;
-    GPIOA_MODER = (GPIOA_MODER & ~(3u << 4)) | (2u << 4);   /* PA2 alternate function */
-    GPIOA_AFRL = (GPIOA_AFRL & ~(0xFu << 8)) | (7u << 8);   /* AF7 = USART2 */
+    GPIOA_MODER = (GPIOA_MODER & ~(0xFu << 4)) | (0xAu << 4);  /* PA2, PA3 alternate function */
+    GPIOA_AFRL = (GPIOA_AFRL & ~(0xFFu << 8)) | (0x77u << 8);  /* AF7 = USART2 TX, RX */
     USART2_BRR = USART2_BRR_57600;
-    USART2_CR1 = USART_CR1_UE | USART_CR1_TE;
+    USART2_CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE;
     return HAL_OK;
 }
 
@@ -124,6 +165,95 @@ hal_status_t hal_wait_for_event(void)
 {
     __asm__ volatile("wfi");
     return HAL_OK;
+}
+
+hal_status_t hal_watchdog_start(uint32_t timeout_us)
+{
+    uint32_t counts = timeout_us / 1000u; /* 1 ms per count at LSI / 32 */
+    if (counts == 0u || counts > IWDG_RLR_MAX) {
+        return HAL_ERR_ARG;
+    }
+    IWDG_KR = IWDG_KEY_ENABLE;
+    IWDG_KR = IWDG_KEY_ACCESS;
+    IWDG_PR = IWDG_PR_DIV32;
+    IWDG_RLR = counts;
+    while (IWDG_SR != 0u) {
+        /* the prescaler and reload updates cross into the LSI domain */
+    }
+    IWDG_KR = IWDG_KEY_RELOAD;
+    return HAL_OK;
+}
+
+void hal_watchdog_kick(void)
+{
+    IWDG_KR = IWDG_KEY_RELOAD;
+}
+
+hal_reset_cause_t hal_reset_cause(void)
+{
+    return reset_cause;
+}
+
+hal_status_t hal_reset(void)
+{
+    __asm__ volatile("dsb");
+    SCB_AIRCR = SCB_AIRCR_SYSRESETREQ;
+    __asm__ volatile("dsb");
+    for (;;) {
+    }
+}
+
+void *hal_retained_ram(size_t *bytes)
+{
+    if (bytes != NULL) {
+        *bytes = sizeof retained_ram;
+    }
+    return retained_ram;
+}
+
+size_t hal_nvm_size(void)
+{
+    return NVM_BYTES;
+}
+
+hal_status_t hal_nvm_read(uint32_t offset, uint8_t *buffer, size_t len)
+{
+    if (buffer == NULL || offset > NVM_BYTES || len > NVM_BYTES - offset) {
+        return HAL_ERR_ARG;
+    }
+    const volatile uint8_t *flash = (const volatile uint8_t *)(uintptr_t)(NVM_BASE + offset);
+    for (size_t i = 0; i < len; ++i) {
+        buffer[i] = flash[i];
+    }
+    return HAL_OK;
+}
+
+hal_status_t hal_nvm_write(uint32_t offset, const uint8_t *data, size_t len)
+{
+    if (data == NULL || offset > NVM_BYTES || len > NVM_BYTES - offset) {
+        return HAL_ERR_ARG;
+    }
+    return HAL_ERR_UNSUPPORTED; /* sector erase + word programming (FLASH_KEYR, FLASH_CR): not modelled */
+}
+
+/* The receive "FIFO" is the data register: one byte when RXNE is set. */
+size_t hal_uart_read(uint8_t *buffer, size_t capacity)
+{
+    if (buffer == NULL || capacity == 0u) {
+        return 0u;
+    }
+    uint32_t sr = USART2_SR;
+    if ((sr & (USART_SR_RXNE | USART_SR_ORE)) == 0u) {
+        return 0u;
+    }
+    buffer[0] = (uint8_t)(USART2_DR & 0xFFu); /* reading DR also clears an overrun */
+    return (sr & USART_SR_RXNE) != 0u ? 1u : 0u;
+}
+
+hal_status_t hal_battery_mv(uint16_t *millivolts)
+{
+    (void)millivolts;
+    return HAL_ERR_UNSUPPORTED; /* the board's battery divider on an ADC input: not modelled */
 }
 
 void hal_assert_failed(const char *file, int line, const char *expression)

@@ -55,6 +55,14 @@ SECTIONS
     _ebss = .;
   } > RAM
 
+  /* Retained across warm resets: neither copied nor zeroed by the startup code. */
+  .noinit (NOLOAD) :
+  {
+    . = ALIGN(4);
+    *(.noinit .noinit.*)
+    . = ALIGN(4);
+  } > RAM
+
   /* Reserves the stack at the top of RAM so that the link fails if data, bss and stack do not fit. */
   ._stack (NOLOAD) :
   {

@@ -1,9 +1,17 @@
 #include "hil/firmware_host/hal_host.hpp"
 
+#include <algorithm>
+#include <array>
+#include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
+#include <fstream>
+#include <limits>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hil/transport/node.hpp"
 #include "hil/transport/serial_timing.hpp"
@@ -20,6 +28,11 @@ using namespace std::chrono_literals;
 // The MCU's UART transmit FIFO (bytes not yet shifted out count against it).
 constexpr size_t kUartFifoBytes = 64;
 constexpr uint32_t kDefaultUartBaud = 57600;
+// The UART receiver's FIFO; a byte that finds it full is lost and counted (an overrun).
+constexpr size_t kUartRxFifoBytes = 16;
+// The flash page the NVM image lives in (docs/firmware.md: the image is 368 bytes).
+constexpr size_t kNvmBytes = 1024;
+constexpr int64_t kNever = std::numeric_limits<int64_t>::max();
 
 // One firmware per process, as on the chip: the HAL's state is the board's state.
 struct Board {
@@ -38,6 +51,23 @@ struct Board {
   int64_t uart_run_start_ns = 0;
   uint64_t uart_run_bytes = 0;
   hil::v1::UartChunk* uart_chunk = nullptr;  // chunk of `output` that the run is appending to
+  // UART receiver: bytes on their way (arrival time at the stop bit), and the FIFO the firmware reads.
+  std::deque<std::pair<int64_t, uint8_t>> rx_arriving;
+  std::deque<uint8_t> rx_fifo;
+  // NVM: a RAM copy of the flash page, written through to the file.
+  std::string nvm_file;
+  std::vector<uint8_t> nvm = std::vector<uint8_t>(kNvmBytes, 0xFF);
+  uint32_t battery_mv = 0;
+  // Watchdog, in virtual time: a reset when time reaches the deadline without a kick.
+  bool watchdog_running = false;
+  int64_t watchdog_timeout_ns = 0;
+  int64_t watchdog_deadline_ns = kNever;
+  // Resets: what survives one (warm), and where fw_main is restarted from.
+  bool warm = false;
+  hal_reset_cause_t reset_cause = HAL_RESET_POWER_ON;
+  std::array<uint8_t, 32> retained{};
+  bool reset_pending = false;
+  std::jmp_buf restart;
 };
 
 Board board;
@@ -48,6 +78,28 @@ void reset_board() {
   board = Board{};
   board.link = std::move(link);
   board.name = name;
+}
+
+void load_nvm() {
+  board.nvm.assign(kNvmBytes, 0xFF);
+  if (board.nvm_file.empty()) return;
+  std::ifstream in(board.nvm_file, std::ios::binary);
+  if (!in) return;  // no file: the flash is erased
+  in.read(reinterpret_cast<char*>(board.nvm.data()), static_cast<std::streamsize>(board.nvm.size()));
+}
+
+bool store_nvm(uint32_t offset, size_t len) {
+  if (board.nvm_file.empty()) return true;  // RAM only
+  std::fstream out(board.nvm_file, std::ios::binary | std::ios::in | std::ios::out);
+  if (!out) {
+    out.open(board.nvm_file, std::ios::binary | std::ios::out | std::ios::trunc);
+    if (!out) return false;
+    out.write(reinterpret_cast<const char*>(board.nvm.data()), static_cast<std::streamsize>(board.nvm.size()));
+    return static_cast<bool>(out);
+  }
+  out.seekp(offset);
+  out.write(reinterpret_cast<const char*>(board.nvm.data() + offset), static_cast<std::streamsize>(len));
+  return static_cast<bool>(out);
 }
 
 uint64_t uart_pending_bytes() {
@@ -85,8 +137,12 @@ void attach(hil::transport::Link link, std::string node_name) {
 }
 
 int run_firmware() {
+  // A watchdog or software reset comes back here (hal_wait_for_event / hal_reset longjmp, from a point
+  // where no C++ object is alive) and the firmware boots again, as the MCU would.
+  setjmp(board.restart);
   const int code = fw_main();
-  board = Board{};
+  reset_board();
+  board.link.reset();
   return code;
 }
 
@@ -96,6 +152,7 @@ extern "C" {
 
 hal_status_t hal_init(void) {
   if (!board.link) return HAL_ERR_IO;
+  if (board.warm) return HAL_OK;  // a warm reset: the link and the run go on
   reset_board();
   try {
     hil::transport::handshake(*board.link, {hil::v1::NODE_KIND_FIRMWARE, board.name}, 30s);
@@ -105,7 +162,11 @@ hal_status_t hal_init(void) {
       return HAL_ERR_IO;
     }
     board.faults.load(frame.configure().faults());
-    if (frame.configure().firmware().uart_baud() != 0) board.uart_baud = frame.configure().firmware().uart_baud();
+    const auto& config = frame.configure().firmware();
+    if (config.uart_baud() != 0) board.uart_baud = config.uart_baud();
+    board.nvm_file = config.nvm_file();
+    board.battery_mv = config.battery_mv();
+    load_nvm();
   } catch (const hil::transport::TransportError&) {
     return HAL_ERR_IO;
   }
@@ -169,8 +230,44 @@ size_t hal_uart_write(const uint8_t* data, size_t len) {
   return accepted;
 }
 
-hal_status_t hal_wait_for_event(void) {
-  if (!board.link) return HAL_ERR_IO;
+}  // extern "C"
+
+namespace {
+
+// A reset of the MCU at virtual time t_ns: the peripherals stop (the ADC timer, the watchdog, the UART
+// receiver), bytes still in the transmit FIFO are lost, and the firmware boots again from fw_main. The
+// caller longjmps once nothing of its own is alive.
+void begin_reset(int64_t t_ns, hal_reset_cause_t cause) {
+  board.time_ns = static_cast<uint64_t>(t_ns);
+  auto* reset = board.output.add_resets();
+  reset->set_t_ns(t_ns);
+  reset->set_cause(cause == HAL_RESET_WATCHDOG ? hil::v1::FirmwareReset::CAUSE_WATCHDOG
+                                               : hil::v1::FirmwareReset::CAUSE_SOFTWARE);
+  auto* config = board.output.add_adc_config();
+  config->set_t_ns(t_ns);
+  config->set_enabled(false);
+  board.adc_isr = nullptr;
+  if (board.step_open) board.next_scan = board.step.scans_size();  // the old timer's scans: no one takes them
+  const uint64_t unsent = uart_pending_bytes();
+  if (unsent > 0 && board.uart_chunk != nullptr) {
+    auto* data = board.uart_chunk->mutable_data();
+    const size_t cut = static_cast<size_t>(std::min<uint64_t>(unsent, data->size()));
+    data->resize(data->size() - cut);
+    board.output.set_uart_bytes_lost_at_reset(board.output.uart_bytes_lost_at_reset() + cut);
+    board.uart_run_bytes -= cut;
+  }
+  board.uart_chunk = nullptr;
+  board.rx_fifo.clear();
+  board.watchdog_running = false;
+  board.watchdog_deadline_ns = kNever;
+  board.reset_cause = cause;
+  board.warm = true;
+  board.reset_pending = true;
+}
+
+// The events of the current quantum in time order: received bytes (an RX interrupt each) and scans; a
+// watchdog deadline before the next event resets the MCU instead. HAL_OK: an event was delivered.
+hal_status_t next_event() {
   try {
     if (!board.ready_sent) {
       // Boot is over: what the firmware did while booting goes back with Ready.
@@ -183,18 +280,36 @@ hal_status_t hal_wait_for_event(void) {
       board.ready_sent = true;
     }
     for (;;) {
-      if (board.step_open && board.next_scan < board.step.scans_size()) {
-        const auto& scan = board.step.scans(board.next_scan++);
-        board.time_ns = static_cast<uint64_t>(scan.done_t_ns());
-        uint16_t codes[HAL_ADC_CHANNELS] = {};
-        for (int i = 0; i < scan.codes_size() && i < static_cast<int>(HAL_ADC_CHANNELS); ++i) {
-          codes[i] = static_cast<uint16_t>(scan.codes(i));
-        }
-        if (board.adc_isr != nullptr) board.adc_isr(codes, scan.overrun() ? HAL_ADC_FLAG_OVERRUN : 0u);
-        return HAL_OK;
-      }
       if (board.step_open) {
-        board.time_ns = static_cast<uint64_t>(board.step.t_end_ns());
+        const int64_t t_end = board.step.t_end_ns();
+        const int64_t scan_t = board.next_scan < board.step.scans_size() ? board.step.scans(board.next_scan).done_t_ns() : kNever;
+        const int64_t rx_t = !board.rx_arriving.empty() && board.rx_arriving.front().first <= t_end ? board.rx_arriving.front().first : kNever;
+        const int64_t event_t = std::min(scan_t, rx_t);
+        if (board.watchdog_running && board.watchdog_deadline_ns <= std::min(event_t, t_end)) {
+          begin_reset(board.watchdog_deadline_ns, HAL_RESET_WATCHDOG);
+          return HAL_OK;
+        }
+        if (event_t != kNever) {
+          board.time_ns = static_cast<uint64_t>(std::max<int64_t>(event_t, static_cast<int64_t>(board.time_ns)));
+          if (rx_t <= scan_t) {
+            const uint8_t byte = board.rx_arriving.front().second;
+            board.rx_arriving.pop_front();
+            if (board.rx_fifo.size() >= kUartRxFifoBytes) {
+              board.output.set_uart_rx_overrun_bytes(board.output.uart_rx_overrun_bytes() + 1);
+            } else {
+              board.rx_fifo.push_back(byte);
+            }
+            return HAL_OK;
+          }
+          const auto& scan = board.step.scans(board.next_scan++);
+          uint16_t codes[HAL_ADC_CHANNELS] = {};
+          for (int i = 0; i < scan.codes_size() && i < static_cast<int>(HAL_ADC_CHANNELS); ++i) {
+            codes[i] = static_cast<uint16_t>(scan.codes(i));
+          }
+          if (board.adc_isr != nullptr) board.adc_isr(codes, scan.overrun() ? HAL_ADC_FLAG_OVERRUN : 0u);
+          return HAL_OK;
+        }
+        board.time_ns = static_cast<uint64_t>(t_end);
         flush_output();
         board.step_open = false;
       }
@@ -216,10 +331,88 @@ hal_status_t hal_wait_for_event(void) {
       board.step.Swap(frame.mutable_firmware_step());
       board.next_scan = 0;
       board.step_open = true;
+      for (const auto& chunk : board.step.uart_rx()) {
+        for (size_t i = 0; i < chunk.data().size(); ++i) {
+          board.rx_arriving.emplace_back(
+              hil::transport::serial_byte_end_ns(chunk.t_first_byte_ns(), i, board.uart_baud),
+              static_cast<uint8_t>(chunk.data()[i]));
+        }
+      }
     }
   } catch (const hil::transport::TransportError&) {
     return HAL_ERR_IO;
   }
+}
+
+[[noreturn]] void restart_firmware() {
+  board.reset_pending = false;
+  std::longjmp(board.restart, 1);
+}
+
+}  // namespace
+
+extern "C" {
+
+hal_status_t hal_wait_for_event(void) {
+  if (!board.link) return HAL_ERR_IO;
+  const hal_status_t status = next_event();
+  if (board.reset_pending) restart_firmware();  // next_event's frame is gone: nothing is skipped
+  return status;
+}
+
+hal_status_t hal_watchdog_start(uint32_t timeout_us) {
+  if (timeout_us == 0) return HAL_ERR_ARG;
+  board.watchdog_running = true;
+  board.watchdog_timeout_ns = static_cast<int64_t>(timeout_us) * 1000;
+  board.watchdog_deadline_ns = static_cast<int64_t>(board.time_ns) + board.watchdog_timeout_ns;
+  return HAL_OK;
+}
+
+void hal_watchdog_kick(void) {
+  if (board.watchdog_running) board.watchdog_deadline_ns = static_cast<int64_t>(board.time_ns) + board.watchdog_timeout_ns;
+}
+
+hal_reset_cause_t hal_reset_cause(void) { return board.reset_cause; }
+
+hal_status_t hal_reset(void) {
+  if (!board.link) return HAL_ERR_UNSUPPORTED;
+  begin_reset(static_cast<int64_t>(board.time_ns), HAL_RESET_SOFTWARE);
+  restart_firmware();
+}
+
+void* hal_retained_ram(size_t* bytes) {
+  if (bytes != nullptr) *bytes = board.retained.size();
+  return board.retained.data();
+}
+
+size_t hal_nvm_size(void) { return board.nvm.size(); }
+
+hal_status_t hal_nvm_read(uint32_t offset, uint8_t* buffer, size_t len) {
+  if (buffer == nullptr || offset > board.nvm.size() || len > board.nvm.size() - offset) return HAL_ERR_ARG;
+  std::copy_n(board.nvm.begin() + offset, len, buffer);
+  return HAL_OK;
+}
+
+hal_status_t hal_nvm_write(uint32_t offset, const uint8_t* data, size_t len) {
+  if (data == nullptr || offset > board.nvm.size() || len > board.nvm.size() - offset) return HAL_ERR_ARG;
+  std::copy_n(data, len, board.nvm.begin() + offset);
+  return store_nvm(offset, len) ? HAL_OK : HAL_ERR_IO;
+}
+
+size_t hal_uart_read(uint8_t* buffer, size_t capacity) {
+  size_t n = 0;
+  while (buffer != nullptr && n < capacity && !board.rx_fifo.empty()) {
+    buffer[n++] = board.rx_fifo.front();
+    board.rx_fifo.pop_front();
+  }
+  return n;
+}
+
+hal_status_t hal_battery_mv(uint16_t* millivolts) {
+  if (millivolts == nullptr) return HAL_ERR_ARG;
+  if (board.battery_mv == 0) return HAL_ERR_UNSUPPORTED;
+  *millivolts = static_cast<uint16_t>(std::min<uint32_t>(board.battery_mv, 0xFFFF));
+  return HAL_OK;
 }
 
 void hal_assert_failed(const char* file, int line, const char* expression) {
