@@ -8,6 +8,8 @@ target_include_directories(hil_radio PUBLIC include)
 add_library(hil_harness STATIC
   src/characterize.cpp
   src/config.cpp
+  src/downlink.cpp
+  src/nvm_image.cpp
   src/receiver.cpp
   src/runner.cpp
   src/svg_plot.cpp)

@@ -50,6 +50,8 @@ hal_status_t hal_dac_write(uint8_t channel, uint8_t code);
  * transmit FIFO and returns how many it took. */
 size_t hal_uart_write(const uint8_t *data, size_t len);
 size_t hal_uart_tx_free(void);
+/* Nonzero once every byte written has left the line (transmit FIFO and shift register empty). */
+int hal_uart_tx_idle(void);
 uint32_t hal_uart_baud(void);
 
 /* Sleeps until at least one interrupt has run (WFI): an end of scan or a received UART byte. HAL_OK to go on, HAL_STOP at power-down,

@@ -484,8 +484,9 @@ static void execute_command(const fw_command_t *command, bool *hang)
     }
     case FW_CMD_RESET:
         send_ack(command, FW_ACK_OK, 0u, 0u, NULL);
-        /* The acknowledgement goes out first: a reset with its answer lost would be retransmitted. */
-        while (fw_byte_queue_count(&tx_queue) > 0u && hal_wait_for_event() == HAL_OK) {
+        /* The acknowledgement goes out first (a reset whose answer is lost would be retransmitted): the
+         * queue and then the UART itself must be empty, since a reset loses what is still in its FIFO. */
+        while ((fw_byte_queue_count(&tx_queue) > 0u || !hal_uart_tx_idle()) && hal_wait_for_event() == HAL_OK) {
             pump_tx();
         }
         (void)hal_reset();

@@ -179,6 +179,106 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
   f.finish();
 }
 
+// The `firmware:` section and the `commands:` list (docs/scenarios.md, "Firmware"), apart from the rest
+// of the scenario so that the rig's and the firmware's parts of the file stay separate.
+void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
+  const std::filesystem::path& file = top.file();
+  if (top.has("firmware")) {
+    Fields f = top.child("firmware");
+    if (f.has("nvm")) {
+      const YAML::Node at = f.raw("nvm");
+      const auto nvm = at.as<std::string>();
+      if (nvm == "profile") {
+        fw.nvm = FirmwareScenario::Nvm::profile;
+      } else if (nvm == "corrupt") {
+        fw.nvm = FirmwareScenario::Nvm::corrupt;
+      } else if (nvm == "missing") {
+        fw.nvm = FirmwareScenario::Nvm::missing;
+      } else {
+        fw.nvm = FirmwareScenario::Nvm::file;
+        fw.nvm_file = file.parent_path() / nvm;
+        if (!std::filesystem::is_regular_file(fw.nvm_file)) {
+          f.fail(at, "firmware.nvm", "must be profile, corrupt, missing or an image file; no file " + fw.nvm_file.string());
+        }
+      }
+    }
+    fw.thermal_zeroing = f.optional<bool>("thermal_zeroing", false);
+    fw.battery_v = f.number("battery_v", 0, 20, 0.0);
+    fw.ack_timeout_s = f.number("ack_timeout_s", 0.01, 60, 0.5);
+    fw.retries = static_cast<int>(f.number("retries", 0, 10, 2.0));
+    f.finish();
+  }
+  if (!top.has("commands")) return;
+  const YAML::Node list = top.raw("commands");
+  if (!list.IsSequence()) top.fail(list, "commands", "must be a list of {at_s, command, ...}");
+  double previous_s = 0;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string path = "commands[" + std::to_string(i) + "]";
+    Fields c(list[i], path, file);
+    ScheduledCommand command;
+    command.line = c.line();
+    command.at_s = c.number("at_s", 0, 86400);
+    if (command.at_s < previous_s) c.fail(list[i]["at_s"], path + ".at_s", "commands must be in time order");
+    previous_s = command.at_s;
+    command.command = c.choice("command", {"start", "stop", "set_rate", "set_scan_period_us", "read_nvm", "write_nvm",
+                                           "reset", "watchdog_test", "raw"});
+    auto u16 = [](std::vector<std::uint8_t>& out, unsigned v) {
+      out.push_back(static_cast<std::uint8_t>(v & 0xFF));
+      out.push_back(static_cast<std::uint8_t>(v >> 8));
+    };
+    auto bytes_of = [&](const std::string& key, size_t max) {
+      const YAML::Node at = c.raw(key);
+      if (!at || !at.IsSequence() || at.size() == 0 || at.size() > max) {
+        c.fail(at ? at : list[i], path + "." + key, "must be a list of 1.." + std::to_string(max) + " bytes");
+      }
+      std::vector<std::uint8_t> out;
+      for (const auto& b : at) {
+        int v = -1;
+        try {
+          v = b.as<int>();
+        } catch (const YAML::Exception&) {
+        }
+        if (v < 0 || v > 255) c.fail(b, path + "." + key, "bytes must be 0..255, got '" + b.Scalar() + "'");
+        out.push_back(static_cast<std::uint8_t>(v));
+      }
+      return out;
+    };
+    const std::string& name = command.command;
+    if (name == "start") {
+      command.type = 0x8;
+    } else if (name == "stop") {
+      command.type = 0x9;
+    } else if (name == "set_rate") {
+      // A sample rate in Hz; the firmware takes the scan period in µs.
+      command.type = 0xA;
+      const double hz = c.number("value", 1, 1e6);
+      u16(command.payload, static_cast<unsigned>(std::min(65535.0, std::round(1e6 / hz))));
+    } else if (name == "set_scan_period_us") {
+      command.type = 0xA;
+      u16(command.payload, static_cast<unsigned>(c.number("value", 0, 65535)));
+    } else if (name == "read_nvm") {
+      command.type = 0xB;
+      u16(command.payload, static_cast<unsigned>(c.number("offset", 0, 65535)));
+      command.payload.push_back(static_cast<std::uint8_t>(c.number("length", 0, 255)));
+    } else if (name == "write_nvm") {
+      command.type = 0xC;
+      u16(command.payload, static_cast<unsigned>(c.number("offset", 0, 65535)));
+      const auto data = bytes_of("data", 64);
+      command.payload.insert(command.payload.end(), data.begin(), data.end());
+    } else if (name == "reset") {
+      command.type = 0xD;
+      command.payload.push_back(static_cast<std::uint8_t>(c.number("key", 0, 255, 0xA5)));
+    } else if (name == "watchdog_test") {
+      command.type = 0xE;
+      command.payload.push_back(static_cast<std::uint8_t>(c.number("key", 0, 255, 0x5A)));
+    } else {
+      command.payload = bytes_of("bytes", 300);  // sent as they are: for malformed-command tests
+    }
+    c.finish();
+    fw.commands.push_back(std::move(command));
+  }
+}
+
 }  // namespace
 
 ConfigError::ConfigError(const std::filesystem::path& file, int line, const std::string& field, const std::string& message)
@@ -365,6 +465,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
     s.rig.set_temperature_c(25.0);
     s.rig.set_gravity_m_s2(kStandardGravity_m_s2);
   }
+  read_firmware_sections(top, s.firmware);
   if (top.has("output")) {
     Fields o = top.child("output");
     s.truth_rate_hz = o.number("truth_rate_hz", 1, 1e5, 1000.0);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace hil::harness {
 namespace {
@@ -47,6 +49,9 @@ constexpr bool header_is_plausible(std::uint8_t version_type, std::uint8_t paylo
       return kScanCountBySampleLength[payload_bytes] != 0;
     case static_cast<unsigned>(RadioPacketType::status):
       return payload_bytes == kRadioStatusPayloadBytes;
+    case static_cast<unsigned>(RadioPacketType::ack):
+      return payload_bytes == kRadioAckBasePayloadBytes ||
+             (payload_bytes >= kRadioAckBasePayloadBytes + 3 && payload_bytes <= kRadioAckMaxPayloadBytes);
     default:
       return false;
   }
@@ -62,6 +67,24 @@ std::uint16_t radio_crc16(std::span<const std::uint8_t> bytes, std::uint16_t crc
     crc = static_cast<std::uint16_t>((crc << 8) ^ kCrc16Table[((crc >> 8) ^ byte) & 0xFF]);
   }
   return crc;
+}
+
+namespace {
+constexpr std::array<std::uint32_t, 256> make_crc32_table() {
+  std::array<std::uint32_t, 256> table{};
+  for (std::uint32_t byte = 0; byte < 256; ++byte) {
+    std::uint32_t crc = byte;
+    for (int bit = 0; bit < 8; ++bit) crc = (crc & 1u) ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
+    table[byte] = crc;
+  }
+  return table;
+}
+constexpr auto kCrc32Table = make_crc32_table();
+}  // namespace
+
+std::uint32_t radio_crc32_update(std::uint32_t state, std::span<const std::uint8_t> bytes) {
+  for (std::uint8_t byte : bytes) state = (state >> 8) ^ kCrc32Table[(state ^ byte) & 0xFFu];
+  return state;
 }
 
 RadioDecoder::RadioDecoder() { buffer_.reserve(4 * kRadioMaxPacketBytes); }
@@ -229,7 +252,53 @@ std::optional<StatusPayload> parse_status(const DecodedPacket& packet) {
   status.last_temperature_code = get_u16_le(bytes + 14);
   status.firmware_version_major = bytes[16];
   status.firmware_version_minor = bytes[17];
+  status.uptime_ms = get_u32_le(bytes + 18);
+  status.battery_mv = get_u16_le(bytes + 22);
+  status.commands_received = get_u32_le(bytes + 24);
+  status.commands_rejected = get_u32_le(bytes + 28);
+  status.resets = get_u16_le(bytes + 32);
+  status.reset_cause = bytes[34];
+  status.state = bytes[35];
+  status.scan_period_us = get_u16_le(bytes + 36);
+  for (std::size_t i = 0; i < 3; ++i) status.dac_codes[i] = bytes[38 + i];
+  status.sample_packets = get_u16_le(bytes + 41);
+  status.sample_crc32 = get_u32_le(bytes + 43);
   return status;
+}
+
+std::optional<AckPayload> parse_ack(const DecodedPacket& packet) {
+  const auto& payload = packet.payload;
+  const bool with_data = payload.size() >= kRadioAckBasePayloadBytes + 3 && payload.size() <= kRadioAckMaxPayloadBytes;
+  if (packet.type != RadioPacketType::ack || (payload.size() != kRadioAckBasePayloadBytes && !with_data)) {
+    return std::nullopt;
+  }
+  AckPayload ack;
+  ack.command_sequence = get_u16_le(payload.data());
+  ack.command_type = payload[2];
+  ack.status = payload[3];
+  if (with_data) {
+    if (ack.status != 0) return std::nullopt;  // only a successful read carries data
+    ack.nvm_offset = get_u16_le(payload.data() + 4);
+    ack.data.assign(payload.begin() + 6, payload.end());
+  }
+  return ack;
+}
+
+std::vector<std::uint8_t> encode_command(std::uint8_t type, std::uint16_t sequence,
+                                         std::span<const std::uint8_t> payload) {
+  if (payload.size() > kCommandMaxPayloadBytes || type > 0x0F) {
+    throw std::invalid_argument("encode_command: payload of " + std::to_string(payload.size()) +
+                                " bytes (at most 66) or type above 15");
+  }
+  std::vector<std::uint8_t> packet = {kCommandSyncByte0, kCommandSyncByte1,
+                                      static_cast<std::uint8_t>((kRadioFormatVersion << 4) | type),
+                                      static_cast<std::uint8_t>(payload.size()),
+                                      static_cast<std::uint8_t>(sequence & 0xFF), static_cast<std::uint8_t>(sequence >> 8)};
+  packet.insert(packet.end(), payload.begin(), payload.end());
+  const std::uint16_t crc = radio_crc16(std::span<const std::uint8_t>(packet).subspan(2));
+  packet.push_back(static_cast<std::uint8_t>(crc & 0xFF));
+  packet.push_back(static_cast<std::uint8_t>(crc >> 8));
+  return packet;
 }
 
 }  // namespace hil::harness

@@ -14,6 +14,48 @@ namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 }
 
+std::string reset_cause_name(std::uint8_t cause) {
+  switch (cause) {
+    case 0: return "power_on";
+    case 1: return "watchdog";
+    case 2: return "software";
+    default: return "cause_" + std::to_string(cause);
+  }
+}
+
+std::vector<std::string> fault_flag_names(std::uint16_t flags) {
+  static const char* const kNames[16] = {"nvm_invalid", "watchdog_reset", "thermal_saturated", "plausibility",
+                                         "stuck", "rail", "out_of_range", "noisy", "channel_acc_x", "channel_acc_y",
+                                         "channel_acc_z", "channel_gyro_x", "channel_gyro_y", "channel_gyro_z",
+                                         "channel_temp", "thermal_out_of_range"};
+  std::vector<std::string> names;
+  for (int bit = 0; bit < 16; ++bit) {
+    if (flags & (1u << bit)) names.emplace_back(kNames[bit]);
+  }
+  return names;
+}
+
+nlohmann::json status_json(const StatusPayload& s) {
+  return {{"packets_sent", s.packets_sent},
+          {"tx_overflows", s.tx_overflows},
+          {"adc_overruns", s.adc_overruns},
+          {"fault_flags", s.fault_flags},
+          {"fault_flag_names", fault_flag_names(s.fault_flags)},
+          {"last_temperature_code", s.last_temperature_code},
+          {"firmware_version", std::to_string(s.firmware_version_major) + "." + std::to_string(s.firmware_version_minor)},
+          {"uptime_ms", s.uptime_ms},
+          {"battery_mv", s.battery_mv},
+          {"commands_received", s.commands_received},
+          {"commands_rejected", s.commands_rejected},
+          {"resets", s.resets},
+          {"reset_cause", reset_cause_name(s.reset_cause)},
+          {"transmitting", (s.state & 1u) != 0},
+          {"scan_period_us", s.scan_period_us},
+          {"dac_codes", std::vector<int>(s.dac_codes.begin(), s.dac_codes.end())},
+          {"sample_packets_in_interval", s.sample_packets},
+          {"sample_crc32", s.sample_crc32}};
+}
+
 Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv) {
   channels_.reserve(profile.channels_size());
   std::vector<const hil::v1::AnalogChannel*> by_mux(7, nullptr);
@@ -67,16 +109,51 @@ void Receiver::finish() {
   csv_.close();
 }
 
+std::vector<std::pair<AckPayload, int64_t>> Receiver::take_acks() {
+  std::vector<std::pair<AckPayload, int64_t>> taken;
+  taken.swap(acks_);
+  return taken;
+}
+
+// The end-to-end check (docs/radio-protocol.md): a status packet carries the count and CRC-32 of the
+// sample payloads the firmware enqueued since the previous one. An interval with a sequence gap or a
+// reboot in it cannot be checked (a packet is missing, or the firmware's sum restarted); it is counted.
+void Receiver::on_status(const DecodedPacket& packet, const StatusPayload& status) {
+  ++status_packets_;
+  const bool rebooted = !last_status_ || status.resets != last_status_->resets;
+  if (rebooted && (last_status_ || status.resets != 0)) reboots_.emplace_back(packet.device_time_us, status);
+  const bool gap = decoder_.counters().sequence_gaps != gaps_at_previous_status_;
+  if (e2e_clean_ && !gap && !rebooted) {
+    ++e2e_checked_;
+    if (status.sample_packets != e2e_packets_ || status.sample_crc32 != ~e2e_crc_state_) ++e2e_failed_;
+  } else if (last_status_) {
+    ++e2e_unverifiable_;
+  }
+  e2e_clean_ = true;
+  e2e_crc_state_ = kRadioCrc32Init;
+  e2e_packets_ = 0;
+  gaps_at_previous_status_ = decoder_.counters().sequence_gaps;
+  fault_flags_seen_ |= status.fault_flags;
+  if (status.fault_flags != 0) ++status_with_faults_;
+  last_status_ = status;
+}
+
 void Receiver::on_packets() {
   for (const DecodedPacket& packet : decoder_.take_packets()) {
     if (packet.type == RadioPacketType::status) {
-      ++status_packets_;
-      if (auto status = parse_status(packet)) last_status_ = *status;
+      if (auto status = parse_status(packet)) on_status(packet, *status);
+      continue;
+    }
+    if (packet.type == RadioPacketType::ack) {
+      ++ack_packets_;
+      if (auto ack = parse_ack(packet)) acks_.emplace_back(std::move(*ack), packet.device_time_us);
       continue;
     }
     const auto samples = parse_samples(packet);
     if (!samples) continue;
     ++sample_packets_;
+    e2e_crc_state_ = radio_crc32_update(e2e_crc_state_, packet.payload);
+    ++e2e_packets_;
     for (size_t s = 0; s < samples->scans.size(); ++s) {
       const double t_s = static_cast<double>(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us) * 1e-6;
       decoded_t_s_.push_back(t_s);
@@ -138,15 +215,22 @@ void Receiver::report(nlohmann::json& summary) const {
   summary["filter_lag_s"] = filter_lag_s_;
   summary["radio"]["sample_packets"] = sample_packets_;
   summary["radio"]["status_packets"] = status_packets_;
-  if (last_status_) {
-    summary["firmware_status"] = {{"packets_sent", last_status_->packets_sent},
-                                  {"tx_overflows", last_status_->tx_overflows},
-                                  {"adc_overruns", last_status_->adc_overruns},
-                                  {"fault_flags", last_status_->fault_flags},
-                                  {"last_temperature_code", last_status_->last_temperature_code},
-                                  {"firmware_version", std::to_string(last_status_->firmware_version_major) + "." +
-                                                           std::to_string(last_status_->firmware_version_minor)}};
+  summary["radio"]["ack_packets"] = ack_packets_;
+  summary["radio"]["end_to_end"] = {{"intervals_checked", e2e_checked_},
+                                    {"intervals_failed", e2e_failed_},
+                                    {"intervals_unverifiable", e2e_unverifiable_}};
+  if (last_status_) summary["firmware_status"] = status_json(*last_status_);
+  nlohmann::json reboots = nlohmann::json::array();
+  for (const auto& [t_us, status] : reboots_) {
+    reboots.push_back({{"first_status_t_s", static_cast<double>(t_us) * 1e-6},
+                       {"resets", status.resets},
+                       {"reset_cause", reset_cause_name(status.reset_cause)},
+                       {"uptime_ms", status.uptime_ms}});
   }
+  summary["status_stream"] = {{"fault_flags_seen", fault_flags_seen_},
+                              {"fault_flags_seen_names", fault_flag_names(fault_flags_seen_)},
+                              {"status_packets_with_faults", status_with_faults_},
+                              {"reboots", reboots}};
 }
 
 void Receiver::write_plot(const std::filesystem::path& file, const std::string& title) const {

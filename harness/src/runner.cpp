@@ -19,6 +19,8 @@
 #include "hil/device/device_node.hpp"
 #include "hil/firmware_host/hal_host.hpp"
 #include "hil/harness/csv.hpp"
+#include "hil/harness/downlink.hpp"
+#include "hil/harness/nvm_image.hpp"
 #include "hil/harness/receiver.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
@@ -417,6 +419,75 @@ class TruthRecorder {
   CsvWriter csv_;
 };
 
+// ---- The firmware's side of a run: its NVM image and the downlink (docs/firmware.md). ----
+
+// The file the firmware's host HAL maps its NVM to: nvm.bin in the run's folder (or a scratch file when
+// the run writes no folder), prepared from the scenario's `firmware.nvm`. "missing" leaves no file: the
+// NVM then reads erased.
+class NvmFile {
+ public:
+  NvmFile(const Scenario& scenario, const RunFolder& folder, nlohmann::json& summary) {
+    if (folder.enabled()) {
+      path_ = folder.file("nvm.bin");
+    } else {
+      path_ = std::filesystem::temp_directory_path() / ("hil-nvm-" + std::to_string(::getpid()) + "-" +
+                                                        std::to_string(reinterpret_cast<std::uintptr_t>(this)) + ".bin");
+      scratch_ = true;
+    }
+    const auto& fw = scenario.firmware;
+    std::vector<std::uint8_t> image;
+    std::string source;
+    switch (fw.nvm) {
+      case FirmwareScenario::Nvm::profile:
+      case FirmwareScenario::Nvm::corrupt:
+        image = serialise_nvm(nvm_contents_from_profile(scenario.profile, !fw.thermal_zeroing));
+        source = fw.thermal_zeroing ? "profile" : "profile, thermal offsets zero";
+        if (fw.nvm == FirmwareScenario::Nvm::corrupt) {
+          image[200] ^= 0x10;  // one bit of the thermal table: the CRC-32 no longer matches
+          source = "corrupt (" + source + " with bit 4 of byte 200 flipped)";
+        }
+        break;
+      case FirmwareScenario::Nvm::missing:
+        source = "missing (erased flash)";
+        break;
+      case FirmwareScenario::Nvm::file: {
+        std::ifstream in(fw.nvm_file, std::ios::binary);
+        image.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        source = fw.nvm_file.string();
+        break;
+      }
+    }
+    std::filesystem::remove(path_);
+    if (!image.empty()) write_text(path_, std::string(image.begin(), image.end()));
+    summary["nvm"] = {{"source", source}, {"thermal_zeroing", fw.thermal_zeroing}, {"image_bytes", image.size()}};
+  }
+  ~NvmFile() {
+    if (scratch_) {
+      std::error_code ignored;
+      std::filesystem::remove(path_, ignored);
+    }
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  bool scratch_ = false;
+};
+
+void configure_firmware_extras(hil::v1::FirmwareConfig& config, const Scenario& scenario, const NvmFile& nvm) {
+  config.set_nvm_file(std::filesystem::absolute(nvm.path()).string());
+  config.set_battery_mv(static_cast<uint32_t>(std::llround(scenario.firmware.battery_v * 1000.0)));
+}
+
+void forward_acks(Receiver& receiver, Downlink& downlink) {
+  for (const auto& [ack, t_us] : receiver.take_acks()) downlink.on_ack(ack, t_us);
+}
+
+nlohmann::json reset_json(const hil::v1::FirmwareReset& reset) {
+  return {{"t_s", static_cast<double>(reset.t_ns()) * 1e-9},
+          {"cause", reset.cause() == hil::v1::FirmwareReset::CAUSE_WATCHDOG ? "watchdog" : "software"}};
+}
+
 }  // namespace
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
@@ -431,8 +502,13 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (folder.enabled()) radio_bin.open(folder.file("radio.bin"), std::ios::binary);
   Sha256 radio_sha;
   RadioDecoder uart_decoder;  // what the firmware sent, to count packets at the source
-  uint64_t uart_bytes = 0, uart_rejected = 0;
+  uint64_t uart_bytes = 0, uart_rejected = 0, uart_rx_overruns = 0, uart_lost_at_reset = 0;
+  nlohmann::json firmware_resets = nlohmann::json::array();
+  Downlink downlink(scenario.firmware, scenario.profile);
   auto record_firmware = [&](const hil::v1::FirmwareOutput& out) {
+    for (const auto& reset : out.resets()) firmware_resets.push_back(reset_json(reset));
+    uart_rx_overruns += out.uart_rx_overrun_bytes();
+    uart_lost_at_reset += out.uart_bytes_lost_at_reset();
     for (const auto& chunk : out.uart()) {
       if (radio_bin.is_open()) radio_bin.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
       radio_sha.update(chunk.data());
@@ -443,6 +519,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   };
 
   nlohmann::json summary;
+  const NvmFile nvm_file(scenario, folder, summary);
   summary["scenario"] = scenario.name;
   summary["scenario_file"] = options.scenario_file_label.empty() ? scenario.file.string() : options.scenario_file_label;
   summary["seed"] = scenario.seed;
@@ -523,6 +600,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         auto* firmware = f.mutable_configure()->mutable_firmware();
         firmware->set_uart_baud(scenario.profile.uart_baud());
         firmware->set_adc_channels(7);
+        configure_firmware_extras(*firmware, scenario, nvm_file);
         configure(run.firmware(), f);
       }
       run.await(run.rig(), hil::v1::Frame::kReady);
@@ -560,17 +638,20 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         step->set_t_begin_ns(t_ns);
         step->set_t_end_ns(t_next);
         step->mutable_firmware()->Swap(&firmware_out);
+        downlink.fill(t_ns, t_next, *step->mutable_downlink());
         run.send(run.device(), device_frame);
         hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
         run.device().t_reached_ns = t_next;
         auto* device_out = device_reply.mutable_device_output();
         for (const auto& chunk : device_out->radio()) receiver.on_radio(chunk);
+        forward_acks(receiver, downlink);
 
         hil::v1::Frame firmware_frame;
         auto* fstep = firmware_frame.mutable_firmware_step();
         fstep->set_t_begin_ns(t_ns);
         fstep->set_t_end_ns(t_next);
         fstep->mutable_scans()->Swap(device_out->mutable_scans());
+        fstep->mutable_uart_rx()->Swap(device_out->mutable_uart_rx());
         last_device.Swap(device_out);
         run.send(run.firmware(), firmware_frame);
         hil::v1::Frame firmware_reply = run.await(run.firmware(), hil::v1::Frame::kFirmwareOutput);
@@ -587,6 +668,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
       run.send(run.device(), drain);
       hil::v1::Frame drained = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
       for (const auto& chunk : drained.device_output().radio()) receiver.on_radio(chunk);
+      forward_acks(receiver, downlink);
       last_device.mutable_counters()->CopyFrom(drained.device_output().counters());
       run.stop_all();
     } catch (const NodeFailure& e) {
@@ -596,6 +678,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   }
 
   receiver.finish();
+  forward_acks(receiver, downlink);
   uart_decoder.finish();
   truth.close();
   if (radio_bin.is_open()) radio_bin.close();
@@ -646,8 +729,14 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                        {"modem_uart_bytes_in", c.uart_bytes_in()},
                        {"modem_radio_bytes_out", c.radio_bytes_out()},
                        {"modem_overflow_bytes", c.modem_overflow_bytes()},
-                       {"modem_bytes_queued", c.modem_bytes_queued()}};
+                       {"modem_bytes_queued", c.modem_bytes_queued()},
+                       {"downlink_bytes_in", c.downlink_bytes_in()},
+                       {"downlink_bytes_out", c.downlink_bytes_out()}};
   receiver.report(summary);
+  downlink.report(summary);
+  summary["firmware_resets"] = firmware_resets;
+  summary["radio"]["uart_rx_overrun_bytes"] = uart_rx_overruns;
+  summary["radio"]["uart_bytes_lost_at_reset"] = uart_lost_at_reset;
 
   RunResult result;
   result.interrupted = interrupted;

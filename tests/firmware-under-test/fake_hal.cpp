@@ -83,6 +83,8 @@ size_t hal_uart_tx_free(void) {
 
 uint32_t hal_uart_baud(void) { return 57600; }
 
+int hal_uart_tx_idle(void) { return fake_hal::device().uart_fifo_level == 0 ? 1 : 0; }
+
 hal_status_t hal_wait_for_event(void) {
   auto& d = fake_hal::device();
   if (d.watchdog_timeout_us != 0 && d.watchdog_enforced && d.watchdog_expired_at_ns == 0) {

@@ -206,6 +206,8 @@ void DeviceNode::fill_counters(hil::v1::DeviceOutput& out) const {
   c->set_radio_bytes_out(modem_->bytes_out());
   c->set_modem_overflow_bytes(modem_->overflow_bytes());
   c->set_modem_bytes_queued(modem_->queued_at(time_ns_));
+  c->set_downlink_bytes_in(modem_->downlink_bytes_in());
+  c->set_downlink_bytes_out(modem_->downlink_bytes_out());
   c->set_dac_writes(dac_writes_);
   c->set_analog_steps(analog_steps_);
   uint64_t saturated = 0;
@@ -248,6 +250,7 @@ hil::v1::Frame DeviceNode::step(const hil::v1::Frame& frame) {
   if (!frame.has_device_step()) throw std::invalid_argument("device node: expected DeviceStep or Drain");
   const auto& step = frame.device_step();
   apply_firmware(step.firmware(), step.t_begin_ns(), *out);
+  for (const auto& chunk : step.downlink()) modem_->on_air(chunk, *out->mutable_uart_rx());
   step_analog(inputs_for(step));
   run_adc(step.t_end_ns(), *out);
   time_ns_ = step.t_end_ns();

@@ -67,4 +67,28 @@ void RadioModem::emit(int64_t arrival_ns, uint8_t byte,
   ++bytes_out_;
 }
 
+void RadioModem::on_air(const hil::v1::RadioChunk& chunk,
+                        google::protobuf::RepeatedPtrField<hil::v1::UartChunk>& out) {
+  if (chunk.byte_period_ns() <= 0) throw std::invalid_argument("RadioChunk.byte_period_ns: must be > 0");
+  hil::v1::UartChunk* open = nullptr;
+  const std::string& data = chunk.data();
+  for (size_t i = 0; i < data.size(); ++i) {
+    ++downlink_in_;
+    // Whole once its last bit has arrived over the air.
+    const int64_t arrival_ns = chunk.t_first_byte_ns() + static_cast<int64_t>(i + 1) * chunk.byte_period_ns();
+    const int64_t line_free_ns =
+        rx_run_bytes_ == 0 ? INT64_MIN : hil::transport::serial_byte_end_ns(rx_run_start_ns_, rx_run_bytes_ - 1, uart_baud_);
+    if (open == nullptr || arrival_ns >= line_free_ns) {
+      // The UART towards the MCU is idle: a new back-to-back run starts with this byte.
+      rx_run_start_ns_ = std::max(arrival_ns, line_free_ns);
+      rx_run_bytes_ = 0;
+      open = out.Add();
+      open->set_t_first_byte_ns(rx_run_start_ns_);
+    }
+    open->mutable_data()->push_back(data[i]);
+    ++rx_run_bytes_;
+    ++downlink_out_;
+  }
+}
+
 }  // namespace hil::device

@@ -35,6 +35,7 @@
 #define USART2_CR1 REG32(USART2_BASE + 0x0Cu)
 #define USART_SR_TXE (1u << 7)
 #define USART_SR_RXNE (1u << 5)
+#define USART_SR_TC (1u << 6)
 #define USART_SR_ORE (1u << 3)
 #define USART_CR1_RE (1u << 2)
 #define USART_CR1_UE (1u << 13)
@@ -154,6 +155,11 @@ size_t hal_uart_write(const uint8_t *data, size_t len)
     }
     USART2_DR = data[0];
     return 1u;
+}
+
+int hal_uart_tx_idle(void)
+{
+    return (USART2_SR & USART_SR_TC) != 0u;
 }
 
 uint32_t hal_uart_baud(void)

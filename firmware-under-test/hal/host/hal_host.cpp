@@ -67,10 +67,11 @@ struct Board {
   hal_reset_cause_t reset_cause = HAL_RESET_POWER_ON;
   std::array<uint8_t, 32> retained{};
   bool reset_pending = false;
-  std::jmp_buf restart;
 };
 
 Board board;
+// Where fw_main is restarted from after a reset; outside Board, which a power-up clears.
+std::jmp_buf restart_point;
 
 void reset_board() {
   std::optional<hil::transport::Link> link = std::move(board.link);
@@ -139,7 +140,7 @@ void attach(hil::transport::Link link, std::string node_name) {
 int run_firmware() {
   // A watchdog or software reset comes back here (hal_wait_for_event / hal_reset longjmp, from a point
   // where no C++ object is alive) and the firmware boots again, as the MCU would.
-  setjmp(board.restart);
+  setjmp(restart_point);
   const int code = fw_main();
   reset_board();
   board.link.reset();
@@ -208,6 +209,8 @@ size_t hal_uart_tx_free(void) {
 
 uint32_t hal_uart_baud(void) { return board.uart_baud; }
 
+int hal_uart_tx_idle(void) { return uart_pending_bytes() == 0 ? 1 : 0; }
+
 size_t hal_uart_write(const uint8_t* data, size_t len) {
   const size_t accepted = std::min(len, hal_uart_tx_free());
   if (accepted < len) board.output.set_uart_bytes_rejected(board.output.uart_bytes_rejected() + (len - accepted));
@@ -246,8 +249,9 @@ void begin_reset(int64_t t_ns, hal_reset_cause_t cause) {
   auto* config = board.output.add_adc_config();
   config->set_t_ns(t_ns);
   config->set_enabled(false);
+  // The scans the device still delivers in this quantum go to the rebooted firmware once it has restarted
+  // the ADC (its boot takes no virtual time); the device re-phases its timer at the next quantum.
   board.adc_isr = nullptr;
-  if (board.step_open) board.next_scan = board.step.scans_size();  // the old timer's scans: no one takes them
   const uint64_t unsent = uart_pending_bytes();
   if (unsent > 0 && board.uart_chunk != nullptr) {
     auto* data = board.uart_chunk->mutable_data();
@@ -346,7 +350,7 @@ hal_status_t next_event() {
 
 [[noreturn]] void restart_firmware() {
   board.reset_pending = false;
-  std::longjmp(board.restart, 1);
+  std::longjmp(restart_point, 1);
 }
 
 }  // namespace

@@ -45,6 +45,11 @@ size_t hal_uart_tx_free(void)
     return 0;
 }
 
+int hal_uart_tx_idle(void)
+{
+    return 1; /* nothing was ever sent */
+}
+
 uint32_t hal_uart_baud(void)
 {
     return 0;

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "fw_commands.h"
 #include "fw_crc16.h"
+#include "fw_crc32.h"
 #include "fw_packet.h"
 #include "hil/harness/radio_decoder.hpp"
 
@@ -51,14 +53,25 @@ fw_status_report_t status_report(std::uint32_t seed) {
           .fault_flags = 0,
           .last_temperature_code = static_cast<std::uint16_t>(0x0BCD - seed),
           .version_major = 0,
-          .version_minor = 1};
+          .version_minor = 1,
+          .uptime_ms = 123456 + seed,
+          .battery_mv = 3650,
+          .commands_received = 9 + seed,
+          .commands_rejected = 2,
+          .resets = 3,
+          .reset_cause = 1,
+          .state = 1,
+          .scan_period_us = 5000,
+          .dac_codes = {120, 128, 140},
+          .sample_packets = 50,
+          .sample_crc32 = 0xCAFEF00Du + seed};
 }
 
 Bytes status_packet(std::uint16_t sequence, std::uint32_t time_us, std::uint32_t seed = 0) {
   const fw_status_report_t report = status_report(seed);
   Bytes packet(FW_PACKET_MAX_BYTES);
   const int length = fw_packet_build_status(packet.data(), packet.size(), sequence, time_us, &report);
-  EXPECT_EQ(length, 30);
+  EXPECT_EQ(length, 59);
   packet.resize(static_cast<std::size_t>(length));
   return packet;
 }
@@ -118,7 +131,7 @@ TEST(RadioDecoder, FirmwarePacketsRoundTrip) {
   const Decoded d = decode_whole(concat(packets));
   ASSERT_EQ(d.packets.size(), 51u);
   EXPECT_EQ(d.counters.packets_ok, 51u);
-  EXPECT_EQ(d.counters.bytes_in, 50u * 57u + 30u);
+  EXPECT_EQ(d.counters.bytes_in, 50u * 57u + 59u);
   EXPECT_EQ(d.counters.bytes_skipped, 0u);
   EXPECT_EQ(d.counters.crc_rejected + d.counters.header_rejected + d.counters.sequence_gaps + d.counters.duplicates,
             0u);
@@ -153,6 +166,17 @@ TEST(RadioDecoder, FirmwarePacketsRoundTrip) {
   EXPECT_EQ(report->last_temperature_code, sent.last_temperature_code);
   EXPECT_EQ(report->firmware_version_major, 0);
   EXPECT_EQ(report->firmware_version_minor, 1);
+  EXPECT_EQ(report->uptime_ms, sent.uptime_ms);
+  EXPECT_EQ(report->battery_mv, sent.battery_mv);
+  EXPECT_EQ(report->commands_received, sent.commands_received);
+  EXPECT_EQ(report->commands_rejected, sent.commands_rejected);
+  EXPECT_EQ(report->resets, sent.resets);
+  EXPECT_EQ(report->reset_cause, sent.reset_cause);
+  EXPECT_EQ(report->state, sent.state);
+  EXPECT_EQ(report->scan_period_us, sent.scan_period_us);
+  EXPECT_EQ(report->dac_codes, (std::array<std::uint8_t, 3>{120, 128, 140}));
+  EXPECT_EQ(report->sample_packets, sent.sample_packets);
+  EXPECT_EQ(report->sample_crc32, sent.sample_crc32);
   EXPECT_FALSE(parse_samples(status).has_value());
 }
 
@@ -321,7 +345,7 @@ Bytes troubled_stream() {
   packets[9][3] = 0xFE;                                 // header reject (no sample length of 254)
   packets.erase(packets.begin() + 12);                  // a gap
   packets.insert(packets.begin() + 20, packets[19]);    // a duplicate
-  packets.insert(packets.begin() + 30, Bytes{0xEB, 0x90, 0x12, 0x12, 0x00});  // false sync
+  packets.insert(packets.begin() + 30, Bytes{0xEB, 0x90, 0x12, 0x2F, 0x00});  // false sync
   packets.push_back(Bytes(packets[0].begin(), packets[0].begin() + 30));        // truncated at the end
   return concat(packets);
 }
@@ -381,8 +405,8 @@ TEST(RadioDecoder, TruncatedFinalPacketIsCountedAtFinish) {
 }
 
 TEST(RadioDecoder, FinishFindsPacketsBehindAnUnfinishedFalseSync) {
-  // A false sync claims 57 bytes; only a status packet (30 bytes) follows before the stream ends.
-  Bytes stream{0xEB, 0x90, 0x11, 0x2D};
+  // A false sync claims 267 bytes; only a status packet (59 bytes) follows before the stream ends.
+  Bytes stream{0xEB, 0x90, 0x11, 0xFF};
   const Bytes status = status_packet(7, 1234);
   stream.insert(stream.end(), status.begin(), status.end());
   RadioDecoder decoder;
@@ -411,6 +435,92 @@ TEST(RadioParse, RejectsPayloadsThatDisagreeWithThemselves) {
   packet.type = RadioPacketType::status;
   packet.payload.assign(17, 0);
   EXPECT_FALSE(parse_status(packet).has_value());
+}
+
+}  // namespace
+}  // namespace hil::harness
+
+// ---- Acknowledgements, commands and the end-to-end CRC: the harness's side against the firmware's. ----
+namespace hil::harness {
+namespace {
+
+TEST(RadioAck, FirmwareAcknowledgementsDecode) {
+  const std::uint8_t data[5] = {1, 2, 3, 4, 5};
+  const fw_ack_t acks[] = {{0x1234, FW_CMD_SET_SCAN_PERIOD, FW_ACK_OK, 0, 0, nullptr},
+                           {0xFFFF, 0x7, FW_ACK_UNKNOWN_COMMAND, 0, 0, nullptr},
+                           {7, FW_CMD_READ_NVM, FW_ACK_OK, 300, 5, data}};
+  Bytes stream;
+  for (std::size_t i = 0; i < 3; ++i) {
+    Bytes packet(FW_PACKET_MAX_BYTES);
+    const int n = fw_ack_build(packet.data(), packet.size(), static_cast<std::uint16_t>(10 + i), 1000, &acks[i]);
+    ASSERT_GT(n, 0);
+    stream.insert(stream.end(), packet.begin(), packet.begin() + n);
+  }
+  RadioDecoder decoder;
+  decoder.feed(stream);
+  const auto packets = decoder.take_packets();
+  ASSERT_EQ(packets.size(), 3u);
+  EXPECT_EQ(decoder.counters().header_rejected, 0u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(packets[i].type, RadioPacketType::ack);
+    const auto ack = parse_ack(packets[i]);
+    ASSERT_TRUE(ack.has_value()) << i;
+    EXPECT_EQ(ack->command_sequence, acks[i].command_sequence);
+    EXPECT_EQ(ack->command_type, acks[i].command_type);
+    EXPECT_EQ(ack->status, acks[i].status);
+  }
+  const auto read = parse_ack(packets[2]);
+  EXPECT_EQ(read->nvm_offset, 300);
+  EXPECT_EQ(read->data, (std::vector<std::uint8_t>{1, 2, 3, 4, 5}));
+  EXPECT_FALSE(parse_status(packets[0]).has_value());
+}
+
+TEST(RadioAck, HeaderCheckAcceptsOnlyTheAckLengths) {
+  // N = 5 and 6 are not acknowledgement lengths (4, or 6 + 1..64 data bytes): header rejects.
+  for (std::uint8_t n : {0, 3, 5, 6, 71, 255}) {
+    Bytes packet{0xEB, 0x90, 0x13, n, 0, 0, 0, 0, 0, 0};
+    packet.resize(12u + n, 0);
+    RadioDecoder decoder;
+    decoder.feed(packet);
+    decoder.finish();
+    EXPECT_GE(decoder.counters().header_rejected, 1u) << int(n);
+    EXPECT_TRUE(decoder.take_packets().empty());
+  }
+}
+
+TEST(RadioCommand, EncoderMatchesTheDocumentAndTheFirmwareParser) {
+  // The worked examples of docs/radio-protocol.md.
+  const std::uint8_t period[2] = {0x88, 0x13};
+  EXPECT_EQ(encode_command(0xA, 0x1234, period), (Bytes{0x14, 0x6F, 0x1A, 0x02, 0x34, 0x12, 0x88, 0x13, 0x6D, 0xAD}));
+  EXPECT_EQ(encode_command(0x8, 0x0001, {}), (Bytes{0x14, 0x6F, 0x18, 0x00, 0x01, 0x00, 0x95, 0x29}));
+  // Every command type the harness sends is parsed by the firmware as sent.
+  fw_cmd_parser_t parser;
+  fw_cmd_parser_reset(&parser);
+  const std::uint8_t key_reset[1] = {0xA5}, key_watchdog[1] = {0x5A}, read[3] = {0x10, 0x00, 8};
+  const std::uint8_t write[4] = {0x20, 0x00, 0xAB, 0xCD};
+  const std::vector<std::pair<std::uint8_t, std::span<const std::uint8_t>>> commands = {
+      {0x8, {}}, {0x9, {}}, {0xA, period}, {0xB, read}, {0xC, write}, {0xD, key_reset}, {0xE, key_watchdog}};
+  std::uint16_t sequence = 100;
+  for (const auto& [type, payload] : commands) {
+    for (std::uint8_t byte : encode_command(type, sequence, payload)) {
+      ASSERT_TRUE(fw_cmd_parser_push(&parser, byte));
+    }
+    fw_command_t command{};
+    ASSERT_TRUE(fw_cmd_parser_poll(&parser, &command)) << int(type);
+    EXPECT_EQ(command.type, type);
+    EXPECT_EQ(command.sequence, sequence);
+    EXPECT_EQ(command.status, FW_ACK_OK) << int(type);
+    ++sequence;
+  }
+  EXPECT_THROW(encode_command(0xC, 0, Bytes(67, 0)), std::invalid_argument);
+}
+
+TEST(RadioCrc32, MatchesTheFirmwares) {
+  const Bytes check{'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(~radio_crc32_update(kRadioCrc32Init, check), 0xCBF43926u);
+  Bytes data(1000);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 37 + 11);
+  EXPECT_EQ(~radio_crc32_update(kRadioCrc32Init, data), fw_crc32(data.data(), data.size()));
 }
 
 }  // namespace

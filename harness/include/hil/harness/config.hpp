@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "hil/v1/frames.pb.h"
 
@@ -21,6 +22,31 @@ class ConfigError : public std::runtime_error {
   int line_;
 };
 
+// A command the PC sends over the downlink at a virtual time (docs/scenarios.md, "Firmware").
+struct ScheduledCommand {
+  double at_s = 0;
+  std::string command;                // start, stop, set_rate, set_scan_period_us, read_nvm, write_nvm, reset,
+                                      // watchdog_test, raw
+  std::uint8_t type = 0;              // command type; raw: none (bytes sent as they are)
+  std::vector<std::uint8_t> payload;  // raw: the whole packet
+  int line = 0;                       // in the scenario file, for reports
+};
+
+// The firmware's side of a scenario: its NVM image, the thermal zeroing and the downlink commands.
+struct FirmwareScenario {
+  enum class Nvm { profile, corrupt, missing, file };
+  Nvm nvm = Nvm::profile;             // profile: calibration and thermal table from the device profile
+  std::filesystem::path nvm_file;     // Nvm::file
+  // Off by default: the profile's table is indexed by the true temperature, so an uncalibrated LM335
+  // (±1 °C in the paper profile) would make it mis-correct by up to 4.5 deg/s; the oven calibration's
+  // table, indexed by the unit's own reading, is the one to run with. false: a table of zero offsets.
+  bool thermal_zeroing = false;
+  double battery_v = 0;               // 0: the board reports no battery measurement
+  double ack_timeout_s = 0.5;         // the PC retransmits a command unanswered for this long
+  int retries = 2;                    // retransmissions before a command counts as unanswered
+  std::vector<ScheduledCommand> commands;  // in time order
+};
+
 struct Scenario {
   std::filesystem::path file;
   std::string name;
@@ -31,6 +57,7 @@ struct Scenario {
   hil::v1::RigConfig rig;
   std::filesystem::path profile_file;
   hil::v1::DeviceProfile profile;
+  FirmwareScenario firmware;
 };
 
 // Where named profiles live: <directory of the executables>/../share/hil/profiles.

@@ -21,10 +21,12 @@ inline constexpr std::size_t kRadioHeaderBytes = 10;  // sync .. device time
 inline constexpr std::size_t kRadioCrcBytes = 2;
 inline constexpr std::size_t kRadioMaxPacketBytes = kRadioHeaderBytes + 255 + kRadioCrcBytes;
 inline constexpr std::size_t kRadioChannels = 7;       // acc x,y,z, gyro x,y,z, temperature
-inline constexpr std::size_t kRadioStatusPayloadBytes = 18;
+inline constexpr std::size_t kRadioStatusPayloadBytes = 47;
+inline constexpr std::size_t kRadioAckBasePayloadBytes = 4;   // acknowledgement without data
+inline constexpr std::size_t kRadioAckMaxPayloadBytes = 70;   // read-NVM acknowledgement with 64 bytes
 inline constexpr std::size_t kRadioMaxScansPerPacket = 24;  // the largest that fits 255 payload bytes
 
-enum class RadioPacketType : std::uint8_t { samples = 1, status = 2 };
+enum class RadioPacketType : std::uint8_t { samples = 1, status = 2, ack = 3 };
 
 // Payload bytes of a sample packet with scan_count scans: 3 + ceil(7 * scan_count * 12 / 8).
 constexpr std::size_t radio_sample_payload_bytes(std::size_t scan_count) {
@@ -34,6 +36,11 @@ constexpr std::size_t radio_sample_payload_bytes(std::size_t scan_count) {
 // CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0); pass a previous result as
 // crc to continue over more bytes.
 std::uint16_t radio_crc16(std::span<const std::uint8_t> bytes, std::uint16_t crc = 0xFFFF);
+
+// CRC-32 (IEEE 802.3 / zlib: reflected 0xEDB88320, init and xorout 0xFFFFFFFF) of the status packet's
+// end-to-end check. Continue with radio_crc32_update from kRadioCrc32Init, finish with ~state.
+inline constexpr std::uint32_t kRadioCrc32Init = 0xFFFFFFFFu;
+std::uint32_t radio_crc32_update(std::uint32_t state, std::span<const std::uint8_t> bytes);
 
 struct DecodedPacket {
   RadioPacketType type = RadioPacketType::samples;
@@ -108,10 +115,21 @@ struct StatusPayload {
   std::uint32_t packets_sent = 0;   // packets the firmware enqueued before this one
   std::uint32_t tx_overflows = 0;   // packets dropped whole in the firmware: its transmit queue was full
   std::uint32_t adc_overruns = 0;   // scans lost or flagged overrun in the firmware
-  std::uint16_t fault_flags = 0;    // 0 in v1 (all bits reserved)
+  std::uint16_t fault_flags = 0;    // docs/radio-protocol.md, "Fault flags"
   std::uint16_t last_temperature_code = 0;
   std::uint8_t firmware_version_major = 0;
   std::uint8_t firmware_version_minor = 0;
+  std::uint32_t uptime_ms = 0;      // since the firmware's last boot
+  std::uint16_t battery_mv = 0;     // 0: not measured
+  std::uint32_t commands_received = 0;
+  std::uint32_t commands_rejected = 0;
+  std::uint16_t resets = 0;         // warm resets since power-up
+  std::uint8_t reset_cause = 0;     // 0 power-up, 1 watchdog, 2 software
+  std::uint8_t state = 0;           // bit 0: sample packets on
+  std::uint16_t scan_period_us = 0;
+  std::array<std::uint8_t, 3> dac_codes{};
+  std::uint16_t sample_packets = 0; // sample packets enqueued since the previous status packet
+  std::uint32_t sample_crc32 = 0;   // CRC-32 of their payloads, in order
 
   bool operator==(const StatusPayload&) const = default;
 };
@@ -120,5 +138,35 @@ struct StatusPayload {
 // does not match the length).
 std::optional<SamplePayload> parse_samples(const DecodedPacket& packet);
 std::optional<StatusPayload> parse_status(const DecodedPacket& packet);
+
+// Acknowledgement of a command (uplink type 3).
+struct AckPayload {
+  std::uint16_t command_sequence = 0;
+  std::uint8_t command_type = 0;
+  std::uint8_t status = 0;            // 0 OK, 1 unknown, 2 bad length, 3 bad argument, 4 refused, 5 NVM, 6 HAL
+  std::uint16_t nvm_offset = 0;       // read NVM, status 0
+  std::vector<std::uint8_t> data;     // read NVM, status 0: the bytes read
+
+  bool operator==(const AckPayload&) const = default;
+};
+std::optional<AckPayload> parse_ack(const DecodedPacket& packet);
+
+// ---- Downlink (PC -> device), docs/radio-protocol.md "Downlink". ----
+inline constexpr std::uint8_t kCommandSyncByte0 = 0x14;
+inline constexpr std::uint8_t kCommandSyncByte1 = 0x6F;
+inline constexpr std::size_t kCommandMaxPayloadBytes = 66;
+enum class CommandType : std::uint8_t {
+  start = 0x8,
+  stop = 0x9,
+  set_scan_period = 0xA,
+  read_nvm = 0xB,
+  write_nvm = 0xC,
+  reset = 0xD,
+  watchdog_test = 0xE,
+};
+// A command packet: sync, version/type, N, sequence, payload, CRC-16 (8 + N bytes). Throws
+// std::invalid_argument for a payload longer than 66 bytes.
+std::vector<std::uint8_t> encode_command(std::uint8_t type, std::uint16_t sequence,
+                                         std::span<const std::uint8_t> payload);
 
 }  // namespace hil::harness

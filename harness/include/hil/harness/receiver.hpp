@@ -32,6 +32,9 @@ class Receiver {
   // Writes channels.svg: each channel decoded beside the truth delayed by the filter lag.
   void write_plot(const std::filesystem::path& file, const std::string& title) const;
 
+  // Acknowledgements decoded since the last call, each with its packet's device time (µs).
+  std::vector<std::pair<AckPayload, int64_t>> take_acks();
+
   // Delay of the decoded signal behind the truth: the low-pass filter's group delay at low frequency,
   // 1 / (Q ω0) (docs/analog-chain.md).
   double filter_lag_s() const { return filter_lag_s_; }
@@ -56,7 +59,24 @@ class Receiver {
   double filter_lag_s_;
   uint64_t sample_packets_ = 0, status_packets_ = 0;
   std::optional<StatusPayload> last_status_;
+  void on_status(const DecodedPacket& packet, const StatusPayload& status);
+  std::vector<std::pair<AckPayload, int64_t>> acks_;
+  uint64_t ack_packets_ = 0;
+  // The status stream over the run: every fault bit seen, resets seen, the end-to-end check.
+  uint16_t fault_flags_seen_ = 0;
+  uint64_t status_with_faults_ = 0;
+  std::vector<std::pair<int64_t, StatusPayload>> reboots_;  // first status after each change of `resets`
+  uint32_t e2e_crc_state_ = kRadioCrc32Init;
+  uint64_t e2e_packets_ = 0;
+  bool e2e_clean_ = false;  // no gap since the previous status packet: its interval can be checked
+  uint64_t e2e_checked_ = 0, e2e_failed_ = 0, e2e_unverifiable_ = 0;
+  uint64_t gaps_at_previous_status_ = 0;
 };
+
+// Names for summary.json: a status packet's fields, its fault bits, a reset cause.
+nlohmann::json status_json(const StatusPayload& status);
+std::vector<std::string> fault_flag_names(std::uint16_t flags);
+std::string reset_cause_name(std::uint8_t cause);
 
 // The result table printed by `hil run` (and written as summary.txt).
 std::string format_table(const nlohmann::json& summary);

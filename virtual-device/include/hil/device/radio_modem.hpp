@@ -17,6 +17,13 @@ class RadioModem {
   // Takes one UART chunk; air bytes it produces are appended to `out` as contiguous runs.
   void on_uart(const hil::v1::UartChunk& chunk, google::protobuf::RepeatedPtrField<hil::v1::RadioChunk>& out);
 
+  // The downlink: bytes received over the air (from the PC) go to the MCU's UART receiver, back to back
+  // at the UART's baud rate, each as soon as it has arrived whole (transparent modem, no buffering limit:
+  // the UART is faster than the air, so nothing accumulates).
+  void on_air(const hil::v1::RadioChunk& chunk, google::protobuf::RepeatedPtrField<hil::v1::UartChunk>& out);
+  uint64_t downlink_bytes_in() const { return downlink_in_; }
+  uint64_t downlink_bytes_out() const { return downlink_out_; }
+
   uint64_t bytes_in() const { return bytes_in_; }
   uint64_t bytes_out() const { return bytes_out_; }
   uint64_t overflow_bytes() const { return overflow_bytes_; }
@@ -35,6 +42,10 @@ class RadioModem {
   std::vector<int64_t> departures_ns_;
   size_t departed_ = 0;
   uint64_t bytes_in_ = 0, bytes_out_ = 0, overflow_bytes_ = 0;
+  // Downlink UART run towards the MCU.
+  int64_t rx_run_start_ns_ = 0;
+  uint64_t rx_run_bytes_ = 0;
+  uint64_t downlink_in_ = 0, downlink_out_ = 0;
 };
 
 }  // namespace hil::device
