@@ -7,6 +7,7 @@ hil_add_test(fw_nvm_test SOURCES fw_nvm_test.cpp fake_hal.cpp LIBS fw_core)
 hil_add_test(fw_commands_test SOURCES fw_commands_test.cpp fake_hal.cpp LIBS fw_core)
 hil_add_test(fw_plausibility_test SOURCES fw_plausibility_test.cpp fake_hal.cpp LIBS fw_core)
 hil_add_test(fw_watchdog_test SOURCES fw_watchdog_test.cpp fake_hal.cpp LIBS fw_core)
+hil_add_test(fw_integration_test SOURCES fw_integration_test.cpp fake_hal.cpp LIBS fw_core hil_radio)
 
 # The Cortex-M4 cross build (docs/firmware.md): fails the suite if the firmware stops compiling for the
 # target. Registered only where Debian's gcc-arm-none-eabi is installed.

@@ -20,6 +20,21 @@ TEST(FwNullHal, EveryCallIsUnsupported) {
   EXPECT_EQ(hal_uart_tx_free(), 0u);
   EXPECT_EQ(hal_uart_baud(), 0u);
   EXPECT_EQ(hal_wait_for_event(), HAL_STOP);
+  EXPECT_EQ(hal_watchdog_start(100000), HAL_ERR_UNSUPPORTED);
+  hal_watchdog_kick();
+  EXPECT_EQ(hal_reset_cause(), HAL_RESET_POWER_ON);
+  EXPECT_EQ(hal_reset(), HAL_ERR_UNSUPPORTED);
+  size_t retained = 99;
+  EXPECT_EQ(hal_retained_ram(&retained), nullptr);
+  EXPECT_EQ(retained, 0u);
+  std::array<std::uint8_t, 4> buffer{};
+  EXPECT_EQ(hal_nvm_size(), 0u);
+  EXPECT_EQ(hal_nvm_read(0, buffer.data(), buffer.size()), HAL_ERR_UNSUPPORTED);
+  EXPECT_EQ(hal_nvm_write(0, bytes.data(), bytes.size()), HAL_ERR_UNSUPPORTED);
+  EXPECT_EQ(hal_uart_read(buffer.data(), buffer.size()), 0u);
+  EXPECT_EQ(hal_uart_tx_idle(), 1);
+  std::uint16_t mv = 0;
+  EXPECT_EQ(hal_battery_mv(&mv), HAL_ERR_UNSUPPORTED);
 }
 
 TEST(FwNullHal, FirmwareReturnsTheInitError) {

@@ -6,3 +6,5 @@ hil_add_test(characterize_test SOURCES characterize_test.cpp LIBS hil_harness TI
 # These run build/bin/hil as a user would, over real processes.
 hil_add_test(run_test SOURCES run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(run_test hil)
+hil_add_test(firmware_run_test SOURCES firmware_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(firmware_run_test hil)

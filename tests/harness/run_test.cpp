@@ -14,7 +14,7 @@ const std::string kDefault = "scenarios/rotation_60deg_1hz.yaml";
 
 // The firmware regression: SHA-256 of radio.bin for the default scenario and seed 1. A change here is a
 // change of what the firmware transmits: review it, then update this value (docs/testing.md).
-const std::string kGoldenRadioSha256 = "9e759fa7562c826e9ed89e70ce3ee2ba4afc7b5a4eaff99729fe289a24f8c3d7";
+const std::string kGoldenRadioSha256 = "b90b21c718cd9fb72a947539ce8f5fa34fefdbc8528fd5a064edf3a3693e66d6";
 
 TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   const auto dir = scratch("e2e");
@@ -40,6 +40,9 @@ TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   EXPECT_EQ(std::filesystem::file_size(dir / "radio.bin"), radio["bytes_sent"].get<uint64_t>());
   EXPECT_EQ(s["device"]["adc_overruns"], 0);
   EXPECT_EQ(s["device"]["modem_overflow_bytes"], 0);
+  // The paper profile's noise and ranges raise no plausibility fault, and the profile's NVM image is valid.
+  EXPECT_EQ(s["status_stream"]["fault_flags_seen"], 0) << s["status_stream"].dump();
+  EXPECT_EQ(s["radio"]["end_to_end"]["intervals_failed"], 0);
 
   // The decoded gyro tracks the imposed rate, delayed by the filter's group delay: peak π·A·f = 188.5 deg/s.
   bool found = false;
