@@ -10,9 +10,11 @@ hil_add_test(fw_watchdog_test SOURCES fw_watchdog_test.cpp fake_hal.cpp LIBS fw_
 hil_add_test(fw_integration_test SOURCES fw_integration_test.cpp fake_hal.cpp LIBS fw_core hil_radio)
 
 # The Cortex-M4 cross build (docs/firmware.md): fails the suite if the firmware stops compiling for the
-# target. Registered only where Debian's gcc-arm-none-eabi is installed.
-find_program(ARM_GCC arm-none-eabi-gcc)
-if(ARM_GCC)
+# target. Without Debian's gcc-arm-none-eabi the script itself fails (naming the package), so a machine
+# that lacks the cross compiler fails the suite too instead of skipping the check; configure with
+# -DHIL_SKIP_TARGET_BUILD=ON to leave it out knowingly.
+option(HIL_SKIP_TARGET_BUILD "Leave the Cortex-M4 build out of the test suite" OFF)
+if(NOT HIL_SKIP_TARGET_BUILD)
   add_test(NAME FirmwareTarget.Cortex_M4_builds
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/build-firmware-target.sh ${CMAKE_BINARY_DIR}/firmware-target)
   set_tests_properties(FirmwareTarget.Cortex_M4_builds PROPERTIES TIMEOUT 300)
