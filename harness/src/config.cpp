@@ -204,8 +204,6 @@ void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
     }
     fw.thermal_zeroing = f.optional<bool>("thermal_zeroing", false);
     fw.battery_v = f.number("battery_v", 0, 20, 0.0);
-    fw.ack_timeout_s = f.number("ack_timeout_s", 0.01, 60, 0.5);
-    fw.retries = static_cast<int>(f.number("retries", 0, 10, 2.0));
     f.finish();
   }
   if (!top.has("commands")) return;

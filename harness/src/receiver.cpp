@@ -264,6 +264,16 @@ std::string format_table(const nlohmann::json& s) {
   out << "radio: " << r.value("packets_sent", 0) << " packets sent, " << r.value("packets_received", 0)
       << " received, " << r.value("crc_rejected", 0) << " CRC rejects, " << r.value("sequence_gaps", 0)
       << " sequence gaps, " << r.value("bytes_sent", 0) << " bytes\n";
+  if (s.contains("commands") && s.contains("status_stream") && s.contains("firmware_resets")) {
+    const auto& c = s["commands"];
+    const auto& st = s["status_stream"];
+    if (c.value("sent", 0) > 0 || !s["firmware_resets"].empty() || st.value("fault_flags_seen", 0) != 0) {
+      out << "firmware: " << c.value("sent", 0) << " commands sent, " << c.value("accepted", 0) << " accepted, "
+          << c.value("rejected", 0) << " rejected, " << c.value("unanswered", 0) << " unanswered; "
+          << s["firmware_resets"].size() << " resets; fault flags seen 0x" << std::hex << std::setw(4)
+          << std::setfill('0') << st.value("fault_flags_seen", 0) << std::dec << std::setfill(' ') << "\n";
+    }
+  }
   out << "\n" << std::left << std::setw(8) << "channel" << std::setw(7) << "unit" << std::right << std::setw(11)
       << "mean" << std::setw(11) << "min" << std::setw(11) << "max" << std::setw(12) << "rms error" << std::setw(12)
       << "max error" << std::setw(10) << "lsb" << "\n";

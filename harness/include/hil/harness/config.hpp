@@ -42,8 +42,6 @@ struct FirmwareScenario {
   // table, indexed by the unit's own reading, is the one to run with. false: a table of zero offsets.
   bool thermal_zeroing = false;
   double battery_v = 0;               // 0: the board reports no battery measurement
-  double ack_timeout_s = 0.5;         // the PC retransmits a command unanswered for this long
-  int retries = 2;                    // retransmissions before a command counts as unanswered
   std::vector<ScheduledCommand> commands;  // in time order
 };
 
