@@ -422,6 +422,17 @@ static void send_ack(const fw_command_t *command, uint8_t status, uint16_t nvm_o
 /* Restarts the ADC timer at the current period; status packets stay once a second. */
 static hal_status_t restart_scanning(void);
 
+/* Whether the traffic at a scan period fits the UART (8N1: baud / 10 bytes per second): sample packets of
+ * FW_SCANS_PER_PACKET scans plus one status packet per second. The radio's air rate is the modem's and
+ * not known here (docs/radio-protocol.md, "Bit-rate budget"). */
+static bool traffic_fits_uart(uint32_t period_us)
+{
+    uint64_t sample_bytes_per_s = (uint64_t)FW_PACKET_BYTES(FW_SAMPLE_PAYLOAD_BYTES(FW_SCANS_PER_PACKET)) * 1000000u /
+                                  ((uint64_t)period_us * FW_SCANS_PER_PACKET);
+    uint64_t needed = sample_bytes_per_s + FW_PACKET_BYTES(FW_STATUS_PAYLOAD_BYTES);
+    return needed * 10u <= (uint64_t)hal_uart_baud();
+}
+
 /* The watchdog self-test: acknowledge, then hang the main loop the way a busy wait on a dead peripheral
  * would: interrupts still run and the UART is still fed (so the acknowledgement leaves), but no scan is
  * drained and the watchdog is never kicked again. Returns only at power-down. */
@@ -455,7 +466,8 @@ static void execute_command(const fw_command_t *command, bool *hang)
     case FW_CMD_SET_SCAN_PERIOD:
         /* Only while stopped: a period change mid-stream would break the packets' time grid, and the
          * watchdog's timeout must cover 4 scan periods. */
-        if (transmitting || fw_watchdog_check_timeout(FW_WATCHDOG_TIMEOUT_US, command->scan_period_us) != FW_OK) {
+        if (transmitting || fw_watchdog_check_timeout(FW_WATCHDOG_TIMEOUT_US, command->scan_period_us) != FW_OK ||
+            !traffic_fits_uart(command->scan_period_us)) {
             send_ack(command, FW_ACK_REFUSED, 0u, 0u, NULL);
             break;
         }

@@ -158,13 +158,14 @@ TEST_F(FwIntegration, CommandsAreExecutedAcknowledgedAndMalformedOnesRejectedAnd
   std::vector<std::vector<std::uint8_t>> stream = {
       command(FW_CMD_STOP, 1, {}),
       command(FW_CMD_SET_SCAN_PERIOD, 2, {0x10, 0x27}),  // 10000 us, while stopped: OK
-      command(FW_CMD_START, 3, {}),
-      command(FW_CMD_READ_NVM, 4, {0x00, 0x00, 4}),
-      command(FW_CMD_RESET, 5, {0x00}),                  // wrong key: bad argument
-      command(FW_CMD_START, 6, {0x01}),                  // payload on a command without one: bad length
-      command(0x7, 7, {}),                               // unknown type
+      command(FW_CMD_SET_SCAN_PERIOD, 3, {0xE8, 0x03}),  // 1 kHz: 14.3 kB/s, more than 57600 baud: refused
+      command(FW_CMD_START, 4, {}),
+      command(FW_CMD_READ_NVM, 5, {0x00, 0x00, 4}),
+      command(FW_CMD_RESET, 6, {0x00}),                  // wrong key: bad argument
+      command(FW_CMD_START, 7, {0x01}),                  // payload on a command without one: bad length
+      command(0x7, 8, {}),                               // unknown type
   };
-  auto bad_crc = command(FW_CMD_STOP, 8, {});
+  auto bad_crc = command(FW_CMD_STOP, 9, {});
   bad_crc.back() ^= 0xFF;
   stream.push_back(bad_crc);
   stream.push_back({0x14, 0x6F, 0x29, 0x00, 0x09, 0x00, 0x00, 0x00});  // version 2: header reject
@@ -181,18 +182,18 @@ TEST_F(FwIntegration, CommandsAreExecutedAcknowledgedAndMalformedOnesRejectedAnd
   };
   ASSERT_EQ(fw_main(), FW_OK);
   const Decoded d = decode(dev().uart_bytes);
-  ASSERT_EQ(d.acks.size(), 7u) << "one per CRC-good command, none for a bad CRC or header";
-  const std::uint8_t want[7] = {FW_ACK_OK, FW_ACK_OK, FW_ACK_OK, FW_ACK_OK, FW_ACK_BAD_ARGUMENT, FW_ACK_BAD_LENGTH,
-                                FW_ACK_UNKNOWN_COMMAND};
-  for (std::size_t i = 0; i < 7; ++i) {
+  ASSERT_EQ(d.acks.size(), 8u) << "one per CRC-good command, none for a bad CRC or header";
+  const std::uint8_t want[8] = {FW_ACK_OK,           FW_ACK_OK,         FW_ACK_REFUSED,    FW_ACK_OK,
+                                FW_ACK_OK,           FW_ACK_BAD_ARGUMENT, FW_ACK_BAD_LENGTH, FW_ACK_UNKNOWN_COMMAND};
+  for (std::size_t i = 0; i < 8; ++i) {
     EXPECT_EQ(d.acks[i].command_sequence, i + 1);
     EXPECT_EQ(d.acks[i].status, want[i]) << i;
   }
-  EXPECT_EQ(d.acks[3].data, (std::vector<std::uint8_t>{0xAB, 0xCD, 0xEF, 0x01})) << "the NVM as read at boot";
+  EXPECT_EQ(d.acks[4].data, (std::vector<std::uint8_t>{0xAB, 0xCD, 0xEF, 0x01})) << "the NVM as read at boot";
   EXPECT_EQ(dev().scan_period_us, 10000u);
   ASSERT_FALSE(d.statuses.empty());
   const auto& last = d.statuses.back();
-  EXPECT_EQ(last.commands_received, 7u);
+  EXPECT_EQ(last.commands_received, 8u);
   EXPECT_EQ(last.commands_rejected, 6u) << "bad argument, bad length, unknown, CRC, two headers";
   EXPECT_EQ(last.scan_period_us, 10000u);
   EXPECT_EQ(last.state & 1u, 1u);
@@ -236,6 +237,32 @@ TEST_F(FwIntegration, AHangStopsTheKicksTheWatchdogResetsAndTheNextBootReportsIt
   EXPECT_EQ(third.packets.front().sequence, 0u);
   EXPECT_EQ(third.statuses.at(0).resets, 0u);
   EXPECT_EQ(third.statuses.at(0).fault_flags & FW_FAULT_WATCHDOG_RESET, 0u);
+}
+
+TEST_F(FwIntegration, AStuckAndARailedChannelAreFlaggedInTheStatusPackets) {
+  // Live channels change by a few codes per scan; acc_y freezes at scan 150, gyro_z sits at the high
+  // rail from scan 500. Status packets at scans 200, 400, 600.
+  dev().events_before_stop = 600;
+  dev().scan_codes = [](std::uint32_t i) {
+    fake_hal::Scan scan = steady_scan(i, thermal_code(25.0));
+    scan[6] = static_cast<std::uint16_t>(thermal_code(25.0) + (i % 2));
+    for (std::size_t g = 3; g < 6; ++g) scan[g] = static_cast<std::uint16_t>(2048 + ((i + g) % 3));
+    if (i >= 150) scan[1] = 2100;
+    if (i >= 500) scan[5] = 4095;
+    return scan;
+  };
+  ASSERT_EQ(fw_main(), FW_OK);
+  const Decoded d = decode(dev().uart_bytes);
+  ASSERT_EQ(d.statuses.size(), 3u);
+  const std::uint16_t plausibility = FW_FAULT_PLAUSIBILITY | FW_FAULT_STUCK | FW_FAULT_RAIL | FW_FAULT_OUT_OF_RANGE |
+                                     FW_FAULT_NOISY | FW_FAULT_CHANNEL_MASK;
+  EXPECT_EQ(d.statuses[0].fault_flags & plausibility, 0u) << "all channels alive";
+  EXPECT_EQ(d.statuses[1].fault_flags & plausibility, FW_FAULT_PLAUSIBILITY | FW_FAULT_STUCK | FW_FAULT_CHANNEL(1))
+      << "acc_y stuck for 200 scans at scan 349";
+  const std::uint16_t third = d.statuses[2].fault_flags;
+  EXPECT_EQ(third & (FW_FAULT_STUCK | FW_FAULT_RAIL | FW_FAULT_OUT_OF_RANGE),
+            FW_FAULT_STUCK | FW_FAULT_RAIL | FW_FAULT_OUT_OF_RANGE);
+  EXPECT_EQ(third & FW_FAULT_CHANNEL_MASK, FW_FAULT_CHANNEL(1) | FW_FAULT_CHANNEL(5));
 }
 
 TEST_F(FwIntegration, SequenceNumbersWrapTwiceAndTheDecoderSeesNoFalseGap) {
