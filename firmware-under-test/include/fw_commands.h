@@ -38,8 +38,8 @@ extern "C" {
 #define FW_CMD_FORMAT_VERSION 1u
 
 /* Command types: 0x8 and up, so that no downlink type is an uplink type (1 samples, 2 status, 3 ack). */
-#define FW_CMD_START 0x8u            /* N = 0: start scanning and transmitting */
-#define FW_CMD_STOP 0x9u             /* N = 0: stop the ADC timer; status packets continue */
+#define FW_CMD_START 0x8u            /* N = 0: sample packets on */
+#define FW_CMD_STOP 0x9u             /* N = 0: sample packets off; scans and status packets continue */
 #define FW_CMD_SET_SCAN_PERIOD 0xAu  /* N = 2: scan period, uint16 us (sample rate = 1e6 / period) */
 #define FW_CMD_READ_NVM 0xBu         /* N = 3: offset uint16, length uint8 1..FW_CMD_NVM_BLOCK_MAX */
 #define FW_CMD_WRITE_NVM 0xCu        /* N = 2 + n: offset uint16, n data bytes, n = 1..FW_CMD_NVM_BLOCK_MAX */
