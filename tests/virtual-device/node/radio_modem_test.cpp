@@ -76,4 +76,31 @@ TEST(RadioModem, RejectsZeroRates) {
   EXPECT_THROW(RadioModem(57600, 38400, 0), std::invalid_argument);
 }
 
+TEST(RadioModem, DownlinkBytesReachTheUartWhenWholeAndNoneIsLost) {
+  // 38400 bit/s on air (260416 ns a byte), 57600 baud to the MCU (173611 ns a byte): each byte is passed on
+  // as soon as its last bit has arrived, and the faster UART is idle again before the next one arrives.
+  RadioModem modem(57600, 38400, 256);
+  hil::v1::RadioChunk air;
+  air.set_t_first_byte_ns(1'000'000);
+  air.set_byte_period_ns(260'416);
+  air.set_data(std::string("\x14\x6F\x18\x00", 4));
+  google::protobuf::RepeatedPtrField<hil::v1::UartChunk> uart;
+  modem.on_air(air, uart);
+  ASSERT_EQ(uart.size(), 4);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(uart[i].t_first_byte_ns(), 1'000'000 + (i + 1) * 260'416) << i;
+    EXPECT_EQ(uart[i].data(), air.data().substr(static_cast<size_t>(i), 1));
+  }
+  EXPECT_EQ(modem.downlink_bytes_in(), 4u);
+  EXPECT_EQ(modem.downlink_bytes_out(), 4u);
+  // A UART slower than the air: bytes queue back to back behind each other in one run.
+  RadioModem slow(9600, 38400, 256);
+  google::protobuf::RepeatedPtrField<hil::v1::UartChunk> runs;
+  slow.on_air(air, runs);
+  ASSERT_EQ(runs.size(), 1);
+  EXPECT_EQ(runs[0].t_first_byte_ns(), 1'000'000 + 260'416);
+  EXPECT_EQ(runs[0].data(), air.data());
+  EXPECT_EQ(slow.downlink_bytes_out(), 4u);
+}
+
 }  // namespace
