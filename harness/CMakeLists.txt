@@ -11,6 +11,8 @@ add_library(hil_harness STATIC
   src/campaign_report.cpp
   src/characterize.cpp
   src/config.cpp
+  src/downlink.cpp
+  src/nvm_image.cpp
   src/pose_comparison.cpp
   src/receiver.cpp
   src/rig_outputs.cpp

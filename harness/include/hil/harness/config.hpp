@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "hil/rig/vicon.hpp"
 #include "hil/v1/frames.pb.h"
@@ -21,6 +22,29 @@ class ConfigError : public std::runtime_error {
  private:
   std::string field_;
   int line_;
+};
+
+// A command the PC sends over the downlink at a virtual time (docs/scenarios.md, "Firmware").
+struct ScheduledCommand {
+  double at_s = 0;
+  std::string command;                // start, stop, set_rate, set_scan_period_us, read_nvm, write_nvm, reset,
+                                      // watchdog_test, raw
+  std::uint8_t type = 0;              // command type; raw: none (bytes sent as they are)
+  std::vector<std::uint8_t> payload;  // raw: the whole packet
+  int line = 0;                       // in the scenario file, for reports
+};
+
+// The firmware's side of a scenario: its NVM image, the thermal zeroing and the downlink commands.
+struct FirmwareScenario {
+  enum class Nvm { profile, corrupt, missing, file };
+  Nvm nvm = Nvm::profile;             // profile: calibration and thermal table from the device profile
+  std::filesystem::path nvm_file;     // Nvm::file
+  // Off by default: the profile's table is indexed by the true temperature, so an uncalibrated LM335
+  // (±1 °C in the paper profile) would make it mis-correct by up to 4.5 deg/s; the oven calibration's
+  // table, indexed by the unit's own reading, is the one to run with. false: a table of zero offsets.
+  bool thermal_zeroing = false;
+  double battery_v = 0;               // 0: the board reports no battery measurement
+  std::vector<ScheduledCommand> commands;  // in time order
 };
 
 struct Scenario {
@@ -39,6 +63,7 @@ struct Scenario {
   std::string interpolation = "cubic_spline";
   std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
   std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
+  FirmwareScenario firmware;
 };
 
 // Where named profiles live: <directory of the executables>/../share/hil/profiles.
