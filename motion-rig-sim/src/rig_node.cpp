@@ -62,6 +62,11 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
     truth->set_t_first_ns(pose_first_ns);
     truth->set_sample_period_ns(pose_period_ns_);
   }
+  if (next_sample_ns_ == 0 && count > 0) {
+    // Before the law starts the device is still at the start pose: f = Rᵀ·(0, 0, g).
+    const Eigen::Vector3d rest = source_->at(0).orientation.conjugate() * Eigen::Vector3d(0, 0, config_.gravity_m_s2());
+    for (int j = 0; j < 3; ++j) inputs->add_rest_specific_force_m_s2(rest[j]);
+  }
   auto* rate = inputs->mutable_angular_velocity_rad_s();
   auto* force = inputs->mutable_specific_force_m_s2();
   auto* angular_acceleration = inputs->mutable_angular_acceleration_rad_s2();

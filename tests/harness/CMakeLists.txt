@@ -8,6 +8,8 @@ hil_add_test(characterize_test SOURCES characterize_test.cpp LIBS hil_harness TI
 hil_add_test(run_test SOURCES run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(run_test hil)
 add_subdirectory(reconstruction)
+hil_add_test(pose_run_test SOURCES pose_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(pose_run_test hil)
 hil_add_test(campaign_test SOURCES campaign_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(campaign_test hil)
 hil_add_test(rig_config_test SOURCES rig_config_test.cpp LIBS hil_harness)

@@ -14,7 +14,7 @@ const std::string kDefault = "scenarios/rotation_60deg_1hz.yaml";
 
 // The firmware regression: SHA-256 of radio.bin for the default scenario and seed 1. A change here is a
 // change of what the firmware transmits: review it, then update this value (docs/testing.md).
-const std::string kGoldenRadioSha256 = "b90b21c718cd9fb72a947539ce8f5fa34fefdbc8528fd5a064edf3a3693e66d6";
+const std::string kGoldenRadioSha256 = "3bc4c17fdf6d9f7c6d55dec357228a295fc4ff15fe1dbf66328e07ed3797fb82";
 
 TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   const auto dir = scratch("e2e");

@@ -202,6 +202,13 @@ void AnalogChain::reset_steady(double input_unit) {
   filter_.reset_steady(dc_output_v(input_unit));
 }
 
+void AnalogChain::reset_at_rest(double rest_input_unit, double first_input_unit) {
+  if (!std::isfinite(rest_input_unit) || !std::isfinite(first_input_unit)) {
+    throw std::invalid_argument("channel " + name_ + ": input is not finite");
+  }
+  filter_.reset_at_rest(dc_output_v(rest_input_unit), dc_output_v(first_input_unit));
+}
+
 void AnalogChain::set_dac_trim_v(double trim_v) {
   if (!std::isfinite(trim_v)) {
     throw std::invalid_argument("channel " + name_ + ": dac trim is not finite");

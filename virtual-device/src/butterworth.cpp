@@ -46,6 +46,14 @@ void SallenKeyLowPass::reset_steady(double u) {
   y_ = u;
 }
 
+void SallenKeyLowPass::reset_at_rest(double rest_u, double first_u) {
+  // Steady at rest_u (y = rest_u, y' = 0), with the input already at first_u: e = y − u_prev.
+  e_ = rest_u - first_u;
+  v_ = 0.0;
+  u_prev_ = first_u;
+  y_ = rest_u;
+}
+
 std::complex<double> SallenKeyLowPass::analytic_response(double f_hz) const {
   const std::complex<double> s(0.0, 2.0 * std::numbers::pi * f_hz);
   const double w0_sq = w0_rad_s_ * w0_rad_s_;

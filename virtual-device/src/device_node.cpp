@@ -124,29 +124,46 @@ void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
     unit_temperature_batch_[i] = unit_temperature_c_;
   }
   const bool have_alpha = rig.angular_acceleration_rad_s2_size() == 3 * static_cast<int>(rig.sample_count());
-  const auto input_of = [this, &rig, have_alpha](size_t c, uint32_t i) {
-    const int k = static_cast<int>(3 * i);
-    const auto vec = [k](const google::protobuf::RepeatedField<double>& v) { return Eigen::Vector3d(v[k], v[k + 1], v[k + 2]); };
+  // What channel c's sensor puts out for a motion (f, ω, α) at the unit's temperature t_c.
+  const auto sensed = [this](size_t c, const Eigen::Vector3d& f, const Eigen::Vector3d& w, const Eigen::Vector3d* alpha,
+                             double t_c) {
     const auto& sensor = sensors_[c];
-    const double t_c = unit_temperature_batch_[i];
     chains_[c].set_sensor_offset_unit(sensor.offset(t_c));
     switch (profile_.channels(static_cast<int>(c)).kind()) {
-      case hil::v1::CHANNEL_KIND_GYROSCOPE: return sensor.sensed(vec(rig.angular_velocity_rad_s()), t_c);
+      case hil::v1::CHANNEL_KIND_GYROSCOPE: return sensor.sensed(w, t_c);
       case hil::v1::CHANNEL_KIND_ACCELEROMETER: {
-        if (!sensor.has_lever_arm()) return sensor.sensed(vec(rig.specific_force_m_s2()), t_c);
-        if (!have_alpha) throw std::invalid_argument("device node: the rig's inputs lack the angular acceleration the lever arms need");
-        return sensor.sensed(sensor.at_position(vec(rig.specific_force_m_s2()), vec(rig.angular_velocity_rad_s()),
-                                                vec(rig.angular_acceleration_rad_s2())), t_c);
+        if (!sensor.has_lever_arm()) return sensor.sensed(f, t_c);
+        if (alpha == nullptr) throw std::invalid_argument("device node: the rig's inputs lack the angular acceleration the lever arms need");
+        return sensor.sensed(sensor.at_position(f, w, *alpha), t_c);
       }
       default: return sensor.sensed(Eigen::Vector3d::Zero(), t_c);
     }
+  };
+  const auto input_of = [this, &rig, have_alpha, &sensed](size_t c, uint32_t i) {
+    const int k = static_cast<int>(3 * i);
+    const auto vec = [k](const google::protobuf::RepeatedField<double>& v) { return Eigen::Vector3d(v[k], v[k + 1], v[k + 2]); };
+    const Eigen::Vector3d alpha = have_alpha ? vec(rig.angular_acceleration_rad_s2()) : Eigen::Vector3d::Zero();
+    return sensed(c, vec(rig.specific_force_m_s2()), vec(rig.angular_velocity_rad_s()), have_alpha ? &alpha : nullptr,
+                  unit_temperature_batch_[i]);
+  };
+  // Powered up still: at the rest inputs the rig gives for the instant before t = 0, if it gives them.
+  const bool have_rest = rig.rest_specific_force_m_s2_size() == 3;
+  const auto rest_input_of = [this, &rig, &sensed](size_t c) {
+    const auto& r = rig.rest_specific_force_m_s2();
+    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    return sensed(c, Eigen::Vector3d(r[0], r[1], r[2]), zero, &zero, unit_temperature_batch_[0]);
   };
   uint32_t first = 0;
   for (size_t c = 0; c < chains_.size(); ++c) {
     auto& history = history_v_[c];
     if (!analog_started_) {
       history.clear();
-      chains_[c].reset_steady(input_of(c, 0));
+      if (have_rest) {
+        const double rest = rest_input_of(c);
+        chains_[c].reset_at_rest(rest, input_of(c, 0));
+      } else {
+        chains_[c].reset_steady(input_of(c, 0));
+      }
       history.push_back(chains_[c].output_v());
     } else {
       history.erase(history.begin(), history.end() - 1);  // keep the previous quantum's last point

@@ -208,6 +208,24 @@ TEST(SallenKeyLowPass, StepResponseOvershootIsButterworths) {
   RecordProperty("overshoot", sci(peak - 1.0));
 }
 
+// Powered up at rest with the input already stepped (the 1 − cos law's acceleration at t = 0): the output
+// is the exact step response from rest, y(t) = 1 − e^{−ζω0 t}(cos ωd t + ζ/√(1−ζ²) sin ωd t), with no
+// half-step ramp (reset_steady(0) then step(1) ramps the input over the first step instead).
+TEST(SallenKeyLowPass, PoweredUpAtRestThenSteppedIsTheExactStepResponse) {
+  SallenKeyLowPass filter(kCutoffHz, kButterworthQ, kStep10kHzNs);
+  filter.reset_at_rest(0.0, 1.0);
+  EXPECT_EQ(filter.output(), 0.0);
+  const double zeta = 1.0 / (2.0 * kButterworthQ), w0 = 2.0 * kPi * kCutoffHz;
+  const double wd = w0 * std::sqrt(1.0 - zeta * zeta);
+  double worst = 0.0;
+  for (long k = 1; k <= 2'000; ++k) {
+    const double t = static_cast<double>(k) * filter.step_s();
+    const double exact = 1.0 - std::exp(-zeta * w0 * t) * (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t));
+    worst = std::max(worst, std::abs(filter.step(1.0) - exact));
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 // For a piecewise-linear input the discrete output is the continuous response at the grid points:
 // check against RK4 on the physical ODE y'' = w0² (u - y) - (w0/Q) y' with 64 substeps per step.
 TEST(SallenKeyLowPass, ExactForPiecewiseLinearInput) {

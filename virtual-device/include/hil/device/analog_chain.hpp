@@ -37,6 +37,8 @@ class AnalogChain {
 
   // Noise-free DC steady state for a constant input (no start transient). Counts nothing.
   void reset_steady(double input_unit);
+  // Powered up at rest (steady for rest_input_unit) with the input already at first_input_unit.
+  void reset_at_rest(double rest_input_unit, double first_input_unit);
 
   // The sensor's output offset (its own errors and thermal drift), in the input unit: added to the output
   // after the range clamp, because a drifting null does not change what the sensor can measure.

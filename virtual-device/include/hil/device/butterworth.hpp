@@ -25,6 +25,9 @@ class SallenKeyLowPass {
 
   // DC steady state for a constant input u: y = u, y' = 0, and u is the previous grid value.
   void reset_steady(double u);
+  // Steady for a constant input rest_u that jumps to first_u at this instant (the first grid value):
+  // the next step's first-order hold starts from first_u, the state from rest.
+  void reset_at_rest(double rest_u, double first_u);
 
   // Advances one step to the next grid point, where the input is u_next; returns the output there.
   // x_{k+1} = phi x_k + gamma0 u_k + gamma1 (u_{k+1} - u_k) / h, written for the state e = y - u_k, v:
