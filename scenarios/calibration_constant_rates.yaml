@@ -2,7 +2,7 @@
 # axis, in six mounting orientations (each device axis up and down on the vertical turntable axis).
 # Each run: 1-s ramp in, 6 s at the rate, 1-s ramp out, 1 s still; 2-s remounting turns.
 name: calibration_constant_rates
-duration_s: 658.0        # 6 mountings x 6 rates x 2 directions x 9 s + 5 turns x 2 s
+duration_s: 664.0        # 6 mountings x (1 s rest + 6 rates x 2 directions x (8 s run + 1 s rest)) + 5 turns x 2 s
 seed: 1
 motion:
   kind: calibration_rates

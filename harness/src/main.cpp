@@ -11,6 +11,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "hil/harness/calibration.hpp"
 #include "hil/harness/campaign.hpp"
 #include "hil/harness/campaign_report.hpp"
 #include "hil/harness/characterize.hpp"
@@ -113,6 +114,32 @@ std::filesystem::path profiles_or_default(const std::string& dir) {
   return dir.empty() ? hil::harness::default_profiles_dir() : std::filesystem::path(dir);
 }
 
+struct CalibrateArgs {
+  std::string faces = "scenarios/calibration_static_faces.yaml", rates = "scenarios/calibration_constant_rates.yaml",
+              oven = "scenarios/calibration_oven.yaml", out_dir, profiles_dir;
+  std::optional<uint64_t> seed;
+  bool no_oven = false, force = false;
+};
+
+// `hil calibrate`: the paper's calibration procedures through the whole loop (docs/reconstruction.md).
+int run_calibrate_command(const CalibrateArgs& args) {
+  hil::harness::CalibrateOptions options;
+  options.faces_scenario = args.faces;
+  options.rates_scenario = args.rates;
+  if (!args.no_oven) options.oven_scenario = args.oven;
+  options.profiles_dir = profiles_or_default(args.profiles_dir);
+  options.seed = args.seed;
+  options.force = args.force;
+  for (const auto& f : {options.faces_scenario, options.rates_scenario, options.oven_scenario}) {
+    if (!f.empty() && !std::filesystem::exists(f)) throw hil::harness::UsageError("no scenario file " + f.string());
+  }
+  options.out_dir = args.out_dir.empty() ? std::filesystem::path("runs") / ("calibration-seed" + (args.seed ? std::to_string(*args.seed) : std::string("1")))
+                                         : std::filesystem::path(args.out_dir);
+  const auto outcome = hil::harness::run_calibration(options);
+  std::cout << outcome.table << "output: " << options.out_dir.string() << " (calibration.json, nvm.bin)\n";
+  return 0;
+}
+
 // `hil campaign SPEC`: the trials of a campaign spec in parallel worker processes (docs/campaigns.md).
 int run_campaign_command(const CampaignArgs& args) {
   const auto spec = hil::harness::load_campaign_spec(args.spec_file, profiles_or_default(args.profiles_dir));
@@ -187,6 +214,18 @@ int main(int argc, char** argv) {
   characterize->add_option("--profiles", char_args.profiles_dir, "folder of named device profiles");
   characterize->add_flag("--force", char_args.force, "replace the output folder if it exists");
 
+  CalibrateArgs calibrate_args;
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate", "the paper's calibration through the whole loop: static faces, constant rates, oven → calibration.json, nvm.bin");
+  calibrate->add_option("--faces", calibrate_args.faces, "static-faces scenario (default scenarios/calibration_static_faces.yaml)");
+  calibrate->add_option("--rates", calibrate_args.rates, "constant-rates scenario (default scenarios/calibration_constant_rates.yaml)");
+  calibrate->add_option("--oven", calibrate_args.oven, "oven scenario for the thermal table (default scenarios/calibration_oven.yaml)");
+  calibrate->add_flag("--no-oven", calibrate_args.no_oven, "keep the profile's nominal thermal table");
+  calibrate->add_option("--seed", calibrate_args.seed, "the unit's seed (overrides the scenarios')");
+  calibrate->add_option("--out", calibrate_args.out_dir, "output folder (default runs/calibration-seed<N>)");
+  calibrate->add_option("--profiles", calibrate_args.profiles_dir, "folder of named device profiles");
+  calibrate->add_flag("--force", calibrate_args.force, "replace the output folder if it exists");
+
   CampaignArgs campaign_args;
   CLI::App* campaign = app.add_subcommand("campaign", "run the seeded trials of a campaign spec in parallel, resumable");
   campaign->add_option("spec", campaign_args.spec_file, "campaign spec (scenarios/campaigns/*.yaml)")->required();
@@ -218,6 +257,7 @@ int main(int argc, char** argv) {
   }
 
   if (characterize->parsed()) return with_exit_codes([&] { return run_characterize(char_args); });
+  if (calibrate->parsed()) return with_exit_codes([&] { return run_calibrate_command(calibrate_args); });
   if (campaign->parsed()) return with_exit_codes([&] { return run_campaign_command(campaign_args); });
   if (merge->parsed()) return with_exit_codes([&] { return run_merge_command(campaign_args); });
   if (worker->parsed()) {

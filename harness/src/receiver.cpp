@@ -255,7 +255,10 @@ DecodedImu Receiver::decoded_imu() const {
     auto* triad = c.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER ? &imu.acc_m_s2
                   : c.kind == hil::v1::CHANNEL_KIND_GYROSCOPE   ? &imu.gyro_rad_s
                                                                 : nullptr;
-    if (triad == nullptr) continue;
+    if (triad == nullptr) {
+      imu.temperature_c = c.decoded;
+      continue;
+    }
     for (size_t k = 0; k < c.decoded.size() && k < triad->size(); ++k) (*triad)[k][c.axis] = c.decoded[k] / c.display_scale;
   }
   return imu;

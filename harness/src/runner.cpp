@@ -789,6 +789,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
 
   RunResult result;
   result.interrupted = interrupted;
+  result.decoded = receiver.decoded_imu();
   result.summary = summary;
   result.table = format_table(summary);
   if (folder.enabled()) {

@@ -161,6 +161,29 @@ RigPlacement rig_placement_for(const hil::v1::RigConfig& c) {
   return p;
 }
 
+std::optional<PlacedCalibrationSchedule> calibration_schedule_for(const hil::v1::RigConfig& c) {
+  const auto& law = c.law();
+  if (law.kind() == hil::v1::MOTION_KIND_CALIBRATION_FACES) {
+    StaticFacesOptions o;
+    o.dwell_s = law.calibration_dwell_s();
+    o.turn_s = law.calibration_turn_s();
+    o.gravity_m_s2 = c.gravity_m_s2();
+    return PlacedCalibrationSchedule{CalibrationSchedule::static_faces(o), law.start_time_s()};
+  }
+  if (law.kind() == hil::v1::MOTION_KIND_CALIBRATION_RATES) {
+    ConstantRateOptions o;
+    o.rates_deg_s.clear();
+    for (const double r : law.calibration_rates_rad_s()) o.rates_deg_s.push_back(r * 180.0 / std::numbers::pi);
+    o.plateau_s = law.calibration_dwell_s();
+    o.ramp_s = law.calibration_ramp_s();
+    o.rest_s = law.calibration_rest_s();
+    o.turn_s = law.calibration_turn_s();
+    o.gravity_m_s2 = c.gravity_m_s2();
+    return PlacedCalibrationSchedule{CalibrationSchedule::constant_rates(o), law.start_time_s()};
+  }
+  return std::nullopt;
+}
+
 std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& c) {
   const auto& law = c.law();
   const bool calibration = law.kind() == hil::v1::MOTION_KIND_CALIBRATION_FACES ||
@@ -170,27 +193,11 @@ std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& c) 
     throw std::invalid_argument("motion.initial_pose: calibration motions set the orientation themselves (position only)");
   }
   switch (law.kind()) {
-    case hil::v1::MOTION_KIND_CALIBRATION_FACES: {
-      StaticFacesOptions o;
-      o.dwell_s = law.calibration_dwell_s();
-      o.turn_s = law.calibration_turn_s();
-      o.gravity_m_s2 = c.gravity_m_s2();
-      const RigPlacement p = rig_placement_for(c);
-      return std::make_unique<CalibrationSource>(CalibrationSchedule::static_faces(o), p.initial_position_m,
-                                                 law.start_time_s());
-    }
+    case hil::v1::MOTION_KIND_CALIBRATION_FACES:
     case hil::v1::MOTION_KIND_CALIBRATION_RATES: {
-      ConstantRateOptions o;
-      o.rates_deg_s.clear();
-      for (const double r : law.calibration_rates_rad_s()) o.rates_deg_s.push_back(r * 180.0 / std::numbers::pi);
-      o.plateau_s = law.calibration_dwell_s();
-      o.ramp_s = law.calibration_ramp_s();
-      o.rest_s = law.calibration_rest_s();
-      o.turn_s = law.calibration_turn_s();
-      o.gravity_m_s2 = c.gravity_m_s2();
+      auto placed = calibration_schedule_for(c);
       const RigPlacement p = rig_placement_for(c);
-      return std::make_unique<CalibrationSource>(CalibrationSchedule::constant_rates(o), p.initial_position_m,
-                                                 law.start_time_s());
+      return std::make_unique<CalibrationSource>(std::move(placed->schedule), p.initial_position_m, placed->start_time_s);
     }
     case hil::v1::MOTION_KIND_LOCOMOTION: {
       const RigPlacement p = rig_placement_for(c);

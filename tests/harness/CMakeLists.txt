@@ -17,3 +17,5 @@ hil_add_test(rig_run_test SOURCES rig_run_test.cpp LIBS nlohmann_json::nlohmann_
 add_dependencies(rig_run_test hil)
 hil_add_test(firmware_run_test SOURCES firmware_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(firmware_run_test hil)
+hil_add_test(calibrate_run_test SOURCES calibrate_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 600)
+add_dependencies(calibrate_run_test hil)

@@ -8,7 +8,9 @@
 // values give C_A and C_RG by eq. 4 and 5, each with an offset term.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,6 +82,28 @@ CalibrationResult calibrate(std::vector<CalibrationPoint> accelerometer, std::ve
 // fits' residuals and the characteristics beside the paper's figures.
 nlohmann::json calibration_json(const CalibrationResult& result);
 void write_calibration_file(const std::filesystem::path& file, const CalibrationResult& result);
+
+// `hil calibrate`: the calibration procedures of II.D run through the whole loop on one unit (one device
+// profile, one seed): the static faces → C_A, the constant rates → C_RG, the oven (optional) → the thermal
+// table of gyro offsets. Writes into out_dir: the three runs' folders (faces/, rates/, oven/),
+// calibration.json, nvm.bin (the firmware's NVM image: calibration and thermal table), calibration.txt
+// and summary.json; the folder appears whole or not at all.
+struct CalibrateOptions {
+  std::filesystem::path faces_scenario, rates_scenario, oven_scenario;  // oven empty: the profile's nominal table
+  std::filesystem::path profiles_dir;
+  std::optional<uint64_t> seed;        // the unit: overrides the scenarios' seed
+  std::filesystem::path out_dir;
+  bool force = false;
+  int thermal_rows = 16;               // the firmware's table holds up to 16
+};
+
+struct CalibrateOutcome {
+  CalibrationResult result;
+  nlohmann::json summary;
+  std::string table;  // the characteristics beside the paper's, as printed
+};
+
+CalibrateOutcome run_calibration(const CalibrateOptions& options);
 
 struct LoadedCalibration {
   hil::reconstruction::TriadCalibration accelerometer, gyroscope;

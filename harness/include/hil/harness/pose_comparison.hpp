@@ -31,6 +31,7 @@ struct DecodedImu {
   std::vector<double> t_s;
   std::vector<Eigen::Vector3d> gyro_rad_s;
   std::vector<Eigen::Vector3d> acc_m_s2;
+  std::vector<double> temperature_c;  // the LM335 channel
 };
 
 struct PoseComparisonOptions {

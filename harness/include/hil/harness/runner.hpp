@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hil/harness/config.hpp"
+#include "hil/harness/pose_comparison.hpp"
 #include "hil/transport/link.hpp"
 
 namespace hil::harness {
@@ -57,6 +58,7 @@ struct RunResult {
   bool interrupted = false;  // request_stop() ended the run early
   nlohmann::json summary;   // also written as DIR/summary.json
   std::string table;        // the result table, also written as DIR/summary.txt
+  DecodedImu decoded;       // the decoded scans in nominal SI units (what `hil calibrate` averages)
 };
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);

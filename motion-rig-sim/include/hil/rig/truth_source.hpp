@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
+#include "hil/rig/calibration_motions.hpp"
 #include "hil/rig/motion_law.hpp"
 #include "hil/rig/servo_trajectory.hpp"
 #include "hil/v1/frames.pb.h"
@@ -31,6 +33,14 @@ std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& con
 // commanded motion. With the servo, t_ns must lie on the configuration's sample grid within
 // [0, config.duration_ns()].
 std::unique_ptr<TruthSource> make_truth_source(const hil::v1::RigConfig& config);
+
+// The calibration schedule of a calibration motion (faces or rates), with the motion time at which it
+// starts (the law's start_time_s); nullopt for any other kind. What `hil calibrate` averages over.
+struct PlacedCalibrationSchedule {
+  CalibrationSchedule schedule;
+  double start_time_s = 0;
+};
+std::optional<PlacedCalibrationSchedule> calibration_schedule_for(const hil::v1::RigConfig& config);
 
 // The calibration schedule or locomotion trajectory of a configuration (for their own checks).
 RigPlacement rig_placement_for(const hil::v1::RigConfig& config);
