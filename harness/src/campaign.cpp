@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/resource.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -260,6 +261,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
     row.duration_s = duration_s;
     if (r.has("duration_s")) row.duration_s = r.number("duration_s", 1e-3, 86400);
     if (row.duration_s) row.scenario.duration_s = *row.duration_s;
+    row.angle_error = r.choice("angle_error", {"geodesic", "pitch"}, "geodesic");
     if (r.has("paper")) {
       Fields p = r.child("paper");
       auto figure = [&](const char* key) {
@@ -277,7 +279,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
     fingerprint.update(read_bytes(row.scenario_file));
     fingerprint.update(read_bytes(row.scenario.profile_file));
     if (!row.scenario.calibration_file.empty()) fingerprint.update(read_bytes(row.scenario.calibration_file));
-    fingerprint.update(std::to_string(row.scenario.duration_s));
+    fingerprint.update(std::to_string(row.scenario.duration_s) + row.angle_error);
     spec.rows.push_back(std::move(row));
   }
   if (top.has("pass")) {
@@ -336,7 +338,7 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
     if (s.contains("pose") && !s["pose"].contains("error")) {
       const auto& pose = s["pose"];
       const std::string stat = spec.error_statistic;
-      result["angle_error_deg"] = pose["angle_error"][stat + "_deg"];
+      result["angle_error_deg"] = row.angle_error == "pitch" ? pose["pitch_error"][stat + "_deg"] : pose["angle_error"][stat + "_deg"];
       result["displacement_error_m"] = pose["displacement_error"][stat + "_m"];
       result["angle_error_max_deg"] = pose["angle_error"]["max_deg"];
       result["angle_error_final_deg"] = pose["angle_error"]["final_deg"];
@@ -536,6 +538,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
   timing.wall_s = wall_s;
   timing.trials_run = outcome.trials_run;
   timing.jobs = options.jobs;
+  rusage children{};
+  if (::getrusage(RUSAGE_CHILDREN, &children) == 0) timing.worker_peak_rss_kb = children.ru_maxrss;
   outcome.passed = write_campaign_report(spec, results, mine, dir, timing, outcome.interrupted);
   return outcome;
 }

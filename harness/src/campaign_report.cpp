@@ -341,7 +341,9 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
     summary["timing"] = {{"wall_s", timing.wall_s},
                          {"trials_run", timing.trials_run},
                          {"jobs", timing.jobs},
-                         {"trials_per_s", static_cast<double>(timing.trials_run) / timing.wall_s}};
+                         {"trials_per_s", static_cast<double>(timing.trials_run) / timing.wall_s},
+                         {"device_s_per_wall_s_per_job", device_s / timing.wall_s / std::max(1, timing.jobs)},
+                         {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
   }
   write_text_atomically(dir / "summary.json", summary.dump(2) + "\n");
   write_text_atomically(dir / "report.md", md.str());

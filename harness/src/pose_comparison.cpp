@@ -89,7 +89,7 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
   const auto trajectory = hil::reconstruction::reconstruct(record, initial, reconstruction);
 
   PoseComparison out;
-  Stats angle, displacement, roll, pitch, yaw;
+  Stats angle, displacement, roll, pitch, yaw, anteroposterior, vertical;
   for (const auto& estimate : trajectory.samples) {
     const TruthPose t = true_pose.at(estimate.t_s);
     const Eigen::Matrix3d r_true = t.orientation.toRotationMatrix();
@@ -110,6 +110,8 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
     roll.add(std::abs(nautical.x()));
     pitch.add(std::abs(nautical.y()));
     yaw.add(std::abs(nautical.z()));
+    anteroposterior.add(std::abs(estimate.position_m.x() - t.position_m.x()));
+    vertical.add(std::abs(estimate.position_m.z() - t.position_m.z()));
   }
   const char* interpolation = options.reconstruction.interpolation == hil::reconstruction::Interpolation::cubic_spline
                                   ? "cubic_spline"
@@ -129,6 +131,10 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
       {"roll_error", roll.json("deg")},
       {"pitch_error", pitch.json("deg")},
       {"yaw_error", yaw.json("deg")},
+      // The sagittal plane of the locomotion tasks (world x antero-posterior, z vertical, pitch about y).
+      {"sagittal", {{"pitch_error", pitch.json("deg")},
+                    {"anteroposterior_error", anteroposterior.json("m")},
+                    {"vertical_error", vertical.json("m")}}},
       {"final_position_m", {out.estimated.back().position_m.x(), out.estimated.back().position_m.y(),
                             out.estimated.back().position_m.z()}},
       {"solver", {{"steps", trajectory.stats.solver_steps},

@@ -27,6 +27,8 @@ struct CampaignRow {
   std::filesystem::path scenario_file;
   Scenario scenario;                    // as loaded with the file's own seed (checked, for the report)
   std::optional<double> duration_s;     // the spec's override of the scenario's duration
+  std::string angle_error = "geodesic"; // the table's angle: the geodesic orientation error, or "pitch"
+                                        // (the sagittal plane of the locomotion tasks, Table IV)
   PaperRow paper;
 };
 

@@ -20,6 +20,7 @@ struct ReportTiming {
   double wall_s = 0;  // 0: not measured (a merge)
   size_t trials_run = 0;
   int jobs = 1;
+  long worker_peak_rss_kb = 0;  // the largest worker's peak resident set (getrusage of the children)
 };
 
 // Writes the report of `results` (any order) for the trials `expected`. Returns whether every pass
