@@ -362,14 +362,14 @@ std::string read_campaign_table(const std::filesystem::path& dir) {
     out << ", " << format(s["timing"]["wall_s"].get<double>()) << " s wall, "
         << format(s["timing"]["trials_per_s"].get<double>()) << " trials/s";
   }
-  out << "\n\n" << std::left << std::setw(14) << "row" << std::setw(11) << "" << std::right << std::setw(10) << "ME deg"
+  out << "\n\n" << std::left << std::setw(26) << "row" << std::setw(11) << "" << std::right << std::setw(10) << "ME deg"
       << std::setw(10) << "Max deg" << std::setw(10) << "SD deg" << std::setw(11) << "ME m" << std::setw(11) << "Max m"
       << std::setw(11) << "SD m" << "\n";
   const char* keys[6] = {"me_angle_deg", "max_angle_deg", "sd_angle_deg", "me_displacement_m", "max_displacement_m",
                          "sd_displacement_m"};
   for (const auto& row : s["rows"]) {
     for (const char* which : {"ours", "paper", "ratio"}) {
-      out << std::left << std::setw(14) << (std::string(which) == "ours" ? row.value("name", "") : "") << std::setw(11)
+      out << std::left << std::setw(26) << (std::string(which) == "ours" ? row.value("name", "") : "") << std::setw(11)
           << (std::string(which) == "ratio" ? "ours/paper" : which) << std::right;
       for (int k = 0; k < 6; ++k) {
         const auto& v = row[which][keys[k]];

@@ -16,3 +16,12 @@ rows:
     scenario: ../translation_0p5m_1hz.yaml
     paper: {me_angle_deg: 0.4, max_angle_deg: 0.7, sd_angle_deg: 0.1,
             me_displacement_m: 12.0e-3, max_displacement_m: 18.0e-3, sd_displacement_m: 3.0e-3}
+  # The same laws on the paper's own simulation model (sensors only, ideal electronics): what II.E simulated.
+  - name: rotation_paper_sensors
+    scenario: ../rotation_60deg_1hz_paper_sensors.yaml
+    paper: {me_angle_deg: 1.4, max_angle_deg: 2, sd_angle_deg: 0.2,
+            me_displacement_m: 8.0e-3, max_displacement_m: 12.0e-3, sd_displacement_m: 2.0e-3}
+  - name: translation_paper_sensors
+    scenario: ../translation_0p5m_1hz_paper_sensors.yaml
+    paper: {me_angle_deg: 0.4, max_angle_deg: 0.7, sd_angle_deg: 0.1,
+            me_displacement_m: 12.0e-3, max_displacement_m: 18.0e-3, sd_displacement_m: 3.0e-3}
