@@ -77,6 +77,7 @@ void RigOutputs::record(const hil::v1::RigStateBatch& batch) {
     const int64_t k = t_vicon_ns / vicon_period_ns;
     const hil::rig::ViconFrame f = vicon_->sample(k, truth);
     ++vicon_frames_;
+    vicon_poses_.push_back({static_cast<double>(t_ns) * 1e-9, f.pose.orientation, f.pose.position_m});
     vicon_fit_rms_max_m_ = std::max(vicon_fit_rms_max_m_, f.fit_rms_m);
     vicon_error_.add(angle_between(f.pose.orientation, truth.orientation), (f.pose.position_m - truth.position_m).norm());
     if (!vicon_csv_.is_open()) continue;

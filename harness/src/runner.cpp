@@ -424,10 +424,13 @@ class TruthRecorder {
 // A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
 using hil::reconstruction::Interpolation;
 
-void report_pose(const Scenario& scenario, const Receiver& receiver, const TruthRecorder& truth, const RunFolder& folder,
-                 nlohmann::json& summary) {
+void report_pose(const Scenario& scenario, const Receiver& receiver, const TruthRecorder& truth,
+                 const std::vector<TruthPose>& vicon, const RunFolder& folder, nlohmann::json& summary) {
   const DecodedImu imu = receiver.decoded_imu();
-  if (imu.t_s.size() < 2 || truth.poses().empty()) {
+  // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
+  // with its stereophotogrammetry (II.D); otherwise the rig's truth.
+  const std::vector<TruthPose>& reference = vicon.empty() ? truth.poses() : vicon;
+  if (imu.t_s.size() < 2 || reference.empty()) {
     summary["pose"] = {{"error", "too few decoded scans to reconstruct"}};
     return;
   }
@@ -444,8 +447,9 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Truth
       options.gyroscope = calibration.gyroscope;
       options.calibration_source = scenario.calibration_file.filename().string();
     }
-    const PoseComparison comparison = compare_pose(imu, truth.poses(), options);
+    const PoseComparison comparison = compare_pose(imu, reference, options);
     summary["pose"] = comparison.summary;
+    summary["pose"]["reference"] = vicon.empty() ? "truth" : "vicon";
     if (!folder.enabled()) return;
     write_pose_csv(folder.file("pose.csv"), comparison);
     const auto svg = folder.file("pose.svg");
@@ -780,7 +784,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                        {"downlink_bytes_in", c.downlink_bytes_in()},
                        {"downlink_bytes_out", c.downlink_bytes_out()}};
   receiver.report(summary);
-  report_pose(scenario, receiver, truth, folder, summary);
+  report_pose(scenario, receiver, truth, rig_outputs.vicon_poses(), folder, summary);
   rig_outputs.report(summary);
   downlink.report(summary);
   summary["firmware_resets"] = firmware_resets;

@@ -1,7 +1,6 @@
 # Table IV of the paper (section III.D): the clinical validation, 25 trials of each locomotion task over
-# 4 s, compared in the sagittal plane (pitch and displacement). Each trial draws its own subject from
-# its seed. The reference here is the rig's truth; the virtual VICON (vicon.csv) agrees with it within
-# 7e-3 deg and 1.3e-5 m (docs/motion-rig.md), far below these errors.
+# 4 s, compared in the sagittal plane (pitch and displacement) against the virtual VICON's reconstructed
+# pose (the scenarios turn output.vicon on). Each trial draws its own subject from its seed.
 name: table4_locomotion
 title: "Table IV: locomotion tasks, 4 s, 25 trials each (pitch, displacement)"
 seed: 2005

@@ -6,9 +6,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <vector>
 
 #include "hil/harness/config.hpp"
 #include "hil/harness/csv.hpp"
+#include "hil/harness/pose_comparison.hpp"
 #include "hil/rig/truth_source.hpp"
 #include "hil/rig/vicon.hpp"
 
@@ -31,6 +33,9 @@ class RigOutputs {
   void close();
   // summary["rig"], and summary["vicon"] when VICON is on.
   void report(nlohmann::json& summary) const;
+  // The VICON's reconstructed poses at the rig times of its frames (empty without VICON): the reference
+  // the reconstruction is compared with, as in the paper's clinical validation (II.D).
+  const std::vector<TruthPose>& vicon_poses() const { return vicon_poses_; }
 
  private:
   const Scenario& scenario_;
@@ -40,6 +45,7 @@ class RigOutputs {
   CsvWriter vicon_csv_;
   TrackingError vicon_error_;  // reconstructed VICON pose against the truth
   uint64_t vicon_frames_ = 0;
+  std::vector<TruthPose> vicon_poses_;
   double vicon_fit_rms_max_m_ = 0;
 };
 
