@@ -14,6 +14,7 @@
 #include "hil/harness/nvm_image.hpp"
 #include "hil/harness/runner.hpp"
 #include "hil/rig/truth_source.hpp"
+#include "file_io.hpp"
 
 namespace hil::harness {
 namespace {
@@ -277,14 +278,7 @@ nlohmann::json calibration_json(const CalibrationResult& r) {
 }
 
 void write_calibration_file(const std::filesystem::path& file, const CalibrationResult& result) {
-  // Written beside, then renamed: a reader never sees half a file.
-  const auto partial = std::filesystem::path(file.string() + ".partial");
-  {
-    std::ofstream out(partial, std::ios::binary);
-    out << calibration_json(result).dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + partial.string());
-  }
-  std::filesystem::rename(partial, file);
+  write_file_atomically(file, calibration_json(result).dump(2) + "\n");
 }
 
 LoadedCalibration load_calibration_file(const std::filesystem::path& file) {
@@ -440,16 +434,14 @@ CalibrateOutcome run_calibration(const CalibrateOptions& o) {
       zeroing.thermal = table;
       thermal_image = partial / "thermal_nvm.bin";
       const auto image = serialise_nvm(zeroing);
-      std::ofstream bin(*thermal_image, std::ios::binary);
-      bin.write(reinterpret_cast<const char*>(image.data()), static_cast<std::streamsize>(image.size()));
-      if (!bin) throw std::runtime_error("cannot write thermal_nvm.bin");
+      write_file(*thermal_image, std::string(image.begin(), image.end()));
       thermal_source = o.oven_scenario.filename().string();
     }
     faces = run_one(std::move(faces), o.faces_scenario, partial / "faces", thermal_image);
     rates = run_one(std::move(rates), o.rates_scenario, partial / "rates", thermal_image);
     const hil::v1::DeviceProfile& profile = faces.scenario.profile;
     AveragingOptions averaging;
-    averaging.lag_s = 1.0 / (profile.filter_q() * 2.0 * 3.14159265358979323846 * profile.filter_cutoff_hz());
+    averaging.lag_s = faces.run.summary.at("filter_lag_s").get<double>();  // the receiver's own figure
     averaging.gravity_m_s2 = faces.scenario.rig.gravity_m_s2();
     auto acc = accelerometer_points(faces.run.decoded, shifted(faces_schedule), averaging);
     auto gyro = gyroscope_points(rates.run.decoded, shifted(rates_schedule), averaging);
@@ -490,12 +482,8 @@ CalibrateOutcome run_calibration(const CalibrateOptions& o) {
     };
     compose(nvm.accelerometer_matrix, nvm.accelerometer_offset, out.result.accelerometer.calibration, 1.0);
     compose(nvm.gyroscope_matrix, nvm.gyroscope_offset, out.result.gyroscope.calibration, 180.0 / 3.14159265358979323846);
-    {
-      const auto image = serialise_nvm(nvm);
-      std::ofstream bin(partial / "nvm.bin", std::ios::binary);
-      bin.write(reinterpret_cast<const char*>(image.data()), static_cast<std::streamsize>(image.size()));
-      if (!bin) throw std::runtime_error("cannot write nvm.bin");
-    }
+    const auto image = serialise_nvm(nvm);
+    write_file(partial / "nvm.bin", std::string(image.begin(), image.end()));
     nlohmann::json calibration = calibration_json(out.result);
     nlohmann::json thermal = nlohmann::json::array();
     for (const auto& row : nvm.thermal) {
@@ -504,13 +492,9 @@ CalibrateOutcome run_calibration(const CalibrateOptions& o) {
     }
     calibration["thermal_table"] = {{"source", thermal_source}, {"rows", thermal}};
     calibration["unit"] = {{"device_profile", profile.name()}, {"seed", faces.scenario.seed}};
-    {
-      // calibration.json with the unit and the thermal table beside the matrices (the folder is renamed
-      // into place whole, so the file needs no rename of its own).
-      std::ofstream f(partial / "calibration.json", std::ios::binary);
-      f << calibration.dump(2) << "\n";
-      if (!f) throw std::runtime_error("cannot write calibration.json");
-    }
+    // The unit and the thermal table beside the matrices (the folder is renamed into place whole, so the
+    // files need no rename of their own).
+    write_file(partial / "calibration.json", calibration.dump(2) + "\n");
     out.table = "unit: profile " + profile.name() + ", seed " + std::to_string(faces.scenario.seed) + "\n" +
                 characteristics_table(out.result);
     out.summary = {{"unit", calibration["unit"]},
@@ -521,12 +505,8 @@ CalibrateOutcome run_calibration(const CalibrateOptions& o) {
                    {"characteristics", {{"accelerometer", calibration["accelerometer"]["characteristics"]},
                                         {"gyroscope", calibration["gyroscope"]["characteristics"]}}},
                    {"files", {"calibration.json", "nvm.bin", "calibration.txt", "faces/", "rates/"}}};
-    {
-      std::ofstream f(partial / "summary.json", std::ios::binary);
-      f << out.summary.dump(2) << "\n";
-      std::ofstream t(partial / "calibration.txt", std::ios::binary);
-      t << out.table;
-    }
+    write_file(partial / "summary.json", out.summary.dump(2) + "\n");
+    write_file(partial / "calibration.txt", out.table);
     if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
     fs::rename(partial, o.out_dir);
     return out;

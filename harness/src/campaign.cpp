@@ -25,6 +25,7 @@
 #include "hil/transport/link.hpp"
 #include "sha256.hpp"
 #include "yaml_fields.hpp"
+#include "file_io.hpp"
 
 extern char** environ;
 
@@ -32,13 +33,6 @@ namespace hil::harness {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string read_bytes(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 hil::transport::Kind transport_of(const std::string& name) {
   return name == "ipc" ? hil::transport::Kind::ipc : name == "tcp" ? hil::transport::Kind::tcp : hil::transport::Kind::inproc;
@@ -50,7 +44,7 @@ hil::transport::Kind transport_of(const std::string& name) {
 std::vector<nlohmann::json> read_results(const std::filesystem::path& file, bool repair) {
   std::vector<nlohmann::json> results;
   if (!std::filesystem::exists(file)) return results;
-  const std::string text = read_bytes(file);
+  const std::string text = read_file(file);
   const size_t complete = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
   if (complete < text.size() && repair) std::filesystem::resize_file(file, complete);
   std::istringstream lines(text.substr(0, complete));
@@ -211,16 +205,6 @@ nlohmann::json campaign_identity(const CampaignSpec& spec, const Shard& shard) {
           {"shard", {{"index", shard.index}, {"count", shard.count}}}};
 }
 
-void write_json_atomically(const std::filesystem::path& file, const nlohmann::json& j) {
-  const auto partial = std::filesystem::path(file.string() + ".partial");
-  {
-    std::ofstream out(partial, std::ios::binary);
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + partial.string());
-  }
-  std::filesystem::rename(partial, file);
-}
-
 }  // namespace
 
 // ---- The spec. ----
@@ -240,7 +224,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   const std::optional<double> duration_s =
       top.has("duration_s") ? std::optional<double>(top.number("duration_s", 1e-3, 86400)) : std::nullopt;
   Sha256 fingerprint;
-  fingerprint.update(read_bytes(file));
+  fingerprint.update(read_file(file));
   const YAML::Node rows = top.raw("rows");
   if (!rows || !rows.IsSequence() || rows.size() == 0) {
     top.fail(rows ? rows : root, "rows", "must be a list of rows (name, scenario, paper)");
@@ -276,9 +260,9 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
       p.finish();
     }
     r.finish();
-    fingerprint.update(read_bytes(row.scenario_file));
-    fingerprint.update(read_bytes(row.scenario.profile_file));
-    if (!row.scenario.calibration_file.empty()) fingerprint.update(read_bytes(row.scenario.calibration_file));
+    fingerprint.update(read_file(row.scenario_file));
+    fingerprint.update(read_file(row.scenario.profile_file));
+    if (!row.scenario.calibration_file.empty()) fingerprint.update(read_file(row.scenario.calibration_file));
     fingerprint.update(std::to_string(row.scenario.duration_s) + row.angle_error);
     spec.rows.push_back(std::move(row));
   }
@@ -417,7 +401,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
     } else if (!options.resume) {
       throw UsageError("campaign folder " + dir.string() + " exists: pass --resume to continue it or --force to restart");
     } else {
-      const auto existing = nlohmann::json::parse(read_bytes(dir / "campaign.json"), nullptr, false);
+      const auto existing = nlohmann::json::parse(read_file(dir / "campaign.json"), nullptr, false);
       if (existing.is_discarded() || existing != identity) {
         throw UsageError("campaign folder " + dir.string() + " holds another campaign, spec version or shard; "
                          "--resume needs the same spec and --shard");
@@ -425,7 +409,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
     }
   }
   fs::create_directories(dir);
-  if (!fs::exists(dir / "campaign.json")) write_json_atomically(dir / "campaign.json", identity);
+  if (!fs::exists(dir / "campaign.json")) write_file_atomically(dir / "campaign.json", identity.dump(2) + "\n");
 
   const fs::path results_file = dir / "results.jsonl";
   std::vector<nlohmann::json> results = read_results(results_file, true);
@@ -569,7 +553,7 @@ CampaignOutcome merge_campaigns(const CampaignSpec& spec, const std::vector<std:
   std::map<size_t, nlohmann::json> by_trial;
   size_t duplicates = 0;
   for (const auto& d : shard_dirs) {
-    const auto identity = nlohmann::json::parse(read_bytes(d / "campaign.json"), nullptr, false);
+    const auto identity = nlohmann::json::parse(read_file(d / "campaign.json"), nullptr, false);
     if (identity.is_discarded() || identity.value("fingerprint", "") != spec.fingerprint) {
       throw UsageError(d.string() + ": not a shard of this campaign (another spec, or a changed scenario or profile)");
     }
@@ -582,7 +566,7 @@ CampaignOutcome merge_campaigns(const CampaignSpec& spec, const std::vector<std:
     }
   }
   fs::create_directories(out_dir);
-  write_json_atomically(out_dir / "campaign.json", campaign_identity(spec, Shard{}));
+  write_file_atomically(out_dir / "campaign.json", campaign_identity(spec, Shard{}).dump(2) + "\n");
   std::vector<nlohmann::json> results;
   {
     ResultsLog log(out_dir / "results.jsonl");

@@ -10,6 +10,7 @@
 
 #include "hil/harness/csv.hpp"
 #include "hil/harness/svg_plot.hpp"
+#include "file_io.hpp"
 
 namespace hil::harness {
 namespace {
@@ -49,27 +50,6 @@ std::string format(double x, int precision = 3) {
   return s.str();
 }
 std::string format(const std::optional<double>& x) { return x ? format(*x) : "–"; }
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
-
-void write_text_atomically(const std::filesystem::path& file, const std::string& text) {
-  const auto partial = std::filesystem::path(file.string() + ".partial");
-  {
-    std::ofstream out(partial, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + partial.string());
-  }
-  std::filesystem::rename(partial, file);
-}
 
 // A histogram drawn as a step line: counts per bin against the error.
 PlotSeries histogram(const std::vector<double>& values, const std::string& label, const std::string& colour) {
@@ -307,7 +287,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
     xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"campaign " << xml_escape(spec.name)
         << "\" tests=\"" << spec.pass.size() + 1 << "\" failures=\"" << failures << "\">\n"
         << cases.str() << "</testsuite>\n";
-    write_text_atomically(dir / "junit.xml", xml.str());
+    write_file_atomically(dir / "junit.xml", xml.str());
     md << "## Pass criteria\n\n| row | statistic | below | ours | |\n|---|---|---|---|---|\n";
     for (const auto& c : criteria) {
       md << "| " << c["row"].get<std::string>() << " | " << c["statistic"].get<std::string>() << " | "
@@ -345,8 +325,8 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                          {"device_s_per_wall_s_per_job", device_s / timing.wall_s / std::max(1, timing.jobs)},
                          {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
   }
-  write_text_atomically(dir / "summary.json", summary.dump(2) + "\n");
-  write_text_atomically(dir / "report.md", md.str());
+  write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
+  write_file_atomically(dir / "report.md", md.str());
   return passed;
 }
 

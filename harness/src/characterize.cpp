@@ -23,6 +23,7 @@
 #include "hil/device/analog_chain.hpp"
 #include "hil/device/sar_adc.hpp"
 #include "hil/device/sensor_model.hpp"
+#include "file_io.hpp"
 
 
 namespace hil::harness {
@@ -350,7 +351,7 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
       << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='22' font-size='15'>" << svg_escape(title) << "</text>\n";
+      << "<text x='" << kLeft << "' y='22' font-size='15'>" << xml_escape(title) << "</text>\n";
   for (size_t p = 0; p < panels.size(); ++p) {
     const auto& panel = panels[p];
     const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;
@@ -374,7 +375,7 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
     const auto py = [&](double y) { return y_top + (y1 - (panel.log_y ? std::log10(y) : y)) / (y1 - y0) * kPanelHeight; };
     svg << "<rect x='" << kLeft << "' y='" << y_top << "' width='" << plot_w << "' height='" << kPanelHeight
         << "' fill='none' stroke='#888'/>\n";
-    svg << "<text x='" << kLeft << "' y='" << y_top - 6 << "'>" << svg_escape(panel.title) << "</text>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top - 6 << "'>" << xml_escape(panel.title) << "</text>\n";
     // Ticks: decades on a log axis, five divisions on a linear one.
     const auto ticks = [](double lo, double hi, bool log) {
       std::vector<double> t;
@@ -402,10 +403,10 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
           << svg_number(panel.log_y ? std::pow(10.0, ty) : ty) << "</text>\n";
     }
     svg << "<text x='" << kLeft + plot_w << "' y='" << y_top + kPanelHeight + 30 << "' text-anchor='end'>"
-        << svg_escape(panel.x_label) << "</text>\n";
+        << xml_escape(panel.x_label) << "</text>\n";
     double legend_x = kLeft + 8, legend_y = y_top + kPanelHeight + 44;
     for (const auto& s : panel.series) {
-      svg << "<text x='" << legend_x << "' y='" << legend_y << "' fill='" << s.colour << "'>" << svg_escape(s.label) << "</text>\n";
+      svg << "<text x='" << legend_x << "' y='" << legend_y << "' fill='" << s.colour << "'>" << xml_escape(s.label) << "</text>\n";
       legend_x += 7.0 * static_cast<double>(s.label.size()) + 18;
       if (legend_x > kWidth - 200) legend_x = kLeft + 8, legend_y += 15;
       if (s.markers) {
@@ -427,9 +428,7 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
     }
   }
   svg << "</svg>\n";
-  std::ofstream out(file, std::ios::binary);
-  out << svg.str();
-  if (!out) throw std::runtime_error("cannot write " + file.string());
+  write_file(file, svg.str());
 }
 
 // A CSV row builder for mixed text and numbers (numbers in their shortest round-trip form).

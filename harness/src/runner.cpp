@@ -29,6 +29,7 @@
 #include "hil/harness/rig_outputs.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
+#include "file_io.hpp"
 
 extern char** environ;
 
@@ -359,12 +360,6 @@ class RunFolder {
   bool force_ = false;
 };
 
-void write_text(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + file.string());
-}
-
 // Truth rows of truth.csv, decimated from the rig's analog grid.
 class TruthRecorder {
  public:
@@ -424,9 +419,8 @@ class TruthRecorder {
 // A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
 using hil::reconstruction::Interpolation;
 
-void report_pose(const Scenario& scenario, const Receiver& receiver, const TruthRecorder& truth,
+void report_pose(const Scenario& scenario, const Receiver& receiver, const DecodedImu& imu, const TruthRecorder& truth,
                  const std::vector<TruthPose>& vicon, const RunFolder& folder, nlohmann::json& summary) {
-  const DecodedImu imu = receiver.decoded_imu();
   // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
   // with its stereophotogrammetry (II.D); otherwise the rig's truth.
   const std::vector<TruthPose>& reference = vicon.empty() ? truth.poses() : vicon;
@@ -504,7 +498,7 @@ class NvmFile {
       }
     }
     std::filesystem::remove(path_);
-    if (!image.empty()) write_text(path_, std::string(image.begin(), image.end()));
+    if (!image.empty()) write_file(path_, std::string(image.begin(), image.end()));
     summary["nvm"] = {{"source", source}, {"thermal_zeroing", fw.thermal_zeroing}, {"image_bytes", image.size()}};
   }
   ~NvmFile() {
@@ -784,21 +778,21 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                        {"downlink_bytes_in", c.downlink_bytes_in()},
                        {"downlink_bytes_out", c.downlink_bytes_out()}};
   receiver.report(summary);
-  report_pose(scenario, receiver, truth, rig_outputs.vicon_poses(), folder, summary);
+  RunResult result;
+  result.decoded = receiver.decoded_imu();
+  report_pose(scenario, receiver, result.decoded, truth, rig_outputs.vicon_poses(), folder, summary);
   rig_outputs.report(summary);
   downlink.report(summary);
   summary["firmware_resets"] = firmware_resets;
   summary["radio"]["uart_rx_overrun_bytes"] = uart_rx_overruns;
   summary["radio"]["uart_bytes_lost_at_reset"] = uart_lost_at_reset;
 
-  RunResult result;
   result.interrupted = interrupted;
-  result.decoded = receiver.decoded_imu();
   result.summary = summary;
   result.table = format_table(summary);
   if (folder.enabled()) {
-    write_text(folder.file("summary.json"), summary.dump(2) + "\n");
-    write_text(folder.file("summary.txt"), result.table);
+    write_file(folder.file("summary.json"), summary.dump(2) + "\n");
+    write_file(folder.file("summary.txt"), result.table);
     receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
                                                         ": decoded channels against the truth");
     folder.commit();

@@ -1,4 +1,5 @@
 #include "hil/harness/svg_plot.hpp"
+#include "file_io.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -25,12 +26,14 @@ constexpr double kWidth = 900, kPanelHeight = 150, kLeft = 70, kRight = 20, kTop
 
 }  // namespace
 
-std::string svg_escape(const std::string& text) {
+std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     if (c == '<') out += "&lt;";
     else if (c == '>') out += "&gt;";
     else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else if (c == '\'') out += "&apos;";
     else out += c;
   }
   return out;
@@ -58,7 +61,7 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
   std::ostringstream svg;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
       << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='22' font-size='15'>" << svg_escape(title) << "</text>\n";
+      << "<text x='" << kLeft << "' y='22' font-size='15'>" << xml_escape(title) << "</text>\n";
   for (size_t p = 0; p < panels.size(); ++p) {
     const auto& panel = panels[p];
     const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;
@@ -82,17 +85,17 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
     auto y_of = [&](double v) { return y_top + (hi - v) / (hi - lo) * kPanelHeight; };
     svg << "<rect x='" << kLeft << "' y='" << y_top << "' width='" << plot_w << "' height='" << kPanelHeight
         << "' fill='none' stroke='#888'/>\n";
-    svg << "<text x='" << kLeft << "' y='" << y_top - 4 << "'>" << svg_escape(panel.title) << "</text>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top - 4 << "'>" << xml_escape(panel.title) << "</text>\n";
     svg << "<text x='" << kLeft - 6 << "' y='" << y_top + 10 << "' text-anchor='end'>" << svg_number(hi) << "</text>\n";
     svg << "<text x='" << kLeft - 6 << "' y='" << y_top + kPanelHeight << "' text-anchor='end'>" << svg_number(lo)
         << "</text>\n";
-    svg << "<text x='" << kLeft << "' y='" << y_top + kPanelHeight + 14 << "'>" << svg_number(t0) << " " << svg_escape(x_unit) << "</text>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top + kPanelHeight + 14 << "'>" << svg_number(t0) << " " << xml_escape(x_unit) << "</text>\n";
     svg << "<text x='" << kLeft + plot_w << "' y='" << y_top + kPanelHeight + 14 << "' text-anchor='end'>"
-        << svg_number(t1) << " " << svg_escape(x_unit) << "</text>\n";
+        << svg_number(t1) << " " << xml_escape(x_unit) << "</text>\n";
     double legend_x = kLeft + plot_w;
     for (auto it = panel.series.rbegin(); it != panel.series.rend(); ++it) {
       svg << "<text x='" << legend_x << "' y='" << y_top - 4 << "' text-anchor='end' fill='" << it->colour << "'>"
-          << svg_escape(it->label) << "</text>\n";
+          << xml_escape(it->label) << "</text>\n";
       legend_x -= 6.6 * static_cast<double>(it->label.size()) + 20;
     }
     for (const auto& s : panel.series) {
@@ -106,9 +109,7 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
     }
   }
   svg << "</svg>\n";
-  std::ofstream out(file, std::ios::binary);
-  out << svg.str();
-  if (!out) throw std::runtime_error("cannot write " + file.string());
+  write_file(file, svg.str());
 }
 
 std::optional<std::filesystem::path> find_on_path(const std::string& program) {

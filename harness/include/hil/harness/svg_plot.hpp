@@ -20,8 +20,9 @@ struct PlotPanel {
   std::vector<PlotSeries> series;
 };
 
-// Text made safe for SVG (&, <, >), and a number as a short axis label (4 significant digits).
-std::string svg_escape(const std::string& text);
+// Text made safe for XML text and attributes (SVG, JUnit), and a number as a short axis label
+// (4 significant digits).
+std::string xml_escape(const std::string& text);
 std::string svg_number(double x);
 
 // Stacked panels sharing the horizontal axis (time unless x_unit says otherwise; PlotSeries::t_s holds
