@@ -10,19 +10,6 @@
 namespace hil::test {
 namespace {
 
-CommandResult hil_command(const std::string& args, const std::filesystem::path& work) {
-  std::filesystem::create_directories(work.parent_path());
-  const auto out = work.string() + ".stdout", err = work.string() + ".stderr";
-  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + std::string(HIL_BIN_DIR) + "/hil " + args +
-                              " >" + out + " 2>" + err + " </dev/null";
-  const int status = std::system(command.c_str());
-  CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = read_file(out);
-  r.err = read_file(err);
-  return r;
-}
-
 const std::filesystem::path& calibration() {
   static const std::filesystem::path dir = [] {
     const auto d = scratch("calibrate");

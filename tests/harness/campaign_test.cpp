@@ -18,19 +18,6 @@ namespace {
 
 const std::string kSpec = std::string(HIL_SOURCE_DIR) + "/tests/harness/data/campaign_small.yaml";
 
-CommandResult hil_command(const std::string& args, const std::filesystem::path& work) {
-  std::filesystem::create_directories(work.parent_path());
-  const auto out = work.string() + ".stdout", err = work.string() + ".stderr";
-  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + std::string(HIL_BIN_DIR) + "/hil " + args +
-                              " >" + out + " 2>" + err + " </dev/null";
-  const int status = std::system(command.c_str());
-  CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = read_file(out);
-  r.err = read_file(err);
-  return r;
-}
-
 // trial index → its result line (the file's order depends on which worker finished first).
 std::map<size_t, nlohmann::json> results_of(const std::filesystem::path& dir) {
   std::map<size_t, nlohmann::json> by_trial;
@@ -128,10 +115,7 @@ TEST(Campaign, TwoShardsMergedEqualOneUnshardedRun) {
   const auto a = scratch("campaign-shard0"), b = scratch("campaign-shard1"), merged = scratch("campaign-merged");
   ASSERT_EQ(hil_command("campaign " + kSpec + " --out " + a.string() + " --shard 0/2", a).exit_code, 0);
   // The second shard's index comes from the environment, as in a Slurm job array.
-  const std::string slurm = "SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_COUNT=2 ";
-  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + slurm + std::string(HIL_BIN_DIR) +
-                              "/hil campaign " + kSpec + " --out " + b.string() + " >/dev/null 2>&1";
-  ASSERT_EQ(std::system(command.c_str()), 0);
+  ASSERT_EQ(hil_command("campaign " + kSpec + " --out " + b.string(), b, "SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_COUNT=2").exit_code, 0);
   EXPECT_EQ(results_of(a).size(), 6u);
   EXPECT_EQ(results_of(b).size(), 6u);
   EXPECT_EQ(results_of(b).count(1), 1u);

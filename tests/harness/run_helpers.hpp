@@ -37,11 +37,12 @@ inline std::filesystem::path scratch(const std::string& name) {
   return dir;
 }
 
-// `prefix` goes before the command (e.g. "timeout -s INT 2").
-inline CommandResult hil(const std::string& args, const std::filesystem::path& work, const std::string& prefix = "") {
+// Runs `hil ARGS` from the source folder as a user would; `prefix` goes before the command (e.g.
+// "timeout -s INT 2" or an environment assignment). stdout and stderr land beside `work`.
+inline CommandResult hil_command(const std::string& args, const std::filesystem::path& work, const std::string& prefix = "") {
   std::filesystem::create_directories(work.parent_path());
   const auto out = work.string() + ".stdout", err = work.string() + ".stderr";
-  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + prefix + " " + std::string(HIL_BIN_DIR) + "/hil run " + args +
+  const std::string command = "cd " + std::string(HIL_SOURCE_DIR) + " && " + prefix + " " + std::string(HIL_BIN_DIR) + "/hil " + args +
                               " >" + out + " 2>" + err + " </dev/null";
   const auto start = std::chrono::steady_clock::now();
   const int status = std::system(command.c_str());
@@ -51,6 +52,11 @@ inline CommandResult hil(const std::string& args, const std::filesystem::path& w
   r.out = read_file(out);
   r.err = read_file(err);
   return r;
+}
+
+// `hil run ARGS`.
+inline CommandResult hil(const std::string& args, const std::filesystem::path& work, const std::string& prefix = "") {
+  return hil_command("run " + args, work, prefix);
 }
 
 inline nlohmann::json summary(const std::filesystem::path& dir) {
