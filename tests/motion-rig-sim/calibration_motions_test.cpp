@@ -9,6 +9,7 @@
 #include <string>
 
 #include "hil/rig/calibration_motions.hpp"
+#include "invalid_argument_message.hpp"
 
 namespace {
 
@@ -115,14 +116,7 @@ TEST(ConstantRates, RampsAreSmoothAndConsistent) {
 }
 
 TEST(CalibrationOptions, BadParametersAreRejectedNamingTheField) {
-  auto message = [](const std::function<void()>& f) -> std::string {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = hil::rig::test::invalid_argument_message;
   StaticFacesOptions faces;
   faces.dwell_s = -6;
   EXPECT_NE(message([&] { CalibrationSchedule::static_faces(faces); }).find("calibration.dwell_s"), std::string::npos);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "hil/rig/locomotion.hpp"
+#include "invalid_argument_message.hpp"
 
 namespace {
 
@@ -141,14 +142,7 @@ TEST(Locomotion, FlexionTiltsTheTrunkForward) {
 }
 
 TEST(Locomotion, BadParametersAreRejectedNamingTheField) {
-  auto message = [](const std::function<void()>& f) -> std::string {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = hil::rig::test::invalid_argument_message;
   LocomotionParams p = nominal_locomotion(LocomotionTask::sit_to_stand);
   p.duration_s = 3.0;
   EXPECT_NE(message([&] { validate(p); }).find("locomotion.sit_to_stand.duration_s"), std::string::npos);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "hil/rig/oven.hpp"
+#include "invalid_argument_message.hpp"
 
 namespace {
 
@@ -49,14 +50,7 @@ TEST(Oven, StaircaseDefaultsToThePapersRate) {
 }
 
 TEST(Oven, BadParametersAreRejectedNamingTheField) {
-  auto message = [](const std::function<void()>& f) -> std::string {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = hil::rig::test::invalid_argument_message;
   OvenOptions o;
   o.stages = {{OvenStage::Kind::ramp, 30.0, 0.02, 0.0}, {OvenStage::Kind::ramp, 35.0, -0.02, 0.0}};
   EXPECT_NE(message([&] { OvenProfile p(o); }).find("oven.stages[1].rate_c_per_s"), std::string::npos);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "hil/rig/shapes.hpp"
+#include "invalid_argument_message.hpp"
 
 namespace {
 
@@ -120,14 +121,7 @@ TEST(PeriodicShape, OnePeriodThenStillOrRepeated) {
 }
 
 TEST(PeriodicShape, BadParametersAreRejectedNamingTheField) {
-  auto message = [](const std::function<void()>& f) -> std::string {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = hil::rig::test::invalid_argument_message;
   PeriodicShape p{LawShape::sine, -1.0, 1, 0.0};
   EXPECT_NE(message([&] { p.validate("rotation"); }).find("rotation.frequency_hz"), std::string::npos);
   p = {LawShape::sine, 1.0, 1, -2.0};

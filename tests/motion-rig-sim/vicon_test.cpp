@@ -9,6 +9,7 @@
 #include <string>
 
 #include "hil/rig/vicon.hpp"
+#include "invalid_argument_message.hpp"
 
 namespace {
 
@@ -85,14 +86,7 @@ TEST(Vicon, SameSeedSameNoise) {
 }
 
 TEST(Vicon, BadParametersAreRejectedNamingTheField) {
-  auto message = [](const std::function<void()>& f) -> std::string {
-    try {
-      f();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = hil::rig::test::invalid_argument_message;
   ViconOptions o;
   o.markers_device_m = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.2, 0, 0)};
   EXPECT_NE(message([&] { ViconReference v(o); }).find("vicon.markers_device_m"), std::string::npos);
