@@ -166,18 +166,16 @@ void read_combined_translation(Fields& m, hil::v1::MotionLaw& law) {
 // rig: the servo in the loop (docs/motion-rig.md: servo model). Off by default: the paper's Tables I/II
 // are simulations of the commanded law; its bench (Table III) turns it on.
 void read_rig_section(Fields r, hil::v1::RigConfig& rig) {
-  const hil::rig::ServoOptions rotary = hil::rig::default_rotary_servo();
-  const hil::rig::ServoOptions linear = hil::rig::default_linear_servo();
+  const hil::v1::RigServo d = hil::rig::default_rig_servo();
   auto* servo = rig.mutable_servo();
   servo->set_enabled(r.optional<bool>("servo", false));
-  servo->set_gear_ratio(r.number("gear_ratio", 1e-3, 1e4, rotary.transmission.gear_ratio));
-  servo->set_payload_inertia_kg_m2(r.number("payload_inertia_kg_m2", 0, 10, rotary.transmission.payload_inertia_kg_m2));
-  servo->set_drive_ratio_m_per_rad(r.number("drive_ratio_m_per_rad", 1e-5, 10, linear.transmission.drive_ratio_m_per_rad));
-  servo->set_payload_mass_kg(r.number("payload_mass_kg", 0, 1000, linear.transmission.payload_mass_kg));
-  servo->set_coulomb_friction_nm(r.number("coulomb_friction_nm", 0, 10, rotary.friction.coulomb_nm));
-  servo->set_viscous_friction_nm_s_per_rad(
-      r.number("viscous_friction_nm_s_per_rad", 0, 10, rotary.friction.viscous_nm_s_per_rad));
-  servo->set_current_limit_a(r.number("current_limit_a", 1e-3, 100, rotary.amplifier.current_limit_a));
+  servo->set_gear_ratio(r.number("gear_ratio", 1e-3, 1e4, d.gear_ratio()));
+  servo->set_payload_inertia_kg_m2(r.number("payload_inertia_kg_m2", 0, 10, d.payload_inertia_kg_m2()));
+  servo->set_drive_ratio_m_per_rad(r.number("drive_ratio_m_per_rad", 1e-5, 10, d.drive_ratio_m_per_rad()));
+  servo->set_payload_mass_kg(r.number("payload_mass_kg", 0, 1000, d.payload_mass_kg()));
+  servo->set_coulomb_friction_nm(r.number("coulomb_friction_nm", 0, 10, d.coulomb_friction_nm()));
+  servo->set_viscous_friction_nm_s_per_rad(r.number("viscous_friction_nm_s_per_rad", 0, 10, d.viscous_friction_nm_s_per_rad()));
+  servo->set_current_limit_a(r.number("current_limit_a", 1e-3, 100, d.current_limit_a()));
   r.finish();
 }
 

@@ -111,6 +111,19 @@ AxisLaw axis_law_for(const hil::v1::MotionLaw& law) {
   return a;
 }
 
+hil::v1::RigServo default_rig_servo() {
+  const ServoOptions rotary = default_rotary_servo(), linear = default_linear_servo();
+  hil::v1::RigServo s;
+  s.set_gear_ratio(rotary.transmission.gear_ratio);
+  s.set_payload_inertia_kg_m2(rotary.transmission.payload_inertia_kg_m2);
+  s.set_drive_ratio_m_per_rad(linear.transmission.drive_ratio_m_per_rad);
+  s.set_payload_mass_kg(linear.transmission.payload_mass_kg);
+  s.set_coulomb_friction_nm(rotary.friction.coulomb_nm);
+  s.set_viscous_friction_nm_s_per_rad(rotary.friction.viscous_nm_s_per_rad);
+  s.set_current_limit_a(rotary.amplifier.current_limit_a);
+  return s;
+}
+
 ServoOptions servo_options_for(const hil::v1::RigConfig& config) {
   const auto& law = config.law();
   const auto& s = config.servo();

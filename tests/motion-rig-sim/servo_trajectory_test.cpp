@@ -25,17 +25,8 @@ hil::v1::RigConfig bench_rotation() {
   law->set_frequency_hz(1.0);
   c.set_sample_period_ns(100'000);
   c.set_gravity_m_s2(9.80665);
-  auto* s = c.mutable_servo();
-  const ServoOptions rotary = default_rotary_servo();
-  const ServoOptions linear = default_linear_servo();
-  s->set_enabled(true);
-  s->set_gear_ratio(rotary.transmission.gear_ratio);
-  s->set_payload_inertia_kg_m2(rotary.transmission.payload_inertia_kg_m2);
-  s->set_drive_ratio_m_per_rad(linear.transmission.drive_ratio_m_per_rad);
-  s->set_payload_mass_kg(linear.transmission.payload_mass_kg);
-  s->set_coulomb_friction_nm(rotary.friction.coulomb_nm);
-  s->set_viscous_friction_nm_s_per_rad(rotary.friction.viscous_nm_s_per_rad);
-  s->set_current_limit_a(rotary.amplifier.current_limit_a);
+  *c.mutable_servo() = default_rig_servo();
+  c.mutable_servo()->set_enabled(true);
   return c;
 }
 

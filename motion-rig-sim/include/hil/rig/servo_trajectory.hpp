@@ -19,6 +19,10 @@ namespace hil::rig {
 // std::invalid_argument naming the field ("rig.servo.gear_ratio: must be > 0",
 // "rig.servo: only rotation and translation laws run on the servo").
 ServoOptions servo_options_for(const hil::v1::RigConfig& config);
+
+// The library's defaults (default_rotary_servo, default_linear_servo) as the frame's RigServo, enabled
+// false: what a scenario's `rig:` section starts from.
+hil::v1::RigServo default_rig_servo();
 // One axis of a combined law (MOTION_KIND_COMBINED) as a configuration of its own: the rotation about
 // `axis` or the translation along `translation_axis`. Other kinds are returned as they are.
 hil::v1::RigConfig single_axis_config(const hil::v1::RigConfig& config, AxisKind axis);
