@@ -29,8 +29,6 @@ include(scripts/cmake/HilDependencies.cmake)
 enable_testing()
 
 add_subdirectory(proto)
-add_subdirectory(harness/transport)
-add_subdirectory(harness/reconstruction)
 add_subdirectory(motion-rig-sim)
 add_subdirectory(virtual-device)
 add_subdirectory(firmware-under-test)

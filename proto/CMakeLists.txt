@@ -1,4 +1,7 @@
-# hil_proto: the generated C++ for the cross-process contract (package hil.v1).
+# proto/: the floor every module stands on. The cross-process contract (package hil.v1) and the wire that
+# carries it (the lockstep link and node library, serial timing). Nothing here includes another module.
+
+# hil_proto: the generated C++ for the contract.
 add_library(hil_proto STATIC)
 protobuf_generate(
   TARGET hil_proto
@@ -8,3 +11,10 @@ protobuf_generate(
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(hil_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(hil_proto PUBLIC protobuf::libprotobuf)
+
+# hil_transport: lockstep links over ZeroMQ (inproc, ipc, tcp). ZeroMQ stays private: the API speaks hil.v1.
+add_library(hil_transport STATIC
+  src/link.cpp
+  src/node.cpp)
+target_include_directories(hil_transport PUBLIC include)
+target_link_libraries(hil_transport PUBLIC hil_proto PRIVATE cppzmq PkgConfig::LIBZMQ CLI11::CLI11 Threads::Threads)

@@ -19,7 +19,7 @@
 #include "fw_nvm.h"
 #include "fw_thermal_table.h"
 #include "fw_watchdog.h"
-#include "hil/harness/radio_decoder.hpp"
+#include "hil/radio/decoder.hpp"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include "fw_crc16.h"
 #include "fw_crc32.h"
 #include "fw_packet.h"
-#include "hil/harness/radio_decoder.hpp"
+#include "hil/radio/decoder.hpp"
 
 namespace hil::harness {
 namespace {

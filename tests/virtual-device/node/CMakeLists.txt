@@ -1,4 +1,4 @@
 hil_add_test(radio_modem_test SOURCES radio_modem_test.cpp LIBS hil_device)
 hil_add_test(sensor_model_test SOURCES sensor_model_test.cpp LIBS hil_device)
-hil_add_test(device_thermal_test SOURCES device_thermal_test.cpp LIBS hil_device hil_harness)
-hil_add_test(electronics_errors_test SOURCES electronics_errors_test.cpp LIBS hil_device hil_harness)
+hil_add_test(device_thermal_test SOURCES device_thermal_test.cpp LIBS hil_device hil_run)
+hil_add_test(electronics_errors_test SOURCES electronics_errors_test.cpp LIBS hil_device hil_run)

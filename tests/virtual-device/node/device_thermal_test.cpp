@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "hil/device/device_node.hpp"
-#include "hil/harness/config.hpp"
+#include "hil/run/scenario.hpp"
 
 namespace {
 

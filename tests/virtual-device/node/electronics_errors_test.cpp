@@ -6,7 +6,7 @@
 #include "hil/device/adc_errors.hpp"
 #include "hil/device/analog_chain.hpp"
 #include "hil/device/sar_adc.hpp"
-#include "hil/harness/config.hpp"
+#include "hil/run/scenario.hpp"
 
 namespace {
 

@@ -1,0 +1,239 @@
+#include "hil/calibrate/calibrate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "hil/device/analog_chain.hpp"
+#include "hil/radio/nvm_image.hpp"
+#include "hil/report/file_io.hpp"
+#include "hil/rig/truth_source.hpp"
+#include "hil/run/runner.hpp"
+#include "hil/run/scenario.hpp"
+
+namespace hil::harness {
+
+namespace {
+
+struct LoadedRun {
+  Scenario scenario;
+  RunResult run;
+};
+
+LoadedRun run_one(LoadedRun r, const std::filesystem::path& file, const std::filesystem::path& dir,
+                  const std::optional<std::filesystem::path>& nvm_image = std::nullopt) {
+  if (nvm_image) {
+    r.scenario.firmware.nvm = FirmwareScenario::Nvm::file;
+    r.scenario.firmware.nvm_file = *nvm_image;
+  }
+  RunOptions run;
+  run.transport = hil::transport::Kind::inproc;  // the same bits as ipc/tcp, faster
+  run.out_dir = dir;
+  run.scenario_file_label = file.filename().string();
+  r.run = run_scenario(r.scenario, run);
+  if (r.run.summary.value("status", "") != "ok") {
+    throw std::runtime_error(file.string() + ": the calibration run ended " + r.run.summary.value("status", "?"));
+  }
+  return r;
+}
+
+hil::rig::PlacedCalibrationSchedule schedule_of(const LoadedRun& r, const std::filesystem::path& file, const char* kind) {
+  auto placed = hil::rig::calibration_schedule_for(r.scenario.rig);
+  const auto expected = std::string(kind) == "faces" ? hil::v1::MOTION_KIND_CALIBRATION_FACES : hil::v1::MOTION_KIND_CALIBRATION_RATES;
+  if (!placed || r.scenario.rig.law().kind() != expected) {
+    throw ConfigError(file, 1, "motion.kind", std::string("a calibration scenario of kind calibration_") + kind + " is needed here");
+  }
+  return *placed;
+}
+
+// The windows are in schedule time; the schedule starts at the law's start_time_s.
+std::vector<hil::rig::CalibrationSegment> shifted(const hil::rig::PlacedCalibrationSchedule& p) {
+  std::vector<hil::rig::CalibrationSegment> segments = p.schedule.segments();
+  for (auto& s : segments) s.start_s += p.start_time_s;
+  return segments;
+}
+
+// The thermal table from a still unit in the oven, zeroing off: each gyro's offset at the sensor (volts,
+// vs the nominal null) against the unit's own LM335 reading, averaged in rows of equal width.
+std::vector<NvmThermalRow> thermal_table(const DecodedImu& d, const hil::v1::DeviceProfile& profile, int rows) {
+  if (d.temperature_c.size() != d.t_s.size() || d.t_s.empty()) throw std::runtime_error("oven run: no decoded scans");
+  std::array<double, 3> sensitivity{};
+  for (const auto& c : profile.channels()) {
+    const int axis = static_cast<int>(c.axis()) - 1;
+    if (c.kind() == hil::v1::CHANNEL_KIND_GYROSCOPE && axis >= 0 && axis < 3) sensitivity[static_cast<size_t>(axis)] = c.sensitivity_v_per_unit();
+  }
+  const auto [lo_it, hi_it] = std::minmax_element(d.temperature_c.begin(), d.temperature_c.end());
+  const double lo = *lo_it, hi = *hi_it;
+  if (!(hi - lo > 0.5)) throw std::runtime_error("oven run: the unit's temperature moved less than 0.5 °C: no table");
+  std::vector<double> sum_t(static_cast<size_t>(rows), 0.0);
+  std::vector<Eigen::Vector3d> sum_w(static_cast<size_t>(rows), Eigen::Vector3d::Zero());
+  std::vector<size_t> n(static_cast<size_t>(rows), 0);
+  for (size_t k = 0; k < d.t_s.size(); ++k) {
+    const auto row = static_cast<size_t>(std::min(rows - 1, static_cast<int>((d.temperature_c[k] - lo) / (hi - lo) * rows)));
+    sum_t[row] += d.temperature_c[k];
+    sum_w[row] += d.gyro_rad_s[k];
+    ++n[row];
+  }
+  std::vector<NvmThermalRow> table;
+  for (size_t row = 0; row < static_cast<size_t>(rows); ++row) {
+    if (n[row] < 20) continue;  // a row needs 0.1 s of scans at least
+    NvmThermalRow r;
+    r.temperature_c = static_cast<float>(sum_t[row] / static_cast<double>(n[row]));
+    if (!table.empty() && !(r.temperature_c > table.back().temperature_c)) continue;
+    for (size_t a = 0; a < 3; ++a) r.gyro_offset_v[a] = static_cast<float>(sum_w[row][a] / static_cast<double>(n[row]) * sensitivity[a]);
+    table.push_back(r);
+  }
+  return table;
+}
+
+std::string characteristics_table(const CalibrationResult& r) {
+  std::ostringstream out;
+  out << std::setprecision(3);
+  const auto& a = r.accelerometer_characteristics;
+  const auto& g = r.gyroscope_characteristics;
+  auto row = [&](const char* name, const Eigen::Vector3d& acc, const Eigen::Vector3d& gyro, const char* paper) {
+    out << std::left << std::setw(24) << name << std::right;
+    for (int i = 0; i < 3; ++i) out << std::setw(10) << acc[i];
+    for (int i = 0; i < 3; ++i) out << std::setw(10) << gyro[i];
+    out << "   " << paper << "\n";
+  };
+  out << std::left << std::setw(24) << "(III.A)" << std::right << std::setw(10) << "acc_x" << std::setw(10) << "acc_y"
+      << std::setw(10) << "acc_z" << std::setw(10) << "gyro_x" << std::setw(10) << "gyro_y" << std::setw(10) << "gyro_z"
+      << "   paper\n";
+  row("accuracy % fs", a.accuracy_pct_fs, g.accuracy_pct_fs, "0.3");
+  row("nonlinearity % fs", a.nonlinearity_pct_fs, g.nonlinearity_pct_fs, "< 0.1");
+  row("hysteresis % fs", a.hysteresis_pct_fs, g.hysteresis_pct_fs, "< 0.1");
+  row("crosstalk raw %", a.crosstalk_raw_pct_fs, g.crosstalk_raw_pct_fs, "absent");
+  row("crosstalk calibrated %", a.crosstalk_pct_fs, g.crosstalk_pct_fs, "absent");
+  row("resolution (g, deg/s)", a.resolution / 9.80665, g.resolution * 180.0 / 3.14159265358979323846, "2e-4 g, 0.04 deg/s");
+  return out.str();
+}
+
+}  // namespace
+
+CalibrateOutcome run_calibration(const CalibrateOptions& o) {
+  namespace fs = std::filesystem;
+  if (fs::exists(o.out_dir) && !o.force) {
+    throw UsageError("output folder " + o.out_dir.string() + " exists: choose another --out or pass --force");
+  }
+  const fs::path parent = o.out_dir.has_parent_path() ? o.out_dir.parent_path() : fs::path(".");
+  fs::create_directories(parent);
+  const fs::path partial = parent / ("." + o.out_dir.filename().string() + ".partial-" + std::to_string(::getpid()));
+  fs::remove_all(partial);
+  fs::create_directories(partial);
+  try {
+    // 1. The oven (zeroing off): the thermal table, indexed by the unit's own LM335 reading. 2. The faces
+    // and the rates with that table in the firmware's NVM, so that C_A and C_RG (with their offsets) are
+    // fitted on the zeroed outputs the unit will send from now on (paper II.A then II.D).
+    // Everything is checked before anything runs: the kinds of motion, and that the three describe one unit.
+    LoadedRun faces{load_scenario(o.faces_scenario, o.profiles_dir, o.seed), {}};
+    LoadedRun rates{load_scenario(o.rates_scenario, o.profiles_dir, o.seed), {}};
+    std::optional<LoadedRun> oven;
+    if (!o.oven_scenario.empty()) oven.emplace(LoadedRun{load_scenario(o.oven_scenario, o.profiles_dir, o.seed), {}});
+    const auto faces_schedule = schedule_of(faces, o.faces_scenario, "faces");
+    const auto rates_schedule = schedule_of(rates, o.rates_scenario, "rates");
+    auto same_unit = [](const LoadedRun& a, const LoadedRun& b) {
+      return a.scenario.profile.SerializeAsString() == b.scenario.profile.SerializeAsString() && a.scenario.seed == b.scenario.seed;
+    };
+    if (!same_unit(faces, rates) || (oven && !same_unit(faces, *oven))) {
+      throw UsageError("the calibration scenarios describe different units (profile, board layout or seed)");
+    }
+    std::optional<fs::path> thermal_image;
+    std::vector<NvmThermalRow> table;
+    std::string thermal_source = "the profile's nominal drift law (no oven run)";
+    if (oven) {
+      oven = run_one(std::move(*oven), o.oven_scenario, partial / "oven");
+      table = thermal_table(oven->run.decoded, oven->scenario.profile, o.thermal_rows);
+      NvmContents zeroing = nvm_contents_from_profile(oven->scenario.profile, false);
+      zeroing.thermal = table;
+      thermal_image = partial / "thermal_nvm.bin";
+      const auto image = serialise_nvm(zeroing);
+      write_file(*thermal_image, std::string(image.begin(), image.end()));
+      thermal_source = o.oven_scenario.filename().string();
+    }
+    faces = run_one(std::move(faces), o.faces_scenario, partial / "faces", thermal_image);
+    rates = run_one(std::move(rates), o.rates_scenario, partial / "rates", thermal_image);
+    const hil::v1::DeviceProfile& profile = faces.scenario.profile;
+    AveragingOptions averaging;
+    averaging.lag_s = faces.run.summary.at("filter_lag_s").get<double>();  // the receiver's own figure
+    averaging.gravity_m_s2 = faces.scenario.rig.gravity_m_s2();
+    auto acc = accelerometer_points(faces.run.decoded, shifted(faces_schedule), averaging);
+    auto gyro = gyroscope_points(rates.run.decoded, shifted(rates_schedule), averaging);
+    CharacteristicsOptions characteristics;
+    for (const auto& c : profile.channels()) {
+      const int axis = static_cast<int>(c.axis()) - 1;
+      if (axis < 0 || axis > 2) continue;
+      const double lsb = hil::device::NominalConversion(c, profile).lsb_unit();
+      if (c.kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
+        characteristics.accelerometer_lsb_m_s2[axis] = lsb;
+        characteristics.accelerometer_full_scale_m_s2 = c.range_max_unit();
+      } else if (c.kind() == hil::v1::CHANNEL_KIND_GYROSCOPE) {
+        characteristics.gyroscope_lsb_rad_s[axis] = lsb;
+        characteristics.gyroscope_full_scale_rad_s = c.range_max_unit();
+      }
+    }
+    CalibrateOutcome out;
+    out.result = calibrate(std::move(acc), std::move(gyro), characteristics);
+
+    // The firmware's NVM image: the calibration composed with the nominal code conversion, and the
+    // thermal table from the oven (or the profile's nominal drift law without an oven run).
+    NvmContents nvm = nvm_contents_from_profile(profile, false);
+    if (oven) nvm.thermal = table;
+    auto compose = [](std::array<std::array<float, 3>, 3>& m, std::array<float, 3>& b,
+                      const hil::reconstruction::TriadCalibration& c, double unit_scale) {
+      Eigen::Matrix3d m_nom = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b_nom;
+      for (int i = 0; i < 3; ++i) {
+        b_nom[i] = b[static_cast<size_t>(i)];
+        for (int j = 0; j < 3; ++j) m_nom(i, j) = m[static_cast<size_t>(i)][static_cast<size_t>(j)];
+      }
+      const Eigen::Matrix3d m_cal = c.matrix * m_nom;
+      const Eigen::Vector3d b_cal = c.matrix * b_nom + unit_scale * c.offset;
+      for (int i = 0; i < 3; ++i) {
+        b[static_cast<size_t>(i)] = static_cast<float>(b_cal[i]);
+        for (int j = 0; j < 3; ++j) m[static_cast<size_t>(i)][static_cast<size_t>(j)] = static_cast<float>(m_cal(i, j));
+      }
+    };
+    compose(nvm.accelerometer_matrix, nvm.accelerometer_offset, out.result.accelerometer.calibration, 1.0);
+    compose(nvm.gyroscope_matrix, nvm.gyroscope_offset, out.result.gyroscope.calibration, 180.0 / 3.14159265358979323846);
+    const auto image = serialise_nvm(nvm);
+    write_file(partial / "nvm.bin", std::string(image.begin(), image.end()));
+    nlohmann::json calibration = calibration_json(out.result);
+    nlohmann::json thermal = nlohmann::json::array();
+    for (const auto& row : nvm.thermal) {
+      thermal.push_back({{"temperature_c", row.temperature_c},
+                         {"gyro_offset_v", {row.gyro_offset_v[0], row.gyro_offset_v[1], row.gyro_offset_v[2]}}});
+    }
+    calibration["thermal_table"] = {{"source", thermal_source}, {"rows", thermal}};
+    calibration["unit"] = {{"device_profile", profile.name()}, {"seed", faces.scenario.seed}};
+    // The unit and the thermal table beside the matrices (the folder is renamed into place whole, so the
+    // files need no rename of their own).
+    write_file(partial / "calibration.json", calibration.dump(2) + "\n");
+    out.table = "unit: profile " + profile.name() + ", seed " + std::to_string(faces.scenario.seed) + "\n" +
+                characteristics_table(out.result);
+    out.summary = {{"unit", calibration["unit"]},
+                   {"accelerometer_points", out.result.accelerometer_points.size()},
+                   {"gyroscope_points", out.result.gyroscope_points.size()},
+                   {"thermal_rows", nvm.thermal.size()},
+                   {"thermal_source", thermal_source},
+                   {"characteristics", {{"accelerometer", calibration["accelerometer"]["characteristics"]},
+                                        {"gyroscope", calibration["gyroscope"]["characteristics"]}}},
+                   {"files", {"calibration.json", "nvm.bin", "calibration.txt", "faces/", "rates/"}}};
+    write_file(partial / "summary.json", out.summary.dump(2) + "\n");
+    write_file(partial / "calibration.txt", out.table);
+    if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
+    fs::rename(partial, o.out_dir);
+    return out;
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(partial, ignored);
+    throw;
+  }
+}
+
+}  // namespace hil::harness

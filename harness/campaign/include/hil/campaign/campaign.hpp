@@ -1,0 +1,106 @@
+// Campaigns (docs/campaigns.md): N seeded trials of one or more scenarios, run by parallel worker
+// processes, each trial's result appended and flushed as it ends, resumable, shardable across machines,
+// and reported as the paper's tables (ME, Max, SD of the angle and displacement errors) beside the
+// paper's values.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hil/run/scenario.hpp"
+
+namespace hil::harness {
+
+// The paper's figures for one row of a table (any may be absent).
+struct PaperRow {
+  std::optional<double> me_angle_deg, max_angle_deg, sd_angle_deg;
+  std::optional<double> me_displacement_m, max_displacement_m, sd_displacement_m;
+};
+
+struct CampaignRow {
+  std::string name;
+  std::filesystem::path scenario_file;
+  Scenario scenario;                    // as loaded with the file's own seed (checked, for the report)
+  std::optional<double> duration_s;     // the spec's override of the scenario's duration
+  std::string angle_error = "geodesic"; // the table's angle: the geodesic orientation error, or "pitch"
+                                        // (the sagittal plane of the locomotion tasks, Table IV)
+  PaperRow paper;
+};
+
+// A pass criterion for JUnit: the row's statistic must stay below a bound.
+struct PassCriterion {
+  std::string row;
+  std::string statistic;  // me_angle_deg, max_angle_deg, sd_angle_deg, me_displacement_m, ...
+  double below = 0;
+};
+
+struct CampaignSpec {
+  std::filesystem::path file;
+  std::string name, title;
+  uint64_t seed = 0;
+  uint32_t trials = 0;             // per row
+  std::string transport = "inproc";
+  std::string error_statistic = "max";  // the per-trial error: "max" over the interval, or "final"
+  std::vector<CampaignRow> rows;
+  std::vector<PassCriterion> pass;
+  std::string fingerprint;         // SHA-256 of the spec and its scenario and profile files
+  std::filesystem::path profiles_dir;  // where the scenarios' named profiles are
+
+  size_t total_trials() const { return rows.size() * trials; }
+};
+
+// Throws ConfigError (file, line, field) for a malformed spec or one of its scenarios.
+CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::filesystem::path& profiles_dir);
+
+// Trial k (0-based, over all rows: row = k / trials) runs with this seed: splitmix64 of the campaign
+// seed and k, so that a trial's seed depends on nothing but the two.
+uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index);
+
+// Runs one trial in this process and returns its result line (row, trial, seed, status, errors, radio
+// counters, the error series). Never throws for a failed run: the failure is the result.
+nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index);
+
+// --shard I/N (0-based I < N); or the environment: SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_COUNT, or
+// JOB_COMPLETION_INDEX (Kubernetes indexed Jobs) with HIL_SHARD_COUNT. Shard I runs trials k ≡ I mod N.
+struct Shard {
+  size_t index = 0, count = 1;
+};
+Shard parse_shard(const std::string& text);  // throws UsageError
+std::optional<Shard> shard_from_environment();
+std::vector<size_t> trials_of_shard(size_t total, const Shard& shard);
+
+struct CampaignOptions {
+  std::filesystem::path out_dir;
+  int jobs = 1;
+  bool resume = false;
+  bool force = false;
+  Shard shard;
+  std::filesystem::path worker_executable;  // `hil`, started as `hil campaign-worker SPEC [--profiles DIR]`
+  std::filesystem::path profiles_dir;       // passed on to the workers when not empty
+  bool progress_bar = false;                // a terminal: one redrawn line; otherwise plain lines
+};
+
+struct CampaignOutcome {
+  size_t trials_run = 0, trials_skipped = 0, trials_failed = 0;
+  bool interrupted = false;
+  bool passed = true;  // every pass criterion held (true when there are none)
+};
+
+// Runs the shard's trials that results.jsonl does not hold yet, then writes the report. Throws
+// UsageError when out_dir exists without --resume/--force or belongs to another spec.
+CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& options);
+
+// `hil campaign-worker SPEC`: reads trial indices from stdin, one per line, answers one JSON line each.
+int campaign_worker(const CampaignSpec& spec);
+
+// Reads every results.jsonl of the shard folders and writes the report of their union into out_dir;
+// refuses folders of different specs, and reports trials missing or present twice.
+CampaignOutcome merge_campaigns(const CampaignSpec& spec, const std::vector<std::filesystem::path>& shard_dirs,
+                                const std::filesystem::path& out_dir, bool force);
+
+}  // namespace hil::harness

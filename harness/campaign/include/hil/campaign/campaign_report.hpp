@@ -1,0 +1,38 @@
+// The report of a campaign's results (docs/campaigns.md): per row the paper's statistics of the
+// per-trial errors (ME = mean, Max = maximum, SD = sample standard deviation over the trials) beside the
+// paper's values and the ratio ours/paper; the growth of the mean orientation error over time fitted
+// with eq. 7's form a + b·t + c·t²; summary.json, trials.csv, report.md with SVG/PNG plots, junit.xml.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include <nlohmann/json.hpp>
+
+#include "hil/campaign/campaign.hpp"
+
+namespace hil::harness {
+
+struct ReportTiming {
+  double wall_s = 0;  // 0: not measured (a merge)
+  size_t trials_run = 0;
+  int jobs = 1;
+  long worker_peak_rss_kb = 0;  // the largest worker's peak resident set (getrusage of the children)
+};
+
+// Writes the report of `results` (any order) for the trials `expected`. Returns whether every pass
+// criterion held (true when there are none) and every expected trial ran to "ok".
+bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json> results,
+                           const std::vector<size_t>& expected, const std::filesystem::path& dir,
+                           const ReportTiming& timing, bool interrupted);
+
+// The tables of a campaign folder's summary.json as text (what `hil campaign` prints).
+std::string read_campaign_table(const std::filesystem::path& dir);
+
+// Least-squares a + b·t + c·t² through (t, y); throws std::invalid_argument for fewer than 3 distinct t.
+Eigen::Vector3d fit_quadratic(const std::vector<double>& t, const std::vector<double>& y);
+
+}  // namespace hil::harness

@@ -1,0 +1,15 @@
+# The command lines: `hil` (one file per subcommand) and `hil-bench` (docs/performance.md).
+add_executable(hil
+  src/main.cpp
+  src/run_command.cpp
+  src/characterize_command.cpp
+  src/calibrate_command.cpp
+  src/campaign_command.cpp
+  src/merge_command.cpp)
+target_link_libraries(hil PRIVATE hil_campaign hil_calibrate hil_run hil_analysis CLI11::CLI11)
+# `hil run` starts the nodes from its own folder: build them with it.
+add_dependencies(hil hil-rig hil-device hil-firmware)
+
+add_executable(hil-bench src/bench_main.cpp)
+target_link_libraries(hil-bench PRIVATE hil_run CLI11::CLI11)
+add_dependencies(hil-bench hil-rig hil-device hil-firmware)

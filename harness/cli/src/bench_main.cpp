@@ -1,0 +1,312 @@
+// hil-bench: speed of the closed loop, printed as figures (never a pass/fail test).
+//   - sustained real-time factor of the default motion over a long run, for each transport;
+//   - the in-process floor: the rig and device models stepped by direct calls, no frames on ZeroMQ;
+//   - the end-to-end wall time of the 4-s default scenario, start-up included.
+// All figures come from one invocation, so they compare as ratios on a shared, noisy machine.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sys/resource.h>
+
+#include "hil/device/device_node.hpp"
+#include "hil/run/scenario.hpp"
+#include "hil/run/runner.hpp"
+#include "hil/rig/rig_node.hpp"
+#include "hil/rig/servo_trajectory.hpp"
+#include "hil/transport/node.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// CPU seconds (user + system) of this process and of its node processes that have ended.
+double cpu_seconds() {
+  auto seconds = [](const rusage& u) {
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
+  rusage self{}, children{};
+  getrusage(RUSAGE_SELF, &self);
+  getrusage(RUSAGE_CHILDREN, &children);
+  return seconds(self) + seconds(children);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The rig's truth of the whole scenario as the device's steps (inputs inline, the firmware's boot
+// starting the 200 Hz ADC timer in the first one).
+std::vector<hil::v1::Frame> device_steps(const hil::harness::Scenario& scenario) {
+  hil::rig::RigNode rig;
+  hil::v1::Configure rig_config;
+  *rig_config.mutable_rig() = scenario.rig;
+  const int64_t end_ns = static_cast<int64_t>(scenario.duration_s * 1e9);
+  rig_config.mutable_rig()->set_duration_ns(end_ns);  // a servo scenario computes its trajectory for it
+  rig.configure(rig_config);
+  std::vector<hil::v1::Frame> steps;
+  for (int64_t t = 0; t < end_ns; t += scenario.quantum_ns) {
+    hil::v1::Frame step;
+    step.mutable_rig_step()->set_t_begin_ns(t);
+    step.mutable_rig_step()->set_t_end_ns(t + scenario.quantum_ns);
+    hil::v1::Frame truth = rig.step(step);
+    hil::v1::Frame device_step;
+    auto* d = device_step.mutable_device_step();
+    d->set_t_begin_ns(t);
+    d->set_t_end_ns(t + scenario.quantum_ns);
+    d->mutable_rig()->Swap(truth.mutable_rig_state());
+    if (t == 0) {
+      auto* adc = d->mutable_firmware()->add_adc_config();
+      adc->set_enabled(true);
+      adc->set_scan_period_ns(5'000'000);
+    }
+    steps.push_back(std::move(device_step));
+  }
+  return steps;
+}
+
+// Steps a device through `steps`; throws if it produced no scans (a broken benchmark, not a slow one).
+void run_device(const std::vector<hil::v1::Frame>& steps, const hil::v1::DeviceProfile& profile, uint64_t seed) {
+  hil::device::DeviceNode device;
+  hil::v1::Configure device_config;
+  *device_config.mutable_device()->mutable_profile() = profile;
+  device_config.mutable_device()->set_seed(seed);
+  device.configure(device_config);
+  uint64_t scans = 0;
+  for (const auto& step : steps) scans += static_cast<uint64_t>(device.step(step).device_output().scans_size());
+  if (scans == 0) throw std::runtime_error("benchmark: the device produced no scans");
+}
+
+// The models alone (rig, then device): what the loop would cost if frames were free.
+double floor_seconds(const hil::harness::Scenario& scenario) {
+  const auto start = Clock::now();
+  run_device(device_steps(scenario), scenario.profile, scenario.seed);
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The device alone: its inputs computed beforehand, then only the device's steps timed. Returns CPU
+// seconds per device second.
+double device_cpu_per_second(const hil::harness::Scenario& scenario, const hil::v1::DeviceProfile& profile) {
+  const auto steps = device_steps(scenario);
+  const double cpu0 = cpu_seconds();
+  run_device(steps, profile, scenario.seed);
+  return (cpu_seconds() - cpu0) / scenario.duration_s;
+}
+
+// The rig node alone over `duration_s` (inputs inline, no device link): CPU seconds per device second.
+double rig_cpu_per_second(const hil::harness::Scenario& scenario, double duration_s, bool servo,
+                          const std::filesystem::path& cache_dir) {
+  hil::rig::RigNode rig;
+  hil::v1::Configure configure;
+  *configure.mutable_rig() = scenario.rig;
+  const auto end_ns = static_cast<int64_t>(std::llround(duration_s * 1e9));
+  configure.mutable_rig()->mutable_servo()->set_enabled(servo);
+  configure.mutable_rig()->set_duration_ns(end_ns);
+  configure.mutable_rig()->set_trajectory_cache_dir(cache_dir.string());
+  const double cpu0 = cpu_seconds();
+  rig.configure(configure);
+  uint64_t samples = 0;
+  for (int64_t t = 0; t < end_ns; t += scenario.quantum_ns) {
+    hil::v1::Frame step;
+    step.mutable_rig_step()->set_t_end_ns(std::min(t + scenario.quantum_ns, end_ns));
+    samples += rig.step(step).rig_state().sample_count();
+  }
+  if (samples == 0) throw std::runtime_error("benchmark: the rig produced no samples");
+  return (cpu_seconds() - cpu0) / duration_s;
+}
+
+// The servo axis alone with one integration method: CPU seconds per device second and CVODE steps.
+std::pair<double, long> servo_axis_cost(const hil::harness::Scenario& scenario, double duration_s,
+                                        hil::rig::SolverMethod method) {
+  hil::rig::ServoOptions options = hil::rig::servo_options_for(scenario.rig);
+  options.solver.method = method;
+  hil::rig::ServoAxis axis(options, hil::rig::axis_law_for(scenario.rig.law()).commanded());
+  const auto end_ns = static_cast<int64_t>(std::llround(duration_s * 1e9));
+  const double cpu0 = cpu_seconds();
+  double sum = 0;
+  for (int64_t t = 0; t <= end_ns; t += scenario.rig.sample_period_ns()) {
+    axis.advance_to(t);
+    sum += axis.sample().position;
+  }
+  if (!std::isfinite(sum)) throw std::runtime_error("benchmark: the servo diverged");
+  return {(cpu_seconds() - cpu0) / duration_s, axis.solver_steps()};
+}
+
+// Rig cost per device second with the servo off and on (computed, reused from the cache file, reused
+// in memory), and the servo axis alone with each integration method.
+nlohmann::json rig_figures(const std::string& scenario_file, double duration_s, int repeats,
+                           const std::filesystem::path& scratch) {
+  const auto scenario = hil::harness::load_scenario(scenario_file, hil::harness::default_profiles_dir());
+  if (!scenario.rig.servo().enabled()) throw std::runtime_error("--rig-scenario: needs a scenario with rig.servo on");
+  nlohmann::json f;
+  f["scenario"] = scenario.name;
+  f["duration_s"] = duration_s;
+  auto measure = [&](auto&& once) {
+    std::vector<double> v;
+    for (int i = 0; i < repeats; ++i) v.push_back(once(i));
+    return median(v);
+  };
+  const double off = measure([&](int) { return rig_cpu_per_second(scenario, duration_s, false, {}); });
+  const double computed = measure([&](int i) {
+    hil::rig::clear_servo_trajectory_memory();
+    return rig_cpu_per_second(scenario, duration_s, true, scratch / ("rig-cache-" + std::to_string(i)));
+  });
+  const double from_file = measure([&](int i) {
+    hil::rig::clear_servo_trajectory_memory();
+    return rig_cpu_per_second(scenario, duration_s, true, scratch / ("rig-cache-" + std::to_string(i)));
+  });
+  const double from_memory = measure([&](int) { return rig_cpu_per_second(scenario, duration_s, true, {}); });
+  hil::rig::clear_servo_trajectory_memory();
+  std::cout << "\nrig node alone, " << scenario.name << ", " << duration_s << " device s: CPU s per device s\n";
+  auto line = [](const std::string& name, double cost, double off_cost) {
+    std::cout << std::left << std::setw(46) << name << std::right << std::scientific << std::setprecision(3)
+              << std::setw(12) << cost << std::fixed << std::setprecision(1) << std::setw(10) << cost / off_cost
+              << " x off\n";
+  };
+  line("servo off (commanded law)", off, off);
+  line("servo on, trajectory computed", computed, off);
+  line("servo on, trajectory from the cache file", from_file, off);
+  line("servo on, trajectory reused in memory", from_memory, off);
+  f["rig_cpu_s_per_device_s"] = {{"servo_off", off},
+                                 {"servo_on_computed", computed},
+                                 {"servo_on_cache_file", from_file},
+                                 {"servo_on_memory", from_memory},
+                                 {"ratio_on_computed_to_off", computed / off}};
+  for (const auto method : {hil::rig::SolverMethod::adams, hil::rig::SolverMethod::bdf}) {
+    const char* name = method == hil::rig::SolverMethod::adams ? "adams" : "bdf";
+    long steps = 0;
+    const double cost = measure([&](int) {
+      const auto [c, n] = servo_axis_cost(scenario, duration_s, method);
+      steps = n;
+      return c;
+    });
+    std::cout << std::left << std::setw(46) << (std::string("servo axis alone, CVODE ") + name) << std::right
+              << std::scientific << std::setprecision(3) << std::setw(12) << cost << std::fixed
+              << std::setprecision(2) << std::setw(10) << static_cast<double>(steps) / (duration_s * 1e4)
+              << " steps per servo sample\n";
+    f["servo_axis_alone"][name] = {{"cpu_s_per_device_s", cost}, {"cvode_steps", steps}};
+  }
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  hil::transport::keep_large_buffers_on_heap();
+  CLI::App app{"hil-bench: real-time factor of the closed loop"};
+  std::string scenario_file = "scenarios/rotation_60deg_1hz.yaml", json_out;
+  double duration_s = 60.0, quantum_ms = 0;
+  int repeats = 3;
+  std::vector<std::string> transports = {"inproc", "ipc", "tcp"};
+  app.add_option("--scenario", scenario_file, "scenario whose motion is run");
+  app.add_option("--duration", duration_s, "virtual seconds of the sustained runs")->check(CLI::PositiveNumber);
+  app.add_option("--quantum-ms", quantum_ms, "lockstep quantum (default: the scenario's)");
+  app.add_option("--repeats", repeats, "runs per figure (the median is reported)")->check(CLI::Range(1, 50));
+  app.add_option("--transports", transports, "transports to measure");
+  app.add_option("--json", json_out, "also write the figures to this JSON file");
+  std::string rig_scenario = "scenarios/bench_rotation_60deg_1hz.yaml";
+  bool rig_only = false;
+  app.add_option("--rig-scenario", rig_scenario, "scenario with rig.servo on for the rig's cost (servo on vs off)");
+  app.add_flag("--rig-only", rig_only, "measure only the rig's cost");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    auto scenario = hil::harness::load_scenario(scenario_file, hil::harness::default_profiles_dir());
+    if (quantum_ms > 0) scenario.quantum_ns = static_cast<int64_t>(std::llround(quantum_ms * 1e6));
+    const auto scratch = std::filesystem::temp_directory_path() / ("hil-bench-" + std::to_string(::getpid()));
+    nlohmann::json figures;
+    figures["scenario"] = scenario.name;
+    figures["quantum_ns"] = scenario.quantum_ns;
+    figures["duration_s"] = duration_s;
+    figures["repeats"] = repeats;
+
+    if (rig_only) {
+      figures["rig"] = rig_figures(rig_scenario, duration_s, repeats, scratch);
+      std::filesystem::remove_all(scratch);
+      if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
+      return 0;
+    }
+    std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, "
+              << duration_s << " s sustained runs, median of " << repeats << "\n\n";
+    std::cout << std::left << std::setw(38) << "configuration" << std::right << std::setw(10) << "wall s"
+              << std::setw(14) << "real-time x" << std::setw(10) << "cpu s" << std::setw(16) << "per cpu-s x" << "\n";
+    auto row = [](const std::string& name, double wall_s, double device_s, double cpu_s) {
+      std::cout << std::left << std::setw(38) << name << std::right << std::fixed << std::setprecision(3)
+                << std::setw(10) << wall_s << std::setprecision(0) << std::setw(14) << device_s / wall_s
+                << std::setprecision(3) << std::setw(10) << cpu_s << std::setprecision(0) << std::setw(16)
+                << device_s / cpu_s << "\n";
+    };
+
+    auto long_scenario = scenario;
+    long_scenario.duration_s = duration_s;
+    {
+      std::vector<double> walls, cpus;
+      for (int i = 0; i < repeats; ++i) {
+        const double cpu0 = cpu_seconds();
+        walls.push_back(floor_seconds(long_scenario));
+        cpus.push_back(cpu_seconds() - cpu0);
+      }
+      const double wall = median(walls), cpu = median(cpus);
+      row("floor (models, no frames)", wall, duration_s, cpu);
+      figures["floor"] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", duration_s / wall}};
+    }
+    for (const char* name : {"ideal", "paper"}) {
+      std::vector<double> costs;
+      const auto profile = hil::harness::load_profile(hil::harness::default_profiles_dir() / (std::string(name) + ".yaml"));
+      for (int i = 0; i < repeats; ++i) costs.push_back(device_cpu_per_second(long_scenario, profile));
+      const double cost = median(costs);
+      std::cout << std::left << std::setw(38) << ("device alone, " + std::string(name) + " profile") << std::right
+                << std::fixed << std::setprecision(3) << std::setw(10) << cost * duration_s << std::setprecision(0)
+                << std::setw(14) << 1.0 / cost << std::setprecision(3) << std::setw(10) << cost * duration_s
+                << std::setprecision(0) << std::setw(16) << 1.0 / cost << "\n";
+      figures["device_alone"][name] = {{"cpu_s_per_device_s", cost}, {"realtime_factor", 1.0 / cost}};
+    }
+    for (const auto& name : transports) {
+      std::vector<double> walls, cpus;
+      for (int i = 0; i < repeats; ++i) {
+        hil::harness::RunOptions options;
+        options.transport = hil::transport::parse_kind(name);
+        options.out_dir = scratch / (name + std::to_string(i));
+        const double cpu0 = cpu_seconds();
+        const auto result = hil::harness::run_scenario(long_scenario, options);
+        cpus.push_back(cpu_seconds() - cpu0);
+        walls.push_back(result.summary["wall_time_s"].get<double>());
+      }
+      const double wall = median(walls), cpu = median(cpus);
+      row(name + (name == "inproc" ? " (one process)" : " (each node a process)"), wall, duration_s, cpu);
+      figures["sustained"][name] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", duration_s / wall}};
+    }
+    {
+      // What a user waits for: the default 4-s scenario, node start-up and outputs included.
+      std::vector<double> walls, cpus;
+      for (int i = 0; i < repeats; ++i) {
+        const auto start = Clock::now();
+        const double cpu0 = cpu_seconds();
+        hil::harness::RunOptions options;
+        options.transport = hil::transport::Kind::ipc;
+        options.out_dir = scratch / ("e2e" + std::to_string(i));
+        hil::harness::run_scenario(scenario, options);
+        cpus.push_back(cpu_seconds() - cpu0);
+        walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+      }
+      const double wall = median(walls), cpu = median(cpus);
+      row("end to end, " + std::to_string(static_cast<int>(scenario.duration_s)) + "-s scenario, ipc", wall,
+          scenario.duration_s, cpu);
+      figures["end_to_end_ipc"] = {{"device_s", scenario.duration_s}, {"wall_s", wall}, {"cpu_s", cpu}};
+    }
+    figures["rig"] = rig_figures(rig_scenario, duration_s, repeats, scratch);
+    std::filesystem::remove_all(scratch);
+    if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,18 @@
+// What the receiver hands to the analysis: the decoded scans of both triads and the thermal channel.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace hil::harness {
+
+// The decoded scans in the nominal conversion's physical units (device frame).
+struct DecodedImu {
+  std::vector<double> t_s;
+  std::vector<Eigen::Vector3d> gyro_rad_s;
+  std::vector<Eigen::Vector3d> acc_m_s2;
+  std::vector<double> temperature_c;  // the LM335 channel
+};
+
+}  // namespace hil::harness

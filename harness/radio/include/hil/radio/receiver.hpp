@@ -1,0 +1,88 @@
+// The PC side of the link: decodes the radio stream, converts codes to physical units with the nominal
+// profile, writes samples.csv and compares the decoded signals with the truth.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hil/device/analog_chain.hpp"
+#include "hil/radio/decoded_imu.hpp"
+#include "hil/report/csv.hpp"
+#include "hil/radio/decoder.hpp"
+#include "hil/v1/frames.pb.h"
+
+namespace hil::harness {
+
+class Receiver {
+ public:
+  // samples_csv empty: decode and compare, write nothing.
+  Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv);
+
+  // One truth sample (the harness passes them at the truth rate) for the comparison.
+  void add_truth(const hil::v1::RigStateBatch& batch, uint32_t index);
+  void on_radio(const hil::v1::RadioChunk& chunk);
+  void finish();
+
+  const RadioCounters& counters() const { return decoder_.counters(); }
+  // Adds "channels" (decoded statistics and error against truth) and "firmware_status" to the summary.
+  void report(nlohmann::json& summary) const;
+
+  // Writes channels.svg: each channel decoded beside the truth delayed by the filter lag.
+  void write_plot(const std::filesystem::path& file, const std::string& title) const;
+
+  // Acknowledgements decoded since the last call, each with its packet's device time (µs).
+  std::vector<std::pair<AckPayload, int64_t>> take_acks();
+
+  // Delay of the decoded signal behind the truth: the low-pass filter's group delay at low frequency,
+  // 1 / (Q ω0) (docs/analog-chain.md).
+  double filter_lag_s() const { return filter_lag_s_; }
+
+  // The decoded accelerometer and gyro triads in the nominal conversion's SI units, for the reconstruction.
+  DecodedImu decoded_imu() const;
+
+ private:
+  struct Channel {
+    std::string name, unit;
+    hil::v1::ChannelKind kind;
+    int axis;                  // 0..2 for x, y, z
+    double display_scale = 1;  // physical unit -> display unit (rad/s -> deg/s)
+    hil::device::NominalConversion conversion;
+    std::vector<double> decoded;   // display unit, one per decoded scan
+    std::vector<double> truth;     // display unit, one per truth sample
+  };
+  void on_packets();
+
+  RadioDecoder decoder_;
+  std::vector<Channel> channels_;  // in mux order
+  std::vector<double> decoded_t_s_;
+  std::vector<double> truth_t_s_;
+  CsvWriter csv_;
+  double filter_lag_s_;
+  uint64_t sample_packets_ = 0, status_packets_ = 0;
+  std::optional<StatusPayload> last_status_;
+  void on_status(const DecodedPacket& packet, const StatusPayload& status);
+  std::vector<std::pair<AckPayload, int64_t>> acks_;
+  uint64_t ack_packets_ = 0;
+  // The status stream over the run: every fault bit seen, resets seen, the end-to-end check.
+  uint16_t fault_flags_seen_ = 0;
+  uint64_t status_with_faults_ = 0;
+  std::vector<std::pair<int64_t, StatusPayload>> reboots_;  // first status after each change of `resets`
+  uint32_t e2e_crc_state_ = kRadioCrc32Init;
+  uint64_t e2e_packets_ = 0;
+  bool e2e_clean_ = false;  // no gap since the previous status packet: its interval can be checked
+  uint64_t e2e_checked_ = 0, e2e_failed_ = 0, e2e_unverifiable_ = 0;
+  uint64_t gaps_at_previous_status_ = 0;
+};
+
+// Names for summary.json: a status packet's fields, its fault bits, a reset cause.
+nlohmann::json status_json(const StatusPayload& status);
+std::vector<std::string> fault_flag_names(std::uint16_t flags);
+std::string reset_cause_name(std::uint8_t cause);
+
+// The result table printed by `hil run` (and written as summary.txt).
+std::string format_table(const nlohmann::json& summary);
+
+}  // namespace hil::harness

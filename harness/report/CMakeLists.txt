@@ -1,0 +1,7 @@
+# hil_report: what every job writes with: whole files written atomically, CSV, SVG/PNG plots, digests.
+add_library(hil_report STATIC
+  src/junit.cpp
+  src/plot.cpp
+  src/statistics.cpp)
+target_include_directories(hil_report PUBLIC include)
+target_link_libraries(hil_report PUBLIC OpenSSL::Crypto)

@@ -1,0 +1,62 @@
+// The one plotting module of the harness: small SVG plots (any browser shows them, no plotting package
+// needed) and their PNG copies. Two layouts share one drawing core: stacked time-series panels on a common
+// time axis (a run's channels, a campaign's error growth and histograms) and x-y panels with linear or
+// logarithmic axes (Bode, static transfer, Allan deviation).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hil::harness {
+
+struct PlotSeries {
+  std::string label;
+  std::string colour;           // SVG colour
+  std::vector<double> t_s, value;
+};
+
+struct PlotPanel {
+  std::string title;            // e.g. "gyro_z [deg/s]"
+  std::vector<PlotSeries> series;
+};
+
+// Text made safe for XML text and attributes (SVG, JUnit), and a number as a short axis label
+// (4 significant digits).
+std::string xml_escape(const std::string& text);
+std::string svg_number(double x);
+
+// Stacked panels sharing the horizontal axis (time unless x_unit says otherwise; PlotSeries::t_s holds
+// the abscissa). Long series are thinned to about one point per pixel column.
+void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels,
+                    const std::string& x_unit = "s");
+
+// X-y panels, each with its own axes, linear or logarithmic (points ≤ 0 are left out of a log axis).
+struct XySeries {
+  std::string label, colour;
+  std::vector<double> x, y;
+  bool markers = false;  // dots instead of a line
+  bool dashed = false;
+};
+
+struct XyPanel {
+  std::string title, x_label;
+  bool log_x = false, log_y = false;
+  std::vector<XySeries> series;
+};
+
+void write_xy_svg(const std::filesystem::path& file, const std::string& title, const std::vector<XyPanel>& panels);
+
+// A histogram of `values` as a step line (counts per bin against the value), √n bins within [5, 40].
+PlotSeries histogram_series(const std::vector<double>& values, const std::string& label, const std::string& colour);
+
+// PNG copies of the plots, by rsvg-convert (Debian's librsvg2-bin).
+std::optional<std::filesystem::path> find_on_path(const std::string& program);
+// The tool's path; throws std::runtime_error naming the package when it is missing.
+std::filesystem::path require_rsvg_convert();
+void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png);
+// The PNG beside `svg` (same name, .png) when rsvg-convert is installed; nothing when it is not.
+void png_beside(const std::filesystem::path& svg);
+
+}  // namespace hil::harness

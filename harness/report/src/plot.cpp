@@ -1,0 +1,269 @@
+#include "hil/report/plot.hpp"
+#include "hil/report/file_io.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+extern char** environ;
+
+namespace hil::harness {
+
+namespace {
+
+constexpr double kWidth = 900, kPanelHeight = 150, kLeft = 70, kRight = 20, kTop = 40, kGap = 45;
+
+}  // namespace
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else if (c == '\'') out += "&apos;";
+    else out += c;
+  }
+  return out;
+}
+
+std::string svg_number(double x) {
+  std::ostringstream s;
+  s << std::setprecision(4) << x;
+  return s.str();
+}
+
+void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels,
+                    const std::string& x_unit) {
+  double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
+  for (const auto& panel : panels) {
+    for (const auto& s : panel.series) {
+      if (s.t_s.empty()) continue;
+      t0 = std::min(t0, s.t_s.front());
+      t1 = std::max(t1, s.t_s.back());
+    }
+  }
+  if (!(t1 > t0)) t1 = t0 + 1;
+  const double plot_w = kWidth - kLeft - kRight;
+  const double height = kTop + static_cast<double>(panels.size()) * (kPanelHeight + kGap);
+  std::ostringstream svg;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
+      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
+      << "<text x='" << kLeft << "' y='22' font-size='15'>" << xml_escape(title) << "</text>\n";
+  for (size_t p = 0; p < panels.size(); ++p) {
+    const auto& panel = panels[p];
+    const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& s : panel.series) {
+      for (double v : s.value) {
+        if (!std::isfinite(v)) continue;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+    if (!(hi > lo)) {
+      const double mid = std::isfinite(lo) ? lo : 0.0;
+      lo = mid - 1;
+      hi = mid + 1;
+    }
+    const double pad = 0.05 * (hi - lo);
+    lo -= pad;
+    hi += pad;
+    auto x_of = [&](double t) { return kLeft + (t - t0) / (t1 - t0) * plot_w; };
+    auto y_of = [&](double v) { return y_top + (hi - v) / (hi - lo) * kPanelHeight; };
+    svg << "<rect x='" << kLeft << "' y='" << y_top << "' width='" << plot_w << "' height='" << kPanelHeight
+        << "' fill='none' stroke='#888'/>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top - 4 << "'>" << xml_escape(panel.title) << "</text>\n";
+    svg << "<text x='" << kLeft - 6 << "' y='" << y_top + 10 << "' text-anchor='end'>" << svg_number(hi) << "</text>\n";
+    svg << "<text x='" << kLeft - 6 << "' y='" << y_top + kPanelHeight << "' text-anchor='end'>" << svg_number(lo)
+        << "</text>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top + kPanelHeight + 14 << "'>" << svg_number(t0) << " " << xml_escape(x_unit) << "</text>\n";
+    svg << "<text x='" << kLeft + plot_w << "' y='" << y_top + kPanelHeight + 14 << "' text-anchor='end'>"
+        << svg_number(t1) << " " << xml_escape(x_unit) << "</text>\n";
+    double legend_x = kLeft + plot_w;
+    for (auto it = panel.series.rbegin(); it != panel.series.rend(); ++it) {
+      svg << "<text x='" << legend_x << "' y='" << y_top - 4 << "' text-anchor='end' fill='" << it->colour << "'>"
+          << xml_escape(it->label) << "</text>\n";
+      legend_x -= 6.6 * static_cast<double>(it->label.size()) + 20;
+    }
+    for (const auto& s : panel.series) {
+      if (s.t_s.size() != s.value.size()) throw std::invalid_argument("plot series " + s.label + ": t and value differ in length");
+      const size_t stride = std::max<size_t>(1, s.t_s.size() / 2000);
+      svg << "<polyline fill='none' stroke='" << s.colour << "' stroke-width='1.2' points='";
+      for (size_t i = 0; i < s.t_s.size(); i += stride) {
+        svg << std::fixed << std::setprecision(1) << x_of(s.t_s[i]) << ',' << y_of(s.value[i]) << ' ';
+      }
+      svg << std::defaultfloat << std::setprecision(6) << "'/>\n";
+    }
+  }
+  svg << "</svg>\n";
+  write_file(file, svg.str());
+}
+
+void write_xy_svg(const std::filesystem::path& file, const std::string& title, const std::vector<XyPanel>& panels) {
+  constexpr double kWidth = 900, kPanelHeight = 220, kLeft = 80, kRight = 20, kTop = 40, kGap = 92;
+  const double plot_w = kWidth - kLeft - kRight;
+  const double height = kTop + static_cast<double>(panels.size()) * (kPanelHeight + kGap);
+  std::ostringstream svg;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
+      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
+      << "<text x='" << kLeft << "' y='22' font-size='15'>" << xml_escape(title) << "</text>\n";
+  for (size_t p = 0; p < panels.size(); ++p) {
+    const auto& panel = panels[p];
+    const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;
+    const auto usable = [&](double x, double y) {
+      return std::isfinite(x) && std::isfinite(y) && (!panel.log_x || x > 0) && (!panel.log_y || y > 0);
+    };
+    double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+    for (const auto& s : panel.series) {
+      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+        if (!usable(s.x[i], s.y[i])) continue;
+        const double xv = panel.log_x ? std::log10(s.x[i]) : s.x[i];
+        const double yv = panel.log_y ? std::log10(s.y[i]) : s.y[i];
+        x0 = std::min(x0, xv), x1 = std::max(x1, xv), y0 = std::min(y0, yv), y1 = std::max(y1, yv);
+      }
+    }
+    if (!(x1 > x0)) x0 = std::isfinite(x0) ? x0 - 1 : 0, x1 = x0 + 2;
+    if (!(y1 > y0)) y0 = std::isfinite(y0) ? y0 - 1 : 0, y1 = y0 + 2;
+    const double pad = 0.05 * (y1 - y0);
+    y0 -= pad, y1 += pad;
+    const auto px = [&](double x) { return kLeft + ((panel.log_x ? std::log10(x) : x) - x0) / (x1 - x0) * plot_w; };
+    const auto py = [&](double y) { return y_top + (y1 - (panel.log_y ? std::log10(y) : y)) / (y1 - y0) * kPanelHeight; };
+    svg << "<rect x='" << kLeft << "' y='" << y_top << "' width='" << plot_w << "' height='" << kPanelHeight
+        << "' fill='none' stroke='#888'/>\n";
+    svg << "<text x='" << kLeft << "' y='" << y_top - 6 << "'>" << xml_escape(panel.title) << "</text>\n";
+    // Ticks: decades on a log axis, five divisions on a linear one.
+    const auto ticks = [](double lo, double hi, bool log) {
+      std::vector<double> t;
+      if (log) {
+        for (double e = std::ceil(lo); e <= hi + 1e-9; e += 1) t.push_back(e);
+        if (t.size() < 2) t = {lo, hi};
+      } else {
+        // A 1-2-5 step giving four to ten divisions.
+        const double raw = (hi - lo) / 5, decade = std::pow(10.0, std::floor(std::log10(raw)));
+        const double step = raw / decade < 1.5 ? decade : raw / decade < 3.5 ? 2 * decade : raw / decade < 7.5 ? 5 * decade : 10 * decade;
+        for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) t.push_back(std::abs(v) < 1e-9 * step ? 0.0 : v);
+      }
+      return t;
+    };
+    for (double tx : ticks(x0, x1, panel.log_x)) {
+      const double x = kLeft + (tx - x0) / (x1 - x0) * plot_w;
+      svg << "<line x1='" << x << "' y1='" << y_top << "' x2='" << x << "' y2='" << y_top + kPanelHeight
+          << "' stroke='#eee'/>\n<text x='" << x << "' y='" << y_top + kPanelHeight + 14 << "' text-anchor='middle'>"
+          << svg_number(panel.log_x ? std::pow(10.0, tx) : tx) << "</text>\n";
+    }
+    for (double ty : ticks(y0, y1, panel.log_y)) {
+      const double y = y_top + (y1 - ty) / (y1 - y0) * kPanelHeight;
+      svg << "<line x1='" << kLeft << "' y1='" << y << "' x2='" << kLeft + plot_w << "' y2='" << y
+          << "' stroke='#eee'/>\n<text x='" << kLeft - 6 << "' y='" << y + 4 << "' text-anchor='end'>"
+          << svg_number(panel.log_y ? std::pow(10.0, ty) : ty) << "</text>\n";
+    }
+    svg << "<text x='" << kLeft + plot_w << "' y='" << y_top + kPanelHeight + 30 << "' text-anchor='end'>"
+        << xml_escape(panel.x_label) << "</text>\n";
+    double legend_x = kLeft + 8, legend_y = y_top + kPanelHeight + 44;
+    for (const auto& s : panel.series) {
+      svg << "<text x='" << legend_x << "' y='" << legend_y << "' fill='" << s.colour << "'>" << xml_escape(s.label) << "</text>\n";
+      legend_x += 7.0 * static_cast<double>(s.label.size()) + 18;
+      if (legend_x > kWidth - 200) legend_x = kLeft + 8, legend_y += 15;
+      if (s.markers) {
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+          if (!usable(s.x[i], s.y[i])) continue;
+          svg << "<circle cx='" << std::fixed << std::setprecision(1) << px(s.x[i]) << "' cy='" << py(s.y[i])
+              << "' r='2.2' fill='" << s.colour << "'/>" << std::defaultfloat << std::setprecision(6);
+        }
+        svg << "\n";
+      } else {
+        svg << "<polyline fill='none' stroke='" << s.colour << "' stroke-width='1.2'"
+            << (s.dashed ? " stroke-dasharray='5,3'" : "") << " points='";
+        for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+          if (!usable(s.x[i], s.y[i])) continue;
+          svg << std::fixed << std::setprecision(1) << px(s.x[i]) << ',' << py(s.y[i]) << ' ';
+        }
+        svg << std::defaultfloat << std::setprecision(6) << "'/>\n";
+      }
+    }
+  }
+  svg << "</svg>\n";
+  write_file(file, svg.str());
+}
+
+PlotSeries histogram_series(const std::vector<double>& values, const std::string& label, const std::string& colour) {
+  PlotSeries s{label, colour, {}, {}};
+  if (values.empty()) return s;
+  const double lo = *std::min_element(values.begin(), values.end());
+  double hi = *std::max_element(values.begin(), values.end());
+  if (!(hi > lo)) hi = lo + 1e-12;
+  const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(values.size()))), 5, 40);
+  std::vector<double> counts(static_cast<size_t>(bins), 0.0);
+  for (double v : values) counts[static_cast<size_t>(std::min(bins - 1, static_cast<int>((v - lo) / (hi - lo) * bins)))] += 1;
+  const double w = (hi - lo) / bins;
+  for (int b = 0; b < bins; ++b) {
+    s.t_s.push_back(lo + b * w);
+    s.value.push_back(counts[static_cast<size_t>(b)]);
+    s.t_s.push_back(lo + (b + 1) * w);
+    s.value.push_back(counts[static_cast<size_t>(b)]);
+  }
+  return s;
+}
+
+std::optional<std::filesystem::path> find_on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return std::nullopt;
+  std::stringstream dirs(path);
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (dir.empty()) continue;
+    const auto candidate = std::filesystem::path(dir) / program;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return std::nullopt;
+}
+
+std::filesystem::path require_rsvg_convert() {
+  const auto tool = find_on_path("rsvg-convert");
+  if (!tool) {
+    throw std::runtime_error("rsvg-convert not found on PATH: it converts the plots to PNG; install the Debian package "
+                             "librsvg2-bin (apt-get install librsvg2-bin)");
+  }
+  return *tool;
+}
+
+void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png) {
+  std::vector<std::string> args = {tool.string(), "--format=png", "--background-color=white", "-o", png.string(), svg.string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+    throw std::runtime_error("cannot start " + tool.string());
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) throw std::runtime_error("waiting for rsvg-convert failed");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !std::filesystem::exists(png)) {
+    throw std::runtime_error("rsvg-convert failed to convert " + svg.string());
+  }
+}
+
+void png_beside(const std::filesystem::path& svg) {
+  if (const auto tool = find_on_path("rsvg-convert")) {
+    auto png = svg;
+    png.replace_extension(".png");
+    svg_to_png(*tool, svg, png);
+  }
+}
+
+}  // namespace hil::harness

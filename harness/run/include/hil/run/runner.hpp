@@ -1,0 +1,66 @@
+// Runs a scenario: starts the three nodes (rig, device, firmware) as processes or in-process threads,
+// steps them in lockstep virtual time, decodes the radio stream and writes the run's folder.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hil/run/scenario.hpp"
+#include "hil/analysis/pose_comparison.hpp"
+#include "hil/transport/link.hpp"
+
+namespace hil::harness {
+
+// A node died, stopped answering or reported an error. Names the node and the virtual time it reached.
+class NodeFailure : public std::runtime_error {
+ public:
+  NodeFailure(const std::string& node, int64_t t_ns, const std::string& what);
+  const std::string& node() const { return node_; }
+  int64_t t_ns() const { return t_ns_; }
+
+ private:
+  std::string node_;
+  int64_t t_ns_;
+};
+
+// Bad command-line input discovered by the runner (exit code 2, nothing written).
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct NodeFaultRequest {
+  std::string node;  // "rig" | "device" | "firmware"
+  hil::v1::NodeFault fault;
+};
+// "firmware:crash@1.5" / "device:hang@0.2" (time in virtual seconds); throws UsageError.
+NodeFaultRequest parse_node_fault(const std::string& text);
+
+struct RunOptions {
+  hil::transport::Kind transport = hil::transport::Kind::ipc;
+  std::filesystem::path out_dir;          // empty: write nothing (benchmarks)
+  bool force = false;                     // replace an existing out_dir
+  std::filesystem::path node_bin_dir;     // where hil-rig, hil-device, hil-firmware are; empty: beside this executable
+  double node_timeout_s = 10.0;           // wall time a node may take to answer one frame
+  std::vector<NodeFaultRequest> faults;
+  std::string scenario_file_label;        // how the scenario file is named in summary.json
+  std::filesystem::path rig_cache_dir;    // servo trajectories reused across runs; empty: computed each run
+};
+
+// Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
+// and mark the run "interrupted" (safe to call from a signal handler).
+void request_stop();
+
+struct RunResult {
+  bool interrupted = false;  // request_stop() ended the run early
+  nlohmann::json summary;   // also written as DIR/summary.json
+  std::string table;        // the result table, also written as DIR/summary.txt
+  DecodedImu decoded;       // the decoded scans in nominal SI units (what `hil calibrate` averages)
+};
+
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+}  // namespace hil::harness

@@ -1,0 +1,69 @@
+// Scenario and device-profile files (YAML). Every error names the file, the line and the field.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hil/radio/downlink.hpp"
+#include "hil/rig/vicon.hpp"
+#include "hil/v1/frames.pb.h"
+
+namespace hil::harness {
+
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(const std::filesystem::path& file, int line, const std::string& field, const std::string& message);
+  const std::string& field() const { return field_; }
+  int line() const { return line_; }
+
+ private:
+  std::string field_;
+  int line_;
+};
+
+// The firmware's side of a scenario: its NVM image, the thermal zeroing and the downlink commands.
+struct FirmwareScenario {
+  enum class Nvm { profile, corrupt, missing, file };
+  Nvm nvm = Nvm::profile;             // profile: calibration and thermal table from the device profile
+  std::filesystem::path nvm_file;     // Nvm::file
+  // Off by default: the profile's table is indexed by the true temperature, so an uncalibrated LM335
+  // (±1 °C in the paper profile) would make it mis-correct by up to 4.5 deg/s; the oven calibration's
+  // table, indexed by the unit's own reading, is the one to run with. false: a table of zero offsets.
+  bool thermal_zeroing = false;
+  double battery_v = 0;               // 0: the board reports no battery measurement
+  std::vector<ScheduledCommand> commands;  // in time order
+};
+
+struct Scenario {
+  std::filesystem::path file;
+  std::string name;
+  double duration_s = 0;
+  uint64_t seed = 0;
+  int64_t quantum_ns = 250'000'000;    // lockstep quantum (docs/protocol.md)
+  double truth_rate_hz = 1000;         // rate of truth.csv
+  hil::v1::RigConfig rig;
+  std::filesystem::path profile_file;
+  hil::v1::DeviceProfile profile;
+  // The PC side's reconstruction (docs/reconstruction.md): a calibration file from `hil calibrate`
+  // (empty: the nominal conversion only) and the interpolation of ω and a′ between samples.
+  std::filesystem::path calibration_file;
+  std::string interpolation = "cubic_spline";
+  std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
+  std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
+  FirmwareScenario firmware;
+};
+
+// Where named profiles live: <directory of the executables>/../share/hil/profiles.
+std::filesystem::path default_profiles_dir();
+
+hil::v1::DeviceProfile load_profile(const std::filesystem::path& file);
+// `profile:` is a name (looked up in profiles_dir) or a path relative to the scenario file.
+// `seed_override` replaces the file's seed before anything is drawn from it (a locomotion subject, VICON).
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
+                       std::optional<uint64_t> seed_override = std::nullopt);
+
+}  // namespace hil::harness

@@ -1,0 +1,804 @@
+#include "hil/run/runner.hpp"
+
+#include <openssl/evp.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "hil/device/device_node.hpp"
+#include "hil/firmware_host/hal_host.hpp"
+#include "hil/analysis/calibration.hpp"
+#include "hil/report/csv.hpp"
+#include "hil/analysis/pose_comparison.hpp"
+#include "hil/radio/downlink.hpp"
+#include "hil/radio/nvm_image.hpp"
+#include "hil/radio/receiver.hpp"
+#include "hil/report/plot.hpp"
+#include "hil/report/sha256.hpp"
+#include "hil/run/rig_outputs.hpp"
+#include "hil/rig/rig_node.hpp"
+#include "hil/transport/node.hpp"
+#include "hil/report/file_io.hpp"
+
+extern char** environ;
+
+namespace hil::harness {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+NodeFailure::NodeFailure(const std::string& node, int64_t t_ns, const std::string& what)
+    : std::runtime_error(what), node_(node), t_ns_(t_ns) {}
+
+NodeFaultRequest parse_node_fault(const std::string& text) {
+  // NODE:KIND@SECONDS
+  const auto colon = text.find(':'), at = text.find('@');
+  if (colon == std::string::npos || at == std::string::npos || at < colon) {
+    throw UsageError("--inject-node-fault: expected NODE:crash@SECONDS or NODE:hang@SECONDS, got '" + text + "'");
+  }
+  NodeFaultRequest request;
+  request.node = text.substr(0, colon);
+  if (request.node != "rig" && request.node != "device" && request.node != "firmware") {
+    throw UsageError("--inject-node-fault: node must be rig, device or firmware, got '" + request.node + "'");
+  }
+  const std::string kind = text.substr(colon + 1, at - colon - 1);
+  if (kind == "crash") {
+    request.fault.set_kind(hil::v1::NodeFault::KIND_CRASH);
+  } else if (kind == "hang") {
+    request.fault.set_kind(hil::v1::NodeFault::KIND_HANG);
+  } else {
+    throw UsageError("--inject-node-fault: fault must be crash or hang, got '" + kind + "'");
+  }
+  try {
+    size_t used = 0;
+    const double seconds = std::stod(text.substr(at + 1), &used);
+    if (used != text.size() - at - 1 || !(seconds >= 0)) throw std::invalid_argument("");
+    request.fault.set_at_t_ns(static_cast<int64_t>(std::llround(seconds * 1e9)));
+  } catch (const std::exception&) {
+    throw UsageError("--inject-node-fault: time must be seconds >= 0, got '" + text.substr(at + 1) + "'");
+  }
+  return request;
+}
+
+namespace {
+volatile std::sig_atomic_t stop_requested = 0;
+}
+
+void request_stop() { stop_requested = 1; }
+
+namespace {
+
+std::string seconds_text(int64_t t_ns) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(6) << static_cast<double>(t_ns) * 1e-9 << " s";
+  return s.str();
+}
+
+std::string describe_exit(int status) {
+  if (WIFSIGNALED(status)) {
+    return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  }
+  return "exited with status " + std::to_string(WEXITSTATUS(status));
+}
+
+std::filesystem::path own_bin_dir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path(".") : exe.parent_path();
+}
+
+// One node of the run, as seen by the harness.
+struct Node {
+  std::string name;
+  hil::v1::NodeKind kind;
+  std::optional<hil::transport::Link> link;
+  pid_t pid = -1;          // process nodes
+  std::thread thread;      // in-process nodes
+  int64_t t_reached_ns = 0;
+  bool exited = false;
+};
+
+class Coordinator {
+ public:
+  Coordinator(const Scenario& scenario, const RunOptions& options)
+      : scenario_(scenario), options_(options), timeout_(std::chrono::milliseconds(
+                                                     static_cast<int64_t>(options.node_timeout_s * 1000))) {
+    if (options_.transport == hil::transport::Kind::ipc) scratch_.emplace();
+    nodes_[0].name = "rig";
+    nodes_[0].kind = hil::v1::NODE_KIND_RIG;
+    nodes_[1].name = "device";
+    nodes_[1].kind = hil::v1::NODE_KIND_DEVICE;
+    nodes_[2].name = "firmware";
+    nodes_[2].kind = hil::v1::NODE_KIND_FIRMWARE;
+  }
+
+  ~Coordinator() { tear_down(); }
+
+  Node& rig() { return nodes_[0]; }
+  Node& device() { return nodes_[1]; }
+  Node& firmware() { return nodes_[2]; }
+
+  void start() {
+    for (auto& node : nodes_) {
+      node.link.emplace(hil::transport::Link::listen(context_, options_.transport, node.name,
+                                                     scratch_ ? &*scratch_ : nullptr));
+    }
+    for (auto& node : nodes_) launch(node);
+    for (auto& node : nodes_) accept(node);
+  }
+
+  void send(Node& node, const hil::v1::Frame& frame) {
+    try {
+      node.link->send(frame);
+    } catch (const hil::transport::TransportError& e) {
+      throw NodeFailure(node.name, node.t_reached_ns, "link to node '" + node.name + "' broke: " + e.what());
+    }
+  }
+
+  // The next frame from `node`; a dead, silent or failing node becomes a NodeFailure within bounded time.
+  hil::v1::Frame await(Node& node, hil::v1::Frame::BodyCase expected, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    for (;;) {
+      std::optional<hil::v1::Frame> frame;
+      try {
+        frame = node.link->receive(50ms);
+      } catch (const hil::transport::TransportError& e) {
+        throw NodeFailure(node.name, node.t_reached_ns, "link to node '" + node.name + "' broke: " + e.what());
+      }
+      if (frame) {
+        if (frame->has_error()) {
+          throw NodeFailure(node.name, frame->error().t_ns(),
+                            "node '" + node.name + "' reported an error at virtual time " +
+                                seconds_text(frame->error().t_ns()) + ": " + frame->error().what());
+        }
+        if (frame->body_case() != expected) {
+          throw NodeFailure(node.name, node.t_reached_ns,
+                            "node '" + node.name + "' sent frame " + std::to_string(frame->body_case()) +
+                                " where " + std::to_string(expected) + " was expected");
+        }
+        return std::move(*frame);
+      }
+      check_alive(node);
+      if (Clock::now() > deadline) {
+        std::ostringstream s;
+        s << "node '" << node.name << "' did not answer within " << options_.node_timeout_s
+          << " s (wall); it had reached virtual time " << seconds_text(node.t_reached_ns);
+        throw NodeFailure(node.name, node.t_reached_ns, s.str());
+      }
+    }
+  }
+
+  hil::v1::Frame await(Node& node, hil::v1::Frame::BodyCase expected) { return await(node, expected, timeout_); }
+
+  void stop_all() {
+    hil::v1::Frame stop;
+    stop.mutable_stop()->set_reason("end of scenario");
+    for (auto& node : nodes_) send(node, stop);
+    for (auto& node : nodes_) await(node, hil::v1::Frame::kStopped);
+    for (auto& node : nodes_) reap(node, 5s);
+  }
+
+  // A fresh endpoint of this run's transport (for the rig -> device input link).
+  std::string fresh_endpoint(const std::string& name) const {
+    return hil::transport::fresh_endpoint(options_.transport, name, scratch_ ? &*scratch_ : nullptr);
+  }
+
+  nlohmann::json link_report() const {
+    nlohmann::json report;
+    for (const auto& node : nodes_) {
+      if (!node.link) continue;
+      report[node.name] = {{"frames_sent", node.link->frames_sent()},
+                           {"frames_received", node.link->frames_received()},
+                           {"bytes_sent", node.link->bytes_sent()},
+                           {"bytes_received", node.link->bytes_received()},
+                           {"endpoint_kind", std::string(hil::transport::to_string(options_.transport))}};
+    }
+    return report;
+  }
+
+ private:
+  void launch(Node& node) {
+    const std::string endpoint = node.link->endpoint();
+    if (options_.transport == hil::transport::Kind::inproc) {
+      auto& context = context_;
+      if (node.kind == hil::v1::NODE_KIND_RIG) {
+        node.thread = std::thread([&context, endpoint, name = node.name] {
+          auto link = hil::transport::Link::connect(context, endpoint);
+          hil::rig::RigNode rig(&context);
+          hil::transport::serve(link, {hil::v1::NODE_KIND_RIG, name}, rig);
+        });
+      } else if (node.kind == hil::v1::NODE_KIND_DEVICE) {
+        node.thread = std::thread([&context, endpoint, name = node.name] {
+          auto link = hil::transport::Link::connect(context, endpoint);
+          hil::device::DeviceNode device(&context);
+          hil::transport::serve(link, {hil::v1::NODE_KIND_DEVICE, name}, device);
+        });
+      } else {
+        node.thread = std::thread([&context, endpoint, name = node.name] {
+          hil::firmware_host::attach(hil::transport::Link::connect(context, endpoint), name);
+          hil::firmware_host::run_firmware();
+        });
+      }
+      return;
+    }
+    const std::filesystem::path bin = options_.node_bin_dir.empty() ? own_bin_dir() : options_.node_bin_dir;
+    const std::string exe = (bin / ("hil-" + node.name)).string();
+    if (::access(exe.c_str(), X_OK) != 0) {
+      throw NodeFailure(node.name, 0, "cannot start node '" + node.name + "': " + exe + " is not an executable");
+    }
+    const std::string parent = std::to_string(::getpid());
+    std::vector<std::string> args = {exe, "--connect", endpoint, "--name", node.name, "--parent-pid", parent};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = ::posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ);
+    if (rc != 0) throw NodeFailure(node.name, 0, "cannot start " + exe + ": " + std::strerror(rc));
+    node.pid = pid;
+  }
+
+  void accept(Node& node) {
+    // Start-up takes longer than a step: a process has to load.
+    const hil::v1::Frame hello = await(node, hil::v1::Frame::kHello, std::max(timeout_, std::chrono::milliseconds(20000)));
+    hil::v1::Frame ack;
+    auto* a = ack.mutable_hello_ack();
+    a->set_protocol_version(hil::v1::PROTOCOL_VERSION_CURRENT);
+    std::string refusal;
+    if (hello.hello().protocol_version() != hil::v1::PROTOCOL_VERSION_CURRENT) {
+      refusal = "protocol version " + std::to_string(hello.hello().protocol_version()) + ", harness speaks " +
+                std::to_string(hil::v1::PROTOCOL_VERSION_CURRENT);
+    } else if (hello.hello().kind() != node.kind) {
+      refusal = "node kind " + std::to_string(hello.hello().kind()) + " on the link for '" + node.name + "'";
+    }
+    a->set_accepted(refusal.empty());
+    a->set_reason(refusal);
+    send(node, ack);
+    if (!refusal.empty()) throw NodeFailure(node.name, 0, "node '" + node.name + "' refused: " + refusal);
+  }
+
+  void check_alive(Node& node) {
+    if (node.pid <= 0 || node.exited) return;
+    int status = 0;
+    if (::waitpid(node.pid, &status, WNOHANG) == node.pid) {
+      node.exited = true;
+      throw NodeFailure(node.name, node.t_reached_ns,
+                        "node '" + node.name + "' (pid " + std::to_string(node.pid) + ") " + describe_exit(status) +
+                            " at virtual time " + seconds_text(node.t_reached_ns));
+    }
+  }
+
+  void reap(Node& node, std::chrono::milliseconds grace) {
+    if (node.pid > 0 && !node.exited) {
+      const auto deadline = Clock::now() + grace;
+      int status = 0;
+      while (::waitpid(node.pid, &status, WNOHANG) == 0) {
+        if (Clock::now() > deadline) {
+          ::kill(node.pid, SIGKILL);
+          ::waitpid(node.pid, &status, 0);
+          break;
+        }
+        std::this_thread::sleep_for(2ms);
+      }
+      node.exited = true;
+    }
+  }
+
+  void tear_down() {
+    for (auto& node : nodes_) {
+      if (node.pid > 0 && !node.exited) {
+        ::kill(node.pid, SIGKILL);
+        int status = 0;
+        ::waitpid(node.pid, &status, 0);
+        node.exited = true;
+      }
+    }
+    bool threads = false;
+    for (auto& node : nodes_) threads = threads || node.thread.joinable();
+    if (threads) {
+      // In-process nodes leave their blocking receives when the context shuts down. A node that already
+      // finished has closed its socket; the others close theirs on the way out.
+      for (auto& node : nodes_) node.link.reset();
+      context_.shutdown();
+      for (auto& node : nodes_) {
+        if (node.thread.joinable()) node.thread.join();
+      }
+    }
+  }
+
+  const Scenario& scenario_;
+  const RunOptions& options_;
+  std::chrono::milliseconds timeout_;
+  hil::transport::Context context_;          // destroyed last: every link of it is gone by then
+  std::optional<hil::transport::ScratchDir> scratch_;
+  std::array<Node, 3> nodes_;
+};
+
+// The run's folder is written under a temporary name and renamed when complete, so that no reader ever
+// sees a half-written folder under the final name.
+class RunFolder {
+ public:
+  explicit RunFolder(const RunOptions& options) : final_(options.out_dir) {
+    if (final_.empty()) return;
+    if (std::filesystem::exists(final_) && !options.force) {
+      throw UsageError("output folder " + final_.string() + " exists: choose another --out or pass --force");
+    }
+    const auto parent = final_.has_parent_path() ? final_.parent_path() : std::filesystem::path(".");
+    std::filesystem::create_directories(parent);
+    partial_ = parent / ("." + final_.filename().string() + ".partial-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(partial_);
+    std::filesystem::create_directories(partial_);
+    force_ = options.force;
+  }
+  ~RunFolder() {
+    if (!partial_.empty()) {
+      std::error_code ignored;
+      std::filesystem::remove_all(partial_, ignored);
+    }
+  }
+  bool enabled() const { return !partial_.empty(); }
+  std::filesystem::path file(const std::string& name) const { return partial_ / name; }
+  void commit() {
+    if (partial_.empty()) return;
+    if (force_) std::filesystem::remove_all(final_);
+    std::filesystem::rename(partial_, final_);
+    partial_.clear();
+  }
+
+ private:
+  std::filesystem::path final_, partial_;
+  bool force_ = false;
+};
+
+// Truth rows of truth.csv, decimated from the rig's analog grid.
+class TruthRecorder {
+ public:
+  explicit TruthRecorder(const RunFolder& folder) {
+    if (!folder.enabled()) return;
+    csv_ = CsvWriter(folder.file("truth.csv"),
+                     {"t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz", "roll_deg", "pitch_deg", "yaw_deg",
+                      "omega_x_rad_s", "omega_y_rad_s", "omega_z_rad_s", "alpha_x_rad_s2", "alpha_y_rad_s2",
+                      "alpha_z_rad_s2", "f_x_m_s2", "f_y_m_s2", "f_z_m_s2", "temperature_c"});
+  }
+  // One row per sample of the batch's pose grid (the scenario's truth rate).
+  void record(const hil::v1::RigStateBatch& batch, Receiver& receiver) {
+    for (uint32_t j = 0; j < batch.pose_sample_count(); ++j) {
+      const int64_t t_ns = batch.pose_t_first_ns() + static_cast<int64_t>(j) * batch.pose_sample_period_ns();
+      const auto i = static_cast<uint32_t>((t_ns - batch.t_first_ns()) / batch.sample_period_ns());
+      receiver.add_truth(batch, i);
+      if (!csv_.is_open()) continue;
+      const int k = static_cast<int>(i), p = static_cast<int>(j);
+      csv_.add(static_cast<double>(t_ns) * 1e-9);
+      for (int a = 0; a < 3; ++a) csv_.add(batch.position_m(3 * p + a));
+      const double w = batch.orientation_wxyz(4 * p), x = batch.orientation_wxyz(4 * p + 1),
+                   y = batch.orientation_wxyz(4 * p + 2), z = batch.orientation_wxyz(4 * p + 3);
+      csv_.add(w).add(x).add(y).add(z);
+      // Z-Y-X yaw-pitch-roll of the quaternion (docs/motion-rig.md).
+      constexpr double kDeg = 180.0 / 3.14159265358979323846;
+      csv_.add(std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)) * kDeg);
+      csv_.add(std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0)) * kDeg);
+      csv_.add(std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)) * kDeg);
+      for (int a = 0; a < 3; ++a) csv_.add(batch.angular_velocity_rad_s(3 * k + a));
+      for (int a = 0; a < 3; ++a) csv_.add(batch.angular_acceleration_rad_s2(3 * k + a));
+      for (int a = 0; a < 3; ++a) csv_.add(batch.specific_force_m_s2(3 * k + a));
+      csv_.add(batch.temperature_c(k));
+      csv_.end_row();
+    }
+    record_poses(batch);
+  }
+  void close() { csv_.close(); }
+  const std::vector<TruthPose>& poses() const { return poses_; }
+
+ private:
+  void record_poses(const hil::v1::RigStateBatch& batch) {
+    for (uint32_t j = 0; j < batch.pose_sample_count(); ++j) {
+      const int p = static_cast<int>(j);
+      TruthPose pose;
+      pose.t_s = static_cast<double>(batch.pose_t_first_ns() + static_cast<int64_t>(j) * batch.pose_sample_period_ns()) * 1e-9;
+      pose.orientation = Eigen::Quaterniond(batch.orientation_wxyz(4 * p), batch.orientation_wxyz(4 * p + 1),
+                                            batch.orientation_wxyz(4 * p + 2), batch.orientation_wxyz(4 * p + 3));
+      pose.position_m = Eigen::Vector3d(batch.position_m(3 * p), batch.position_m(3 * p + 1), batch.position_m(3 * p + 2));
+      poses_.push_back(pose);
+    }
+  }
+  CsvWriter csv_;
+  std::vector<TruthPose> poses_;
+};
+
+// The reconstruction from the decoded stream against the truth (summary "pose", pose.csv, pose.svg/png).
+// A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
+using hil::reconstruction::Interpolation;
+
+void report_pose(const Scenario& scenario, const Receiver& receiver, const DecodedImu& imu, const TruthRecorder& truth,
+                 const std::vector<TruthPose>& vicon, const RunFolder& folder, nlohmann::json& summary) {
+  // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
+  // with its stereophotogrammetry (II.D); otherwise the rig's truth.
+  const std::vector<TruthPose>& reference = vicon.empty() ? truth.poses() : vicon;
+  if (imu.t_s.size() < 2 || reference.empty()) {
+    summary["pose"] = {{"error", "too few decoded scans to reconstruct"}};
+    return;
+  }
+  PoseComparisonOptions options;
+  options.lag_s = receiver.filter_lag_s();
+  options.gravity_m_s2 = scenario.rig.gravity_m_s2();
+  options.reconstruction.interpolation = scenario.interpolation == "linear"            ? Interpolation::linear
+                                         : scenario.interpolation == "zero_order_hold" ? Interpolation::zero_order_hold
+                                                                                        : Interpolation::cubic_spline;
+  try {
+    if (!scenario.calibration_file.empty()) {
+      const LoadedCalibration calibration = load_calibration_file(scenario.calibration_file);
+      options.accelerometer = calibration.accelerometer;
+      options.gyroscope = calibration.gyroscope;
+      options.calibration_source = scenario.calibration_file.filename().string();
+    }
+    const PoseComparison comparison = compare_pose(imu, reference, options);
+    summary["pose"] = comparison.summary;
+    summary["pose"]["reference"] = vicon.empty() ? "truth" : "vicon";
+    if (!folder.enabled()) return;
+    write_pose_csv(folder.file("pose.csv"), comparison);
+    const auto svg = folder.file("pose.svg");
+    write_pose_plot(svg, scenario.name + ", seed " + std::to_string(scenario.seed) +
+                             ": reconstructed pose against the truth", comparison);
+    if (const auto tool = find_on_path("rsvg-convert")) {
+      svg_to_png(*tool, svg, folder.file("pose.png"));
+    } else {
+      summary["pose"]["png"] = "not written: rsvg-convert (Debian package librsvg2-bin) not found";
+    }
+  } catch (const std::exception& e) {
+    summary["pose"] = {{"error", e.what()}};
+  }
+}
+
+// ---- The firmware's side of a run: its NVM image and the downlink (docs/firmware.md). ----
+
+// The file the firmware's host HAL maps its NVM to: nvm.bin in the run's folder (or a scratch file when
+// the run writes no folder), prepared from the scenario's `firmware.nvm`. "missing" leaves no file: the
+// NVM then reads erased.
+class NvmFile {
+ public:
+  NvmFile(const Scenario& scenario, const RunFolder& folder, nlohmann::json& summary) {
+    if (folder.enabled()) {
+      path_ = folder.file("nvm.bin");
+    } else {
+      path_ = std::filesystem::temp_directory_path() / ("hil-nvm-" + std::to_string(::getpid()) + "-" +
+                                                        std::to_string(reinterpret_cast<std::uintptr_t>(this)) + ".bin");
+      scratch_ = true;
+    }
+    const auto& fw = scenario.firmware;
+    std::vector<std::uint8_t> image;
+    std::string source;
+    switch (fw.nvm) {
+      case FirmwareScenario::Nvm::profile:
+      case FirmwareScenario::Nvm::corrupt:
+        image = serialise_nvm(nvm_contents_from_profile(scenario.profile, !fw.thermal_zeroing));
+        source = fw.thermal_zeroing ? "profile" : "profile, thermal offsets zero";
+        if (fw.nvm == FirmwareScenario::Nvm::corrupt) {
+          image[200] ^= 0x10;  // one bit of the thermal table: the CRC-32 no longer matches
+          source = "corrupt (" + source + " with bit 4 of byte 200 flipped)";
+        }
+        break;
+      case FirmwareScenario::Nvm::missing:
+        source = "missing (erased flash)";
+        break;
+      case FirmwareScenario::Nvm::file: {
+        std::ifstream in(fw.nvm_file, std::ios::binary);
+        image.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        source = fw.nvm_file.string();
+        break;
+      }
+    }
+    std::filesystem::remove(path_);
+    if (!image.empty()) write_file(path_, std::string(image.begin(), image.end()));
+    summary["nvm"] = {{"source", source}, {"thermal_zeroing", fw.thermal_zeroing}, {"image_bytes", image.size()}};
+  }
+  ~NvmFile() {
+    if (scratch_) {
+      std::error_code ignored;
+      std::filesystem::remove(path_, ignored);
+    }
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  bool scratch_ = false;
+};
+
+void configure_firmware_extras(hil::v1::FirmwareConfig& config, const Scenario& scenario, const NvmFile& nvm) {
+  config.set_nvm_file(std::filesystem::absolute(nvm.path()).string());
+  config.set_battery_mv(static_cast<uint32_t>(std::llround(scenario.firmware.battery_v * 1000.0)));
+}
+
+void forward_acks(Receiver& receiver, Downlink& downlink) {
+  for (const auto& [ack, t_us] : receiver.take_acks()) downlink.on_ack(ack, t_us);
+}
+
+nlohmann::json reset_json(const hil::v1::FirmwareReset& reset) {
+  return {{"t_s", static_cast<double>(reset.t_ns()) * 1e-9},
+          {"cause", reset.cause() == hil::v1::FirmwareReset::CAUSE_WATCHDOG ? "watchdog" : "software"}};
+}
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
+  RunFolder folder(options);
+  const auto wall_start = Clock::now();
+  const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
+  const int64_t quantum_ns = scenario.quantum_ns;
+
+  Receiver receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path());
+  TruthRecorder truth(folder);
+  RigOutputs rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path());
+  std::ofstream radio_bin;
+  if (folder.enabled()) radio_bin.open(folder.file("radio.bin"), std::ios::binary);
+  Sha256 radio_sha;
+  RadioDecoder uart_decoder;  // what the firmware sent, to count packets at the source
+  uint64_t uart_bytes = 0, uart_rejected = 0, uart_rx_overruns = 0, uart_lost_at_reset = 0;
+  nlohmann::json firmware_resets = nlohmann::json::array();
+  Downlink downlink(scenario.firmware.commands, scenario.profile);
+  auto record_firmware = [&](const hil::v1::FirmwareOutput& out) {
+    for (const auto& reset : out.resets()) firmware_resets.push_back(reset_json(reset));
+    uart_rx_overruns += out.uart_rx_overrun_bytes();
+    uart_lost_at_reset += out.uart_bytes_lost_at_reset();
+    for (const auto& chunk : out.uart()) {
+      if (radio_bin.is_open()) radio_bin.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+      radio_sha.update(chunk.data());
+      uart_decoder.feed(std::span(reinterpret_cast<const uint8_t*>(chunk.data().data()), chunk.data().size()));
+      uart_bytes += chunk.data().size();
+    }
+    uart_rejected += out.uart_bytes_rejected();
+  };
+
+  nlohmann::json summary;
+  const NvmFile nvm_file(scenario, folder, summary);
+  summary["scenario"] = scenario.name;
+  summary["scenario_file"] = options.scenario_file_label.empty() ? scenario.file.string() : options.scenario_file_label;
+  summary["seed"] = scenario.seed;
+  summary["device_profile"] = scenario.profile.name();
+  summary["transport"] = std::string(hil::transport::to_string(options.transport));
+  summary["quantum_ns"] = quantum_ns;
+  summary["random"] = {
+      {"generator", "xoshiro256** seeded through splitmix64 from (seed, stream); normals by a 256-layer ziggurat"},
+      {"seed", scenario.seed},
+      {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m; sensor errors: 0x53454E5300000000 + m; "
+                  "chain tolerances: 0x454C454300000000 + m; ADC errors: 0x4144434500000000; aperture jitter: "
+                  "0x4A49545400000000"}};
+
+  hil::v1::DeviceOutput last_device;
+  int64_t t_ns = 0;
+  std::optional<NodeFailure> failure;
+  {
+    Coordinator run(scenario, options);
+    try {
+      run.start();
+      // Configure the three nodes; the firmware answers with what it did while booting.
+      std::map<std::string, std::vector<hil::v1::NodeFault>> faults;
+      for (const auto& f : options.faults) faults[f.node].push_back(f.fault);
+      auto configure = [&](Node& node, hil::v1::Frame frame) {
+        for (const auto& f : faults[node.name]) *frame.mutable_configure()->add_faults() = f;
+        run.send(node, frame);
+      };
+      // The device first: it binds the endpoint on which the rig then sends it the sensor inputs.
+      {
+        hil::v1::Frame f;
+        auto* device = f.mutable_configure()->mutable_device();
+        *device->mutable_profile() = scenario.profile;
+        device->set_seed(scenario.seed);
+        device->set_input_bind_endpoint(run.fresh_endpoint("device-input"));
+        configure(run.device(), f);
+      }
+      const hil::v1::Frame device_ready = run.await(run.device(), hil::v1::Frame::kReady);
+      // The error values this trial drew, so that it can be replayed and analysed.
+      nlohmann::json drawn = nlohmann::json::array();
+      for (const auto& e : device_ready.ready().sensor_errors()) {
+        drawn.push_back({{"name", e.name()},
+                         {"offset_unit", e.offset_unit()},
+                         {"sensitivity_error", e.sensitivity_error()},
+                         {"misalignment_rad", e.misalignment_rad()},
+                         {"sensitive_axis", std::vector<double>(e.sensitive_axis().begin(), e.sensitive_axis().end())},
+                         {"thermal_offset_unit_per_c", e.thermal_offset_unit_per_c()},
+                         {"cross_axis", std::vector<double>(e.cross_axis().begin(), e.cross_axis().end())},
+                         {"position_m", std::vector<double>(e.position_m().begin(), e.position_m().end())},
+                         {"rng_stream", e.rng_stream()}});
+      }
+      summary["sensor_errors"] = drawn;
+      nlohmann::json chains = nlohmann::json::array();
+      for (const auto& e : device_ready.ready().chain_errors()) {
+        chains.push_back({{"name", e.name()},
+                          {"amplifier_offset_v", e.amplifier_offset_v()},
+                          {"amplifier_gain_error", e.amplifier_gain_error()},
+                          {"filter_cutoff_hz", e.filter_cutoff_hz()},
+                          {"filter_q", e.filter_q()},
+                          {"rng_stream", e.rng_stream()}});
+      }
+      summary["chain_errors"] = chains;
+      const auto& adc = device_ready.ready().adc_errors();
+      summary["adc_errors"] = {{"offset_lsb", adc.offset_lsb()},
+                               {"gain_error", adc.gain_error()},
+                               {"reference_error", adc.reference_error()},
+                               {"inl_bow_lsb", adc.inl_bow_lsb()},
+                               {"max_abs_inl_lsb", adc.max_abs_inl_lsb()},
+                               {"max_abs_dnl_lsb", adc.max_abs_dnl_lsb()},
+                               {"rng_stream", adc.rng_stream()}};
+      {
+        hil::v1::Frame f;
+        *f.mutable_configure()->mutable_rig() = scenario.rig;
+        f.mutable_configure()->mutable_rig()->set_device_input_endpoint(device_ready.ready().input_endpoint());
+        f.mutable_configure()->mutable_rig()->set_duration_ns(end_ns);
+        f.mutable_configure()->mutable_rig()->set_trajectory_cache_dir(options.rig_cache_dir.string());
+        configure(run.rig(), f);
+      }
+      {
+        hil::v1::Frame f;
+        auto* firmware = f.mutable_configure()->mutable_firmware();
+        firmware->set_uart_baud(scenario.profile.uart_baud());
+        firmware->set_adc_channels(7);
+        configure_firmware_extras(*firmware, scenario, nvm_file);
+        configure(run.firmware(), f);
+      }
+      run.await(run.rig(), hil::v1::Frame::kReady);
+      hil::v1::Frame firmware_ready = run.await(run.firmware(), hil::v1::Frame::kReady);
+      hil::v1::FirmwareOutput firmware_out = std::move(*firmware_ready.mutable_ready()->mutable_boot());
+      record_firmware(firmware_out);
+
+      auto rig_step = [&](int64_t begin, int64_t end) {
+        hil::v1::Frame f;
+        f.mutable_rig_step()->set_t_begin_ns(begin);
+        f.mutable_rig_step()->set_t_end_ns(end);
+        run.send(run.rig(), f);
+      };
+      // The rig needs nothing from the others: its next quantum is computed while the device and the
+      // firmware work on this one.
+      bool rig_pending = false;  // a RigStep whose answer has not been read yet
+      if (t_ns < end_ns) {
+        rig_step(0, std::min(quantum_ns, end_ns));
+        rig_pending = true;
+      }
+      while (t_ns < end_ns && !stop_requested) {
+        const int64_t t_next = std::min(t_ns + quantum_ns, end_ns);
+        hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
+        rig_pending = false;
+        run.rig().t_reached_ns = t_next;
+        if (t_next < end_ns) {
+          rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
+          rig_pending = true;
+        }
+        // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
+        truth.record(rig_frame.rig_state(), receiver);
+        rig_outputs.record(rig_frame.rig_state());
+
+        hil::v1::Frame device_frame;
+        auto* step = device_frame.mutable_device_step();
+        step->set_t_begin_ns(t_ns);
+        step->set_t_end_ns(t_next);
+        step->mutable_firmware()->Swap(&firmware_out);
+        downlink.fill(t_ns, t_next, *step->mutable_downlink());
+        run.send(run.device(), device_frame);
+        hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
+        run.device().t_reached_ns = t_next;
+        auto* device_out = device_reply.mutable_device_output();
+        for (const auto& chunk : device_out->radio()) receiver.on_radio(chunk);
+        forward_acks(receiver, downlink);
+
+        hil::v1::Frame firmware_frame;
+        auto* fstep = firmware_frame.mutable_firmware_step();
+        fstep->set_t_begin_ns(t_ns);
+        fstep->set_t_end_ns(t_next);
+        fstep->mutable_scans()->Swap(device_out->mutable_scans());
+        fstep->mutable_uart_rx()->Swap(device_out->mutable_uart_rx());
+        last_device.Swap(device_out);
+        run.send(run.firmware(), firmware_frame);
+        hil::v1::Frame firmware_reply = run.await(run.firmware(), hil::v1::Frame::kFirmwareOutput);
+        run.firmware().t_reached_ns = t_next;
+        firmware_out.Swap(firmware_reply.mutable_firmware_output());
+        record_firmware(firmware_out);
+        t_ns = t_next;
+      }
+      if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
+      // The firmware's last bytes still have to cross the modem and the air.
+      hil::v1::Frame drain;
+      drain.mutable_drain()->set_t_ns(t_ns);
+      drain.mutable_drain()->mutable_firmware()->Swap(&firmware_out);
+      run.send(run.device(), drain);
+      hil::v1::Frame drained = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
+      for (const auto& chunk : drained.device_output().radio()) receiver.on_radio(chunk);
+      forward_acks(receiver, downlink);
+      last_device.mutable_counters()->CopyFrom(drained.device_output().counters());
+      run.stop_all();
+    } catch (const NodeFailure& e) {
+      failure.emplace(e);
+    }
+    summary["links"] = run.link_report();
+  }
+
+  receiver.finish();
+  forward_acks(receiver, downlink);
+  uart_decoder.finish();
+  truth.close();
+  rig_outputs.close();
+  if (radio_bin.is_open()) radio_bin.close();
+
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  const bool interrupted = stop_requested != 0 && !failure;
+  summary["status"] = failure ? "failed" : interrupted ? "interrupted" : "ok";
+  if (failure) {
+    summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
+                        {"what", failure->what()}};
+  }
+  summary["device_time_s"] = static_cast<double>(t_ns) * 1e-9;
+  summary["wall_time_s"] = wall_s;
+  summary["realtime_factor"] = wall_s > 0 ? static_cast<double>(t_ns) * 1e-9 / wall_s : 0.0;
+
+  const RadioCounters& sent = uart_decoder.counters();
+  const RadioCounters& got = receiver.counters();
+  const uint64_t packets_sent = sent.packets_ok;
+  // Sequence numbers missing at the source are packets the firmware dropped (its TX queue was full);
+  // the ones missing only at the receiver were lost on the link (modem overflow, CRC rejects).
+  const uint64_t dropped_in_firmware = sent.sequence_gaps;
+  const uint64_t lost_on_link = got.sequence_gaps >= sent.sequence_gaps ? got.sequence_gaps - sent.sequence_gaps : 0;
+  summary["radio"] = {
+      {"packets_sent", packets_sent},
+      {"packets_received", got.packets_ok},
+      {"packets_lost", lost_on_link},
+      {"packets_dropped_in_firmware", dropped_in_firmware},
+      {"crc_rejected", got.crc_rejected},
+      {"header_rejected", got.header_rejected},
+      {"sequence_gaps", got.sequence_gaps},
+      {"duplicates", got.duplicates},
+      {"bytes_sent", uart_bytes},
+      {"bytes_received", got.bytes_in},
+      {"bytes_skipped", got.bytes_skipped},
+      {"uart_bytes_rejected", uart_rejected},
+      {"radio_bin_sha256", radio_sha.hex()},
+      // sent = delivered + counted lost, at this hop.
+      {"accounted", packets_sent == got.packets_ok + lost_on_link}};
+  const auto& c = last_device.counters();
+  summary["device"] = {{"adc_scans", c.adc_scans()},
+                       {"adc_overruns", c.adc_overruns()},
+                       {"adc_clock_cycles", c.adc_clock_cycles()},
+                       {"analog_steps", c.analog_steps()},
+                       {"saturated_samples", c.saturated_samples()},
+                       {"unit_temperature_c", c.unit_temperature_c()},
+                       {"saturated_by_channel", std::vector<uint64_t>(c.saturated_by_channel().begin(), c.saturated_by_channel().end())},
+                       {"dac_writes", c.dac_writes()},
+                       {"modem_uart_bytes_in", c.uart_bytes_in()},
+                       {"modem_radio_bytes_out", c.radio_bytes_out()},
+                       {"modem_overflow_bytes", c.modem_overflow_bytes()},
+                       {"modem_bytes_queued", c.modem_bytes_queued()},
+                       {"downlink_bytes_in", c.downlink_bytes_in()},
+                       {"downlink_bytes_out", c.downlink_bytes_out()}};
+  receiver.report(summary);
+  RunResult result;
+  result.decoded = receiver.decoded_imu();
+  report_pose(scenario, receiver, result.decoded, truth, rig_outputs.vicon_poses(), folder, summary);
+  rig_outputs.report(summary);
+  downlink.report(summary);
+  summary["firmware_resets"] = firmware_resets;
+  summary["radio"]["uart_rx_overrun_bytes"] = uart_rx_overruns;
+  summary["radio"]["uart_bytes_lost_at_reset"] = uart_lost_at_reset;
+
+  result.interrupted = interrupted;
+  result.summary = summary;
+  result.table = format_table(summary);
+  if (folder.enabled()) {
+    write_file(folder.file("summary.json"), summary.dump(2) + "\n");
+    write_file(folder.file("summary.txt"), result.table);
+    receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
+                                                        ": decoded channels against the truth");
+    folder.commit();
+  }
+  if (failure) throw *failure;
+  return result;
+}
+
+}  // namespace hil::harness

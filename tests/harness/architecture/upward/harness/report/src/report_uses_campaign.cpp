@@ -1,0 +1,2 @@
+// The report library is the harness's floor.
+#include "hil/campaign/campaign.hpp"

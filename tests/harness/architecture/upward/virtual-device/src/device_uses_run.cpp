@@ -1,0 +1,2 @@
+// The device must not know the harness.
+#include "hil/run/runner.hpp"
