@@ -349,32 +349,82 @@ std::vector<double> overlapping_allan_deviation(const std::vector<double>& sampl
   return out;
 }
 
-json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptions& options) {
-  const std::vector<Channel> all = make_channels(profile);
+namespace {
+
+// ---------------------------------------------------------------------------------------------------------
+// The study: what its sections share, then one function per section (docs/characterization.md).
+
+struct BodePoint {
+  double f_hz, drive, amplitude, gain_phys, gain_elec, expected_mag, phase_deg, expected_phase_deg;
+  size_t samples;
+};
+struct StaticPoint {
+  double input, mean_code, expected_code, decoded_mean, decoded_std;
+};
+struct AllanRow {
+  double tau, adev, white, expected, quant_adev, quant_line;
+};
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The chains, the bench, the model's constants, what each section measured and the checks so far.
+struct Study {
+  Study(const hil::v1::DeviceProfile& p, const CharacterizeOptions& o)
+      : profile(p), options(o), all(make_channels(p)), fc(p.filter_cutoff_hz()), q(p.filter_q()),
+        gain(p.amplifier_gain()), enbw_hz(kPi * q * fc / 2), bench(p, all, o.seed) {}
+  Study(const Study&) = delete;
+  Study& operator=(const Study&) = delete;
+
+  const hil::v1::DeviceProfile& profile;
+  const CharacterizeOptions& options;
+  const std::vector<Channel> all;  // before `bench`, which keeps a reference to it
   std::vector<size_t> selected;
-  if (options.channels.empty()) {
+  const double fc, q, gain;
+  const double enbw_hz;  // docs/analog-chain.md
+  Bench bench;
+  std::vector<double> frequencies;
+  json checks = json::array();
+
+  std::vector<std::vector<BodePoint>> bode;
+  std::vector<std::vector<StaticPoint>> stairs;
+  std::vector<std::vector<double>> static_deviation_pct;
+  std::vector<int64_t> m_list;
+  std::vector<std::vector<AllanRow>> allan_rows;
+  std::vector<double> paper_resolution;  // per channel, SI input unit; NaN: the paper states none
+};
+
+// The channels named in `names` (all when empty), each once; throws std::invalid_argument for an unknown name.
+std::vector<size_t> select_channels(const std::vector<Channel>& all, const std::vector<std::string>& names) {
+  std::vector<size_t> selected;
+  if (names.empty()) {
     for (size_t i = 0; i < all.size(); ++i) selected.push_back(i);
-  } else {
-    for (const auto& name : options.channels) {
-      const auto it = std::find_if(all.begin(), all.end(), [&](const Channel& c) { return c.name == name; });
-      if (it == all.end()) {
-        std::string known;
-        for (const auto& c : all) known += (known.empty() ? "" : ", ") + c.name;
-        throw std::invalid_argument("--channels: no channel '" + name + "' (the profile has " + known + ")");
-      }
-      const auto index = static_cast<size_t>(it - all.begin());
-      if (std::find(selected.begin(), selected.end(), index) == selected.end()) selected.push_back(index);
-    }
+    return selected;
   }
+  for (const auto& name : names) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const Channel& c) { return c.name == name; });
+    if (it == all.end()) {
+      std::string known;
+      for (const auto& c : all) known += (known.empty() ? "" : ", ") + c.name;
+      throw std::invalid_argument("--channels: no channel '" + name + "' (the profile has " + known + ")");
+    }
+    const auto index = static_cast<size_t>(it - all.begin());
+    if (std::find(selected.begin(), selected.end(), index) == selected.end()) selected.push_back(index);
+  }
+  return selected;
+}
+
+// Throws std::invalid_argument naming the first option out of its range.
+void check_options(const CharacterizeOptions& options) {
   if (!(options.allan_duration_s >= 10)) throw std::invalid_argument("allan duration: must be >= 10 s");
   if (options.static_points < 3) throw std::invalid_argument("static points: must be >= 3");
   if (!(options.sweep_amplitude_fraction > 0 && options.sweep_amplitude_fraction <= 1)) {
     throw std::invalid_argument("sweep amplitude fraction: must be in (0, 1]");
   }
   if (options.sweep_scan_period_ns <= 0 || options.static_scan_period_ns <= 0) throw std::invalid_argument("scan period: must be > 0");
+}
 
-  const double fc = profile.filter_cutoff_hz(), q = profile.filter_q(), gain = profile.amplifier_gain();
-  const double enbw_hz = kPi * q * fc / 2;  // docs/analog-chain.md
+// The sweep's frequencies, sorted and unique: the options' own or the default log grid plus points around fc.
+std::vector<double> sweep_frequencies(const CharacterizeOptions& options, double fc) {
   std::vector<double> frequencies = options.sweep_frequencies_hz;
   if (frequencies.empty()) {
     constexpr int kLogPoints = 24;
@@ -389,348 +439,397 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
   }
   std::sort(frequencies.begin(), frequencies.end());
   frequencies.erase(std::unique(frequencies.begin(), frequencies.end()), frequencies.end());
+  return frequencies;
+}
 
-  std::optional<std::filesystem::path> rsvg;
-  if (!options.out_dir.empty()) rsvg = require_rsvg_convert();  // fail before minutes of work, not after
+json model_json(const Study& s) {
+  return {{"amplifier_gain", s.gain},
+          {"amplifier_gain_db", 20 * std::log10(s.gain)},
+          {"filter_cutoff_hz", s.fc},
+          {"filter_q", s.q},
+          {"enbw_hz", s.enbw_hz},
+          {"analog_step_ns", s.profile.analog_step_ns()},
+          {"adc_bits", s.profile.adc_bits()},
+          {"adc_reference_v", s.profile.adc_reference_v()}};
+}
 
-  Bench bench(profile, all, options.seed);
-  json result;
-  result["profile"] = profile.name();
-  result["seed"] = options.seed;
-  json channel_names = json::array();
-  for (size_t i : selected) channel_names.push_back(all[i].name);
-  result["channels"] = channel_names;
-  result["model"] = {{"amplifier_gain", gain},
-                     {"amplifier_gain_db", 20 * std::log10(gain)},
-                     {"filter_cutoff_hz", fc},
-                     {"filter_q", q},
-                     {"enbw_hz", enbw_hz},
-                     {"analog_step_ns", profile.analog_step_ns()},
-                     {"adc_bits", profile.adc_bits()},
-                     {"adc_reference_v", profile.adc_reference_v()}};
-  json checks = json::array();
+// ----- Bode sweep ------------------------------------------------------------------------------------
 
-  // ----- Bode sweep ---------------------------------------------------------------------------------
-  struct BodePoint {
-    double f_hz, drive, amplitude, gain_phys, gain_elec, expected_mag, phase_deg, expected_phase_deg;
-    size_t samples;
-  };
-  std::vector<std::vector<BodePoint>> bode(all.size());
+// Sine drives at every frequency, each channel's decoded output fitted with a sine: fills s.bode.
+void measure_bode(Study& s) {
+  const auto& all = s.all;
+  s.bode.assign(all.size(), {});
   std::vector<double> amplitude(all.size(), 0.0);
-  for (size_t i : selected) {
+  for (size_t i : s.selected) {
     const auto& c = all[i];
-    amplitude[i] = options.sweep_amplitude_fraction * std::min(c.usable_hi_unit - c.rest_unit, c.rest_unit - c.usable_lo_unit);
+    amplitude[i] = s.options.sweep_amplitude_fraction * std::min(c.usable_hi_unit - c.rest_unit, c.rest_unit - c.usable_lo_unit);
   }
-  for (size_t fi = 0; fi < frequencies.size(); ++fi) {
-    const double f = frequencies[fi];
-    const double periods = std::max(1.0, std::ceil(options.sweep_min_record_s * f));
-    const double t0 = options.sweep_settle_s, t1 = t0 + periods / f;
+  for (const double f : s.frequencies) {
+    const double periods = std::max(1.0, std::ceil(s.options.sweep_min_record_s * f));
+    const double t0 = s.options.sweep_settle_s, t1 = t0 + periods / f;
     const double w = 2 * kPi * f;
     const auto drive = [&](size_t i, double t_s) { return all[i].rest_unit + amplitude[i] * std::sin(w * t_s); };
-    const auto samples = bench.run(drive, t1 + 0.001, options.sweep_scan_period_ns, options.sweep_scan_period_ns);
-    for (size_t i : selected) {
+    const auto samples = s.bench.run(drive, t1 + 0.001, s.options.sweep_scan_period_ns, s.options.sweep_scan_period_ns);
+    for (size_t i : s.selected) {
       const auto& c = all[i];
       std::vector<double> t, y;
-      for (const auto& s : samples) {
-        t.push_back(s.t_s[i]);
-        y.push_back(c.conversion->code_to_unit(s.code[i]));
+      for (const auto& sample : samples) {
+        t.push_back(sample.t_s[i]);
+        y.push_back(c.conversion->code_to_unit(sample.code[i]));
       }
       const SineFit fit = fit_sine(t, y, f, t0, t1);
       // What the sensor senses of the drive (its γ and tilt): the electrical gain is from its output volts.
-      const double sensed_amplitude = std::abs(bench.sensed(i, c.rest_unit + amplitude[i]) - bench.sensed(i, c.rest_unit));
-      const auto h = lowpass_response(f, fc, q);
-      bode[i].push_back({f, amplitude[i], fit.amplitude, fit.amplitude / amplitude[i], fit.amplitude * gain / sensed_amplitude,
-                         std::abs(h), 0.0, std::arg(h) * kRadToDeg, fit.samples});
-      auto& p = bode[i].back();
+      const double sensed_amplitude = std::abs(s.bench.sensed(i, c.rest_unit + amplitude[i]) - s.bench.sensed(i, c.rest_unit));
+      const auto h = lowpass_response(f, s.fc, s.q);
+      s.bode[i].push_back({f, amplitude[i], fit.amplitude, fit.amplitude / amplitude[i], fit.amplitude * s.gain / sensed_amplitude,
+                           std::abs(h), 0.0, std::arg(h) * kRadToDeg, fit.samples});
+      auto& p = s.bode[i].back();
       p.phase_deg = p.expected_phase_deg + wrap_deg(fit.phase_rad * kRadToDeg - p.expected_phase_deg);
     }
   }
-  json bode_json = json::object();
-  for (size_t i : selected) {
-    const auto& c = all[i];
-    const auto& pts = bode[i];
-    json points = json::array();
-    double max_err_db = 0, max_err_deg = 0;
-    for (const auto& p : pts) {
-      const double err_db = 20 * std::log10(p.gain_elec / (gain * p.expected_mag));
-      const double err_deg = p.phase_deg - p.expected_phase_deg;
-      if (p.f_hz <= 100.0 + 1e-9) max_err_db = std::max(max_err_db, std::abs(err_db));
-      if (p.f_hz <= 100.0 + 1e-9) max_err_deg = std::max(max_err_deg, std::abs(err_deg));
-      points.push_back({{"frequency_hz", p.f_hz},
-                        {"gain_physical", p.gain_phys},
-                        {"gain_electrical", p.gain_elec},
-                        {"magnitude_error_db", err_db},
-                        {"phase_deg", p.phase_deg},
-                        {"expected_phase_deg", p.expected_phase_deg},
-                        {"phase_error_deg", err_deg},
-                        {"samples", p.samples}});
-    }
-    // Pass-band: the lowest frequency; the -3 dB point relative to it, interpolated in log f.
-    const BodePoint& low = pts.front();
-    double f3db = std::numeric_limits<double>::quiet_NaN();
-    for (size_t k = 0; k + 1 < pts.size(); ++k) {
-      const double g0 = 20 * std::log10(pts[k].gain_phys / low.gain_phys), g1 = 20 * std::log10(pts[k + 1].gain_phys / low.gain_phys);
-      const double half_power_db = -10 * std::log10(2.0);
-      if (g0 >= half_power_db && g1 < half_power_db) {
-        const double a = (half_power_db - g0) / (g1 - g0);
-        f3db = std::exp(std::log(pts[k].f_hz) + a * (std::log(pts[k + 1].f_hz) - std::log(pts[k].f_hz)));
-        break;
-      }
-    }
-    double phase_fc = std::numeric_limits<double>::quiet_NaN();
-    for (const auto& p : pts) {
-      if (std::abs(p.f_hz / fc - 1) < 1e-12) phase_fc = p.phase_deg;
-    }
-    // The trial's own second-order response, identified from the measurement: the phase is −90° exactly
-    // at f0 whatever Q (interpolated linearly in log f, where phase + 90° is odd in log(f/f0)), and there
-    // |H| = Q. A chain built from toleranced parts differs from the nominal design by these; the residual
-    // against this identified response tells whether the chain is still a second-order low-pass.
-    double f0_measured = std::numeric_limits<double>::quiet_NaN(), q_measured = f0_measured;
-    for (size_t k = 0; k + 1 < pts.size(); ++k) {
-      const double e0 = pts[k].phase_deg + 90, e1 = pts[k + 1].phase_deg + 90;
-      if (e0 >= 0 && e1 < 0) {
-        const double a = e0 / (e0 - e1);
-        f0_measured = std::exp(std::log(pts[k].f_hz) + a * (std::log(pts[k + 1].f_hz) - std::log(pts[k].f_hz)));
-        q_measured = std::exp(std::log(pts[k].gain_phys) + a * (std::log(pts[k + 1].gain_phys) - std::log(pts[k].gain_phys))) / low.gain_phys;
-        break;
-      }
-    }
-    double max_err_identified_db = std::numeric_limits<double>::quiet_NaN();
-    if (std::isfinite(f0_measured)) {
-      max_err_identified_db = 0;
-      const double scale = low.gain_elec / std::abs(lowpass_response(low.f_hz, f0_measured, q_measured));
-      for (const auto& p : pts) {
-        if (p.f_hz > 100.0 + 1e-9) continue;
-        const double model = scale * std::abs(lowpass_response(p.f_hz, f0_measured, q_measured));
-        max_err_identified_db = std::max(max_err_identified_db, std::abs(20 * std::log10(p.gain_elec / model)));
-      }
-    }
-    const double passband_expected = gain * low.expected_mag;
-    bode_json[c.name] = {{"unit", c.unit},
-                         {"drive_amplitude", amplitude[i] * c.display_scale},
-                         {"drive_amplitude_lsb", amplitude[i] / c.lsb_unit},
-                         {"f_3db_hz", finite_or_null(f3db)},
-                         {"passband_frequency_hz", low.f_hz},
-                         {"passband_gain_physical", low.gain_phys},
-                         {"passband_gain_electrical", low.gain_elec},
-                         {"passband_gain_electrical_db", 20 * std::log10(low.gain_elec)},
-                         {"passband_gain_electrical_expected", passband_expected},
-                         {"phase_at_fc_deg", finite_or_null(phase_fc)},
-                         {"max_abs_magnitude_error_db", max_err_db},
-                         {"max_abs_phase_error_deg", max_err_deg},
-                         {"identified_f0_hz", finite_or_null(f0_measured)},
-                         {"identified_q", finite_or_null(q_measured)},
-                         {"max_abs_magnitude_error_vs_identified_db", finite_or_null(max_err_identified_db)},
-                         {"points", points}};
-    checks.push_back(check("bode_f_3db", c.name, f3db, fc, 0.01, "relative", "Hz"));
-    checks.push_back(check("bode_passband_gain_electrical", c.name, low.gain_elec, passband_expected, 0.001, "relative", "V/V"));
-    checks.push_back(check("bode_phase_at_fc", c.name, phase_fc, -90.0, 1.0, "absolute", "deg"));
-    checks.push_back(check("bode_analytic_response_to_100hz", c.name, max_err_db, 0.0, 0.05, "absolute", "dB"));
-    checks.push_back(check("bode_identified_second_order_to_100hz", c.name, max_err_identified_db, 0.0, 0.05, "absolute", "dB"));
-  }
-  result["bode"] = bode_json;
+}
 
-  // ----- Static transfer ------------------------------------------------------------------------------
-  struct StaticPoint {
-    double input, mean_code, expected_code, decoded_mean, decoded_std;
-  };
-  std::vector<std::vector<StaticPoint>> stairs(all.size());
+// Pass-band: the lowest frequency; the -3 dB point relative to it, interpolated in log f. NaN: no crossing.
+double f_3db_hz(const std::vector<BodePoint>& pts) {
+  const BodePoint& low = pts.front();
+  const double half_power_db = -10 * std::log10(2.0);
+  for (size_t k = 0; k + 1 < pts.size(); ++k) {
+    const double g0 = 20 * std::log10(pts[k].gain_phys / low.gain_phys), g1 = 20 * std::log10(pts[k + 1].gain_phys / low.gain_phys);
+    if (g0 >= half_power_db && g1 < half_power_db) {
+      const double a = (half_power_db - g0) / (g1 - g0);
+      return std::exp(std::log(pts[k].f_hz) + a * (std::log(pts[k + 1].f_hz) - std::log(pts[k].f_hz)));
+    }
+  }
+  return kNaN;
+}
+
+// The trial's own second-order response, identified from the measurement: the phase is −90° exactly
+// at f0 whatever Q (interpolated linearly in log f, where phase + 90° is odd in log(f/f0)), and there
+// |H| = Q. A chain built from toleranced parts differs from the nominal design by these; the residual
+// against this identified response tells whether the chain is still a second-order low-pass.
+struct SecondOrder {
+  double f0_hz = kNaN, q = kNaN, max_error_to_100hz_db = kNaN;
+};
+SecondOrder identify_second_order(const std::vector<BodePoint>& pts) {
+  SecondOrder id;
+  const BodePoint& low = pts.front();
+  for (size_t k = 0; k + 1 < pts.size(); ++k) {
+    const double e0 = pts[k].phase_deg + 90, e1 = pts[k + 1].phase_deg + 90;
+    if (e0 >= 0 && e1 < 0) {
+      const double a = e0 / (e0 - e1);
+      id.f0_hz = std::exp(std::log(pts[k].f_hz) + a * (std::log(pts[k + 1].f_hz) - std::log(pts[k].f_hz)));
+      id.q = std::exp(std::log(pts[k].gain_phys) + a * (std::log(pts[k + 1].gain_phys) - std::log(pts[k].gain_phys))) / low.gain_phys;
+      break;
+    }
+  }
+  if (!std::isfinite(id.f0_hz)) return id;
+  id.max_error_to_100hz_db = 0;
+  const double scale = low.gain_elec / std::abs(lowpass_response(low.f_hz, id.f0_hz, id.q));
+  for (const auto& p : pts) {
+    if (p.f_hz > 100.0 + 1e-9) continue;
+    const double model = scale * std::abs(lowpass_response(p.f_hz, id.f0_hz, id.q));
+    id.max_error_to_100hz_db = std::max(id.max_error_to_100hz_db, std::abs(20 * std::log10(p.gain_elec / model)));
+  }
+  return id;
+}
+
+// One channel's Bode summary for characterization.json, its checks appended to s.checks.
+json bode_channel_json(Study& s, size_t i) {
+  const auto& c = s.all[i];
+  const auto& pts = s.bode[i];
+  json points = json::array();
+  double max_err_db = 0, max_err_deg = 0;
+  for (const auto& p : pts) {
+    const double err_db = 20 * std::log10(p.gain_elec / (s.gain * p.expected_mag));
+    const double err_deg = p.phase_deg - p.expected_phase_deg;
+    if (p.f_hz <= 100.0 + 1e-9) max_err_db = std::max(max_err_db, std::abs(err_db));
+    if (p.f_hz <= 100.0 + 1e-9) max_err_deg = std::max(max_err_deg, std::abs(err_deg));
+    points.push_back({{"frequency_hz", p.f_hz},
+                      {"gain_physical", p.gain_phys},
+                      {"gain_electrical", p.gain_elec},
+                      {"magnitude_error_db", err_db},
+                      {"phase_deg", p.phase_deg},
+                      {"expected_phase_deg", p.expected_phase_deg},
+                      {"phase_error_deg", err_deg},
+                      {"samples", p.samples}});
+  }
+  const BodePoint& low = pts.front();
+  const double f3db = f_3db_hz(pts);
+  double phase_fc = kNaN;
+  for (const auto& p : pts) {
+    if (std::abs(p.f_hz / s.fc - 1) < 1e-12) phase_fc = p.phase_deg;
+  }
+  const SecondOrder id = identify_second_order(pts);
+  const double passband_expected = s.gain * low.expected_mag;
+  s.checks.push_back(check("bode_f_3db", c.name, f3db, s.fc, 0.01, "relative", "Hz"));
+  s.checks.push_back(check("bode_passband_gain_electrical", c.name, low.gain_elec, passband_expected, 0.001, "relative", "V/V"));
+  s.checks.push_back(check("bode_phase_at_fc", c.name, phase_fc, -90.0, 1.0, "absolute", "deg"));
+  s.checks.push_back(check("bode_analytic_response_to_100hz", c.name, max_err_db, 0.0, 0.05, "absolute", "dB"));
+  s.checks.push_back(check("bode_identified_second_order_to_100hz", c.name, id.max_error_to_100hz_db, 0.0, 0.05, "absolute", "dB"));
+  return {{"unit", c.unit},
+          {"drive_amplitude", low.drive * c.display_scale},
+          {"drive_amplitude_lsb", low.drive / c.lsb_unit},
+          {"f_3db_hz", finite_or_null(f3db)},
+          {"passband_frequency_hz", low.f_hz},
+          {"passband_gain_physical", low.gain_phys},
+          {"passband_gain_electrical", low.gain_elec},
+          {"passband_gain_electrical_db", 20 * std::log10(low.gain_elec)},
+          {"passband_gain_electrical_expected", passband_expected},
+          {"phase_at_fc_deg", finite_or_null(phase_fc)},
+          {"max_abs_magnitude_error_db", max_err_db},
+          {"max_abs_phase_error_deg", max_err_deg},
+          {"identified_f0_hz", finite_or_null(id.f0_hz)},
+          {"identified_q", finite_or_null(id.q)},
+          {"max_abs_magnitude_error_vs_identified_db", finite_or_null(id.max_error_to_100hz_db)},
+          {"points", points}};
+}
+
+// ----- Static transfer -------------------------------------------------------------------------------
+
+// A staircase across each selected channel's usable span (the others at rest): fills s.stairs.
+void measure_static(Study& s) {
+  const auto& all = s.all;
+  s.stairs.assign(all.size(), {});
   const auto static_input = [&](size_t i, int k) {
     const auto& c = all[i];
     const double margin = 0.025 * (c.usable_hi_unit - c.usable_lo_unit);
     const double lo = c.usable_lo_unit + margin, hi = c.usable_hi_unit - margin;
-    return lo + (hi - lo) * k / double(options.static_points - 1);
+    return lo + (hi - lo) * k / double(s.options.static_points - 1);
   };
-  for (int k = 0; k < options.static_points; ++k) {
+  for (int k = 0; k < s.options.static_points; ++k) {
     const auto drive = [&](size_t i, double) {
-      return std::find(selected.begin(), selected.end(), i) != selected.end() ? static_input(i, k) : all[i].rest_unit;
+      return std::find(s.selected.begin(), s.selected.end(), i) != s.selected.end() ? static_input(i, k) : all[i].rest_unit;
     };
-    const auto samples = bench.run(drive, options.static_dwell_s, options.static_scan_period_ns, options.static_scan_period_ns);
-    for (size_t i : selected) {
+    const auto samples = s.bench.run(drive, s.options.static_dwell_s, s.options.static_scan_period_ns, s.options.static_scan_period_ns);
+    for (size_t i : s.selected) {
       const auto& c = all[i];
       std::vector<double> codes, decoded;
-      for (const auto& s : samples) {
-        codes.push_back(s.code[i]);
-        decoded.push_back(c.conversion->code_to_unit(s.code[i]));
+      for (const auto& sample : samples) {
+        codes.push_back(sample.code[i]);
+        decoded.push_back(c.conversion->code_to_unit(sample.code[i]));
       }
       const double x = static_input(i, k);
-      stairs[i].push_back({x, mean_of(codes), c.conversion->unit_to_adc_v(x) / c.conversion->lsb_v(), mean_of(decoded), sample_sd_of(decoded)});
+      s.stairs[i].push_back({x, mean_of(codes), c.conversion->unit_to_adc_v(x) / c.conversion->lsb_v(), mean_of(decoded),
+                             sample_sd_of(decoded)});
     }
   }
-  json static_json = json::object();
-  std::vector<std::vector<double>> static_deviation_pct(all.size());
-  for (size_t i : selected) {
-    const auto& c = all[i];
-    const auto& pts = stairs[i];
-    // Straight line through the decoded means, by least squares.
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    for (const auto& p : pts) sx += p.input, sy += p.decoded_mean, sxx += p.input * p.input, sxy += p.input * p.decoded_mean;
-    const auto n = static_cast<double>(pts.size());
-    const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx), intercept = (sy - slope * sx) / n;
-    const double fs = pts.back().input - pts.front().input;
-    double max_dev_pct = 0, max_err_lsb = 0;
-    for (const auto& p : pts) {
-      const double dev = 100 * (p.decoded_mean - (intercept + slope * p.input)) / fs;
-      static_deviation_pct[i].push_back(dev);
-      max_dev_pct = std::max(max_dev_pct, std::abs(dev));
-      max_err_lsb = std::max(max_err_lsb, std::abs(p.decoded_mean - p.input) / c.lsb_unit);
-    }
-    // The analytic slope of this trial's sensor: (1 + γ) cos(tilt) in physical units.
-    const double expected_slope = bench.sensed(i, c.rest_unit + 1.0) - bench.sensed(i, c.rest_unit);
-    const double code_slope = (pts.back().mean_code - pts.front().mean_code) / fs;
-    const double nominal_code_slope = 1.0 / c.lsb_unit;
-    static_json[c.name] = {{"unit", c.unit},
-                           {"input_min", pts.front().input * c.display_scale},
-                           {"input_max", pts.back().input * c.display_scale},
-                           {"full_scale", fs * c.display_scale},
-                           {"slope", slope},
-                           {"slope_expected", expected_slope},
-                           {"slope_nominal", 1.0},
-                           {"offset", intercept * c.display_scale},
-                           {"code_slope_per_unit_vs_nominal", code_slope / nominal_code_slope},
-                           {"linearity_max_deviation_pct_fs", max_dev_pct},
-                           {"max_abs_error_vs_input_lsb", max_err_lsb}};
-    checks.push_back(check("static_linearity", c.name, max_dev_pct, 0.0, 0.1, "absolute", "% fs"));
-    checks.push_back(check("static_slope", c.name, slope, expected_slope, 5e-4, "relative", "1"));
-  }
-  result["static"] = static_json;
+}
 
-  // ----- The long static record: noise, resolution, Allan deviation -----------------------------------
+// One channel's static summary (a least-squares line through the decoded means, the deviations from it),
+// its deviations kept in s.static_deviation_pct and its checks appended to s.checks.
+json static_channel_json(Study& s, size_t i) {
+  const auto& c = s.all[i];
+  const auto& pts = s.stairs[i];
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& p : pts) sx += p.input, sy += p.decoded_mean, sxx += p.input * p.input, sxy += p.input * p.decoded_mean;
+  const auto n = static_cast<double>(pts.size());
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx), intercept = (sy - slope * sx) / n;
+  const double fs = pts.back().input - pts.front().input;
+  double max_dev_pct = 0, max_err_lsb = 0;
+  for (const auto& p : pts) {
+    const double dev = 100 * (p.decoded_mean - (intercept + slope * p.input)) / fs;
+    s.static_deviation_pct[i].push_back(dev);
+    max_dev_pct = std::max(max_dev_pct, std::abs(dev));
+    max_err_lsb = std::max(max_err_lsb, std::abs(p.decoded_mean - p.input) / c.lsb_unit);
+  }
+  // The analytic slope of this trial's sensor: (1 + γ) cos(tilt) in physical units.
+  const double expected_slope = s.bench.sensed(i, c.rest_unit + 1.0) - s.bench.sensed(i, c.rest_unit);
+  const double code_slope = (pts.back().mean_code - pts.front().mean_code) / fs;
+  const double nominal_code_slope = 1.0 / c.lsb_unit;
+  s.checks.push_back(check("static_linearity", c.name, max_dev_pct, 0.0, 0.1, "absolute", "% fs"));
+  s.checks.push_back(check("static_slope", c.name, slope, expected_slope, 5e-4, "relative", "1"));
+  return {{"unit", c.unit},
+          {"input_min", pts.front().input * c.display_scale},
+          {"input_max", pts.back().input * c.display_scale},
+          {"full_scale", fs * c.display_scale},
+          {"slope", slope},
+          {"slope_expected", expected_slope},
+          {"slope_nominal", 1.0},
+          {"offset", intercept * c.display_scale},
+          {"code_slope_per_unit_vs_nominal", code_slope / nominal_code_slope},
+          {"linearity_max_deviation_pct_fs", max_dev_pct},
+          {"max_abs_error_vs_input_lsb", max_err_lsb}};
+}
+
+// ----- The long static record: noise, resolution, Allan deviation ------------------------------------
+
+// One channel of the static record: decoded values and their quantisation error (decoded − held), SI units.
+struct StaticRecord {
+  std::vector<double> y, qerr;
+};
+
+// The paper's resolution for a channel's kind (III.A), SI input unit and as the paper writes it; NaN: none.
+std::pair<double, std::string> paper_resolution_of(const Channel& c) {
+  if (c.spec->kind() == hil::v1::CHANNEL_KIND_GYROSCOPE) return {kPaperGyroResolutionDegS / kRadToDeg, "0.04 deg/s"};
+  if (c.spec->kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER) return {kPaperAccResolutionG * kStandardGravity_m_s2, "2e-4 g"};
+  return {kNaN, ""};
+}
+
+// The averaging time at which the measured Allan deviation comes down to `level` (log-log interpolation); NaN: never.
+double averaging_time_to(const std::vector<AllanRow>& rows, double level, double tau0_s) {
+  if (!std::isfinite(level)) return kNaN;
+  for (size_t k = 0; k + 1 < rows.size(); ++k) {
+    if (rows[k].adev > level && rows[k + 1].adev <= level && rows[k + 1].adev > 0) {
+      const double a = std::log(level / rows[k].adev) / std::log(rows[k + 1].adev / rows[k].adev);
+      return std::exp(std::log(rows[k].tau) + a * std::log(rows[k + 1].tau / rows[k].tau));
+    }
+    if (k == 0 && rows[0].adev <= level && rows[0].adev > 0) return tau0_s;
+  }
+  return kNaN;
+}
+
+// The Allan curve of one channel (s.allan_rows[i]) and its white-noise level against the white line and
+// against the exact expectation, as inverse-variance means over the τ window; NaN when no τ is in it.
+struct AllanLevels {
+  double white_ratio = kNaN, expected_ratio = kNaN;
+  std::vector<double> qadev;
+  json points = json::array();
+};
+AllanLevels allan_curve(Study& s, size_t i, const StaticRecord& r, double tau0_s, double tau_lo_s, double tau_hi_s) {
+  const auto& c = s.all[i];
+  const double e_r = c.spec->noise_rms_unit(), q_rms = c.lsb_unit / std::sqrt(12.0);
+  const bool dithered = e_r >= kDitherMinLsb * c.lsb_unit;
+  const auto adev = overlapping_allan_deviation(r.y, s.m_list);
+  AllanLevels out;
+  out.qadev = overlapping_allan_deviation(r.qerr, s.m_list);
+  double log_ratio_sum = 0, log_ratio_full_sum = 0, weight_sum = 0;
+  int ratio_count = 0;
+  for (size_t k = 0; k < s.m_list.size(); ++k) {
+    const double tau = static_cast<double>(s.m_list[k]) * tau0_s;
+    const double white = e_r / std::sqrt(2 * tau * s.enbw_hz);
+    const double quant_line = dithered ? q_rms / std::sqrt(static_cast<double>(s.m_list[k])) : 0.0;
+    const double expected =
+        std::sqrt(e_r * e_r * filtered_allan_variance(s.m_list[k], tau0_s, s.fc, s.q) + quant_line * quant_line);
+    s.allan_rows[i].push_back({tau, adev[k], white, expected, out.qadev[k], quant_line});
+    if (e_r > 0 && tau >= tau_lo_s && tau <= tau_hi_s && adev[k] > 0) {
+      // Weighted by 1/τ: the variance of log σ_A grows as τ / record, so this is the inverse-variance mean.
+      log_ratio_sum += std::log(adev[k] / white) / tau;
+      log_ratio_full_sum += std::log(adev[k] / expected) / tau;
+      weight_sum += 1 / tau;
+      ++ratio_count;
+    }
+    const double scale = c.display_scale;
+    out.points.push_back({{"tau_s", tau}, {"m", s.m_list[k]}, {"adev", adev[k] * scale}, {"white_line", white * scale},
+                          {"expected", expected * scale}, {"quantization_error_adev", out.qadev[k] * scale}});
+  }
+  if (ratio_count) {
+    out.white_ratio = std::exp(log_ratio_sum / weight_sum);
+    out.expected_ratio = std::exp(log_ratio_full_sum / weight_sum);
+  }
+  return out;
+}
+
+// One channel's noise and resolution summary, the paper's figure beside it where it states one.
+json noise_channel_json(const Study& s, size_t i, const StaticRecord& r, double tau0_s) {
+  const auto& c = s.all[i];
+  const double e_r = c.spec->noise_rms_unit();
+  const double lsb = c.lsb_unit, q_rms = lsb / std::sqrt(12.0);
+  const bool dithered = e_r >= kDitherMinLsb * lsb;
+  const double noise_std = sample_sd_of(r.y), qerr_std = sample_sd_of(r.qerr);
+  const double expected_std = dithered ? std::hypot(e_r, q_rms) : kNaN;
+  // Resolution: the smallest change the record distinguishes in one sample, the larger of one code and
+  // the RMS noise (a change below one LSB is lost in one sample; below the noise, it is lost in it).
+  const double resolution = std::max(lsb, noise_std);
+  const double scale = c.display_scale;
+  json n{{"unit", c.unit},
+         {"samples", r.y.size()},
+         {"sample_rate_hz", 1 / tau0_s},
+         {"mean", mean_of(r.y) * scale},
+         {"noise_rms", noise_std * scale},
+         {"noise_rms_configured_e_r", e_r * scale},
+         {"noise_rms_expected", finite_or_null(expected_std * scale)},
+         {"lsb", lsb * scale},
+         {"lsb_over_sqrt12", q_rms * scale},
+         {"e_r_lsb", e_r / lsb},
+         {"dithered", dithered},
+         {"quantization_error_rms", qerr_std * scale},
+         {"resolution", resolution * scale},
+         {"resolution_limited_by", noise_std > lsb ? "noise" : "one LSB"},
+         {"resolution_definition", "max(1 LSB, RMS noise of one sample of the static record)"}};
+  const auto [paper_unit, paper_label] = paper_resolution_of(c);
+  if (std::isfinite(paper_unit)) {
+    // The averaging time that brings the Allan deviation down to the paper's resolution, measured and by
+    // the white line's prediction e_r² / (2 ENBW r²).
+    const double tau_paper_white = e_r > 0 ? e_r * e_r / (2 * s.enbw_hz * paper_unit * paper_unit) : kNaN;
+    n["paper_resolution"] = paper_unit * scale;
+    n["paper_resolution_text"] = paper_label;
+    n["meets_paper_resolution"] = resolution <= paper_unit;
+    n["averaging_time_to_paper_resolution_s"] = finite_or_null(averaging_time_to(s.allan_rows[i], paper_unit, tau0_s));
+    n["averaging_time_to_paper_resolution_white_line_s"] = finite_or_null(tau_paper_white);
+    if (c.spec->kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
+      n["resolution_g"] = resolution / kStandardGravity_m_s2;
+      n["lsb_g"] = lsb / kStandardGravity_m_s2;
+      n["noise_rms_g"] = noise_std / kStandardGravity_m_s2;
+    }
+  }
+  return n;
+}
+
+// The long static record: fills result["noise"] and result["allan"], with their checks.
+void measure_noise_and_allan(Study& s, json& result) {
+  const auto& all = s.all;
   const auto rest = [&](size_t i, double) { return all[i].rest_unit; };
-  const auto record = bench.run(rest, options.allan_duration_s, options.static_scan_period_ns, options.static_scan_period_ns);
-  const double tau0_s = static_cast<double>(options.static_scan_period_ns) * 1e-9;
-  std::vector<int64_t> m_list;
-  for (int64_t m = 1; 9 * m <= static_cast<int64_t>(record.size()); m *= 2) m_list.push_back(m);
+  const auto record = s.bench.run(rest, s.options.allan_duration_s, s.options.static_scan_period_ns, s.options.static_scan_period_ns);
+  const double tau0_s = static_cast<double>(s.options.static_scan_period_ns) * 1e-9;
+  for (int64_t m = 1; 9 * m <= static_cast<int64_t>(record.size()); m *= 2) s.m_list.push_back(m);
   // τ window of the white-noise check: well beyond the filter's time constant 2Q/w0 (16 ms at 14 Hz, so
   // from 0.32 s), and with at least 50 independent averages in the record.
-  const double filter_time_constant_s = 2 * q / (2 * kPi * fc);
-  const double tau_lo_s = 20 * filter_time_constant_s, tau_hi_s = options.allan_duration_s / 50;
-
+  const double filter_time_constant_s = 2 * s.q / (2 * kPi * s.fc);
+  const double tau_lo_s = 20 * filter_time_constant_s, tau_hi_s = s.options.allan_duration_s / 50;
+  s.allan_rows.assign(all.size(), {});
+  s.paper_resolution.assign(all.size(), kNaN);
   json noise_json = json::object(), allan_json = json::object();
-  struct AllanRow {
-    double tau, adev, white, expected, quant_adev, quant_line;
-  };
-  std::vector<std::vector<AllanRow>> allan_rows(all.size());
-  std::vector<double> paper_resolution(all.size(), std::numeric_limits<double>::quiet_NaN());
-  for (size_t i : selected) {
+  for (size_t i : s.selected) {
     const auto& c = all[i];
-    std::vector<double> y, qerr;
-    for (const auto& s : record) {
-      y.push_back(c.conversion->code_to_unit(s.code[i]));
-      qerr.push_back(y.back() - c.conversion->adc_v_to_unit(s.held_v[i]));
+    StaticRecord r;
+    for (const auto& sample : record) {
+      r.y.push_back(c.conversion->code_to_unit(sample.code[i]));
+      r.qerr.push_back(r.y.back() - c.conversion->adc_v_to_unit(sample.held_v[i]));
     }
-    const double e_r = c.spec->noise_rms_unit();
-    const double lsb = c.lsb_unit, q_rms = lsb / std::sqrt(12.0);
-    const bool dithered = e_r >= kDitherMinLsb * lsb;
-    const double noise_std = sample_sd_of(y), qerr_std = sample_sd_of(qerr);
-    const double expected_std = dithered ? std::hypot(e_r, q_rms) : std::numeric_limits<double>::quiet_NaN();
-    // Resolution: the smallest change the record distinguishes in one sample, the larger of one code and
-    // the RMS noise (a change below one LSB is lost in one sample; below the noise, it is lost in it).
-    const double resolution = std::max(lsb, noise_std);
-    const double scale = c.display_scale;
-    json paper = nullptr;
-    double paper_unit = std::numeric_limits<double>::quiet_NaN();  // in the SI input unit
-    std::string paper_label;
-    if (c.spec->kind() == hil::v1::CHANNEL_KIND_GYROSCOPE) paper_unit = kPaperGyroResolutionDegS / kRadToDeg, paper_label = "0.04 deg/s";
-    if (c.spec->kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER) paper_unit = kPaperAccResolutionG * kStandardGravity_m_s2, paper_label = "2e-4 g";
-    paper_resolution[i] = paper_unit;
-
-    const auto adev = overlapping_allan_deviation(y, m_list);
-    const auto qadev = overlapping_allan_deviation(qerr, m_list);
-    double log_ratio_sum = 0, log_ratio_full_sum = 0, weight_sum = 0;
-    int ratio_count = 0;
-    json points = json::array();
-    for (size_t k = 0; k < m_list.size(); ++k) {
-      const double tau = static_cast<double>(m_list[k]) * tau0_s;
-      const double white = e_r / std::sqrt(2 * tau * enbw_hz);
-      const double quant_line = dithered ? q_rms / std::sqrt(static_cast<double>(m_list[k])) : 0.0;
-      const double expected = std::sqrt(e_r * e_r * filtered_allan_variance(m_list[k], tau0_s, fc, q) + quant_line * quant_line);
-      allan_rows[i].push_back({tau, adev[k], white, expected, qadev[k], quant_line});
-      if (e_r > 0 && tau >= tau_lo_s && tau <= tau_hi_s && adev[k] > 0) {
-        // Weighted by 1/τ: the variance of log σ_A grows as τ / record, so this is the inverse-variance mean.
-        log_ratio_sum += std::log(adev[k] / white) / tau;
-        log_ratio_full_sum += std::log(adev[k] / expected) / tau;
-        weight_sum += 1 / tau;
-        ++ratio_count;
-      }
-      points.push_back({{"tau_s", tau}, {"m", m_list[k]}, {"adev", adev[k] * scale}, {"white_line", white * scale},
-                        {"expected", expected * scale}, {"quantization_error_adev", qadev[k] * scale}});
-    }
-    const double ratio = ratio_count ? std::exp(log_ratio_sum / weight_sum) : std::numeric_limits<double>::quiet_NaN();
-    const double ratio_full = ratio_count ? std::exp(log_ratio_full_sum / weight_sum) : std::numeric_limits<double>::quiet_NaN();
-    // The averaging time that brings the Allan deviation down to the paper's resolution (log-log
-    // interpolation of the measured curve), and the white line's prediction e_r² / (2 ENBW r²).
-    double tau_paper = std::numeric_limits<double>::quiet_NaN();
-    if (std::isfinite(paper_unit)) {
-      for (size_t k = 0; k + 1 < adev.size(); ++k) {
-        if (adev[k] > paper_unit && adev[k + 1] <= paper_unit && adev[k + 1] > 0) {
-          const double a = std::log(paper_unit / adev[k]) / std::log(adev[k + 1] / adev[k]);
-          tau_paper = std::exp(std::log(allan_rows[i][k].tau) + a * std::log(allan_rows[i][k + 1].tau / allan_rows[i][k].tau));
-          break;
-        }
-        if (k == 0 && adev[0] <= paper_unit && adev[0] > 0) tau_paper = tau0_s;
-      }
-    }
-    const double tau_paper_white = std::isfinite(paper_unit) && e_r > 0 ? e_r * e_r / (2 * enbw_hz * paper_unit * paper_unit)
-                                                                        : std::numeric_limits<double>::quiet_NaN();
-
-    json n{{"unit", c.unit},
-           {"samples", y.size()},
-           {"sample_rate_hz", 1 / tau0_s},
-           {"mean", mean_of(y) * scale},
-           {"noise_rms", noise_std * scale},
-           {"noise_rms_configured_e_r", e_r * scale},
-           {"noise_rms_expected", finite_or_null(expected_std * scale)},
-           {"lsb", lsb * scale},
-           {"lsb_over_sqrt12", q_rms * scale},
-           {"e_r_lsb", e_r / lsb},
-           {"dithered", dithered},
-           {"quantization_error_rms", qerr_std * scale},
-           {"resolution", resolution * scale},
-           {"resolution_limited_by", noise_std > lsb ? "noise" : "one LSB"},
-           {"resolution_definition", "max(1 LSB, RMS noise of one sample of the static record)"}};
-    if (std::isfinite(paper_unit)) {
-      n["paper_resolution"] = paper_unit * scale;
-      n["paper_resolution_text"] = paper_label;
-      n["meets_paper_resolution"] = resolution <= paper_unit;
-      n["averaging_time_to_paper_resolution_s"] = finite_or_null(tau_paper);
-      n["averaging_time_to_paper_resolution_white_line_s"] = finite_or_null(tau_paper_white);
-      if (c.spec->kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
-        n["resolution_g"] = resolution / kStandardGravity_m_s2;
-        n["lsb_g"] = lsb / kStandardGravity_m_s2;
-        n["noise_rms_g"] = noise_std / kStandardGravity_m_s2;
-      }
-    }
+    s.paper_resolution[i] = paper_resolution_of(c).first;
+    const double e_r = c.spec->noise_rms_unit(), q_rms = c.lsb_unit / std::sqrt(12.0);
+    const AllanLevels levels = allan_curve(s, i, r, tau0_s, tau_lo_s, tau_hi_s);
+    const json n = noise_channel_json(s, i, r, tau0_s);
     noise_json[c.name] = n;
+    const double qerr_std = sample_sd_of(r.qerr), scale = c.display_scale;
     allan_json[c.name] = {{"unit", c.unit},
                           {"tau0_s", tau0_s},
-                          {"record_s", options.allan_duration_s},
+                          {"record_s", s.options.allan_duration_s},
                           {"white_noise_tau_window_s", {tau_lo_s, tau_hi_s}},
-                          {"white_noise_ratio", finite_or_null(ratio)},
-                          {"expected_ratio", finite_or_null(ratio_full)},
-                          {"recovered_e_r", finite_or_null(ratio * e_r * scale)},
+                          {"white_noise_ratio", finite_or_null(levels.white_ratio)},
+                          {"expected_ratio", finite_or_null(levels.expected_ratio)},
+                          {"recovered_e_r", finite_or_null(levels.white_ratio * e_r * scale)},
                           {"configured_e_r", e_r * scale},
                           {"quantization_error_rms_over_lsb_sqrt12", qerr_std / q_rms},
-                          {"quantization_error_adev_tau0_over_lsb_sqrt12", qadev.empty() ? 0.0 : qadev[0] / q_rms},
-                          {"points", points}};
+                          {"quantization_error_adev_tau0_over_lsb_sqrt12", levels.qadev.empty() ? 0.0 : levels.qadev[0] / q_rms},
+                          {"points", levels.points}};
     // A record shorter than 50 × 0.32 s has no τ in the window: the level is then reported as null, unchecked.
-    if (e_r > 0 && ratio_count > 0) checks.push_back(check("allan_white_noise_recovered", c.name, ratio, 1.0, 0.10, "relative", "1"));
-    if (dithered) {
-      checks.push_back(check("quantization_floor_12bit_rms", c.name, qerr_std, q_rms, 0.10, "relative", c.unit_tag));
-      checks.push_back(check("noise_rms_vs_expected", c.name, noise_std, expected_std, 0.10, "relative", c.unit_tag));
+    if (e_r > 0 && std::isfinite(levels.white_ratio)) {
+      s.checks.push_back(check("allan_white_noise_recovered", c.name, levels.white_ratio, 1.0, 0.10, "relative", "1"));
+    }
+    if (n["dithered"].get<bool>()) {
+      const double noise_std = sample_sd_of(r.y), expected_std = std::hypot(e_r, q_rms);
+      s.checks.push_back(check("quantization_floor_12bit_rms", c.name, qerr_std, q_rms, 0.10, "relative", c.unit_tag));
+      s.checks.push_back(check("noise_rms_vs_expected", c.name, noise_std, expected_std, 0.10, "relative", c.unit_tag));
     }
   }
   result["noise"] = noise_json;
   result["allan"] = allan_json;
-  bool all_pass = true;
-  for (const auto& ch : checks) all_pass = all_pass && ch["pass"].get<bool>();
-  result["checks"] = checks;
-  result["all_checks_pass"] = all_pass;
+}
 
-  if (options.out_dir.empty()) return result;
-  const auto& dir = options.out_dir;
+// ----- Files -----------------------------------------------------------------------------------------
 
-  // ----- Files ----------------------------------------------------------------------------------------
+// bode.csv, static.csv, noise.csv, allan.csv and characterization.json in `dir`.
+void write_tables(const Study& s, const json& result, const std::filesystem::path& dir) {
+  const auto& all = s.all;
+  const auto& selected = s.selected;
+  const auto& bode = s.bode;
+  const auto& stairs = s.stairs;
+  const auto& static_deviation_pct = s.static_deviation_pct;
+  const auto& allan_rows = s.allan_rows;
+  const auto& m_list = s.m_list;
+  const json& noise_json = result["noise"];
+  const double gain = s.gain;
   {
     CsvWriter csv(dir / "bode.csv", {"channel", "unit", "frequency_hz", "drive_amplitude", "output_amplitude", "gain_physical",
                                    "gain_electrical", "gain_electrical_db", "expected_gain_electrical_db", "magnitude_error_db",
@@ -792,95 +891,149 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
     }
     csv.close();
   }
-  {
-    std::ofstream out(dir / "characterization.json", std::ios::binary);
-    out << result.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + (dir / "characterization.json").string());
-  }
+  write_file(dir / "characterization.json", result.dump(2) + "\n");
+}
 
-  // Plots.
-  {
-    XyPanel mag{"magnitude, sensor volts to ADC volts [dB]: measured (dots), 20 log10(G |H|) (line)", "frequency [Hz]", true, false, {}};
-    XyPanel phase{"phase [deg]: measured (dots), arg H (line)", "frequency [Hz]", true, false, {}};
-    XyPanel mag_err{"magnitude error against G |H| [dB]", "frequency [Hz]", true, false, {}};
-    XyPanel phase_err{"phase error against arg H [deg]", "frequency [Hz]", true, false, {}};
-    XySeries analytic_mag{"analytic", "#000", {}, {}, false, true}, analytic_phase{"analytic", "#000", {}, {}, false, true};
-    for (double f = frequencies.front(); f <= frequencies.back() * 1.0001; f *= 1.02) {
-      const auto h = lowpass_response(f, fc, q);
-      analytic_mag.x.push_back(f), analytic_mag.y.push_back(20 * std::log10(gain * std::abs(h)));
-      analytic_phase.x.push_back(f), analytic_phase.y.push_back(std::arg(h) * kRadToDeg);
-    }
-    mag.series.push_back(analytic_mag);
-    phase.series.push_back(analytic_phase);
-    for (size_t n = 0; n < selected.size(); ++n) {
-      const size_t i = selected[n];
-      XySeries m{all[i].name, kColours[n % 7], {}, {}, true, false}, p = m, me = m, pe = m;
-      me.markers = pe.markers = false;
-      for (const auto& b : bode[i]) {
-        m.x.push_back(b.f_hz), m.y.push_back(20 * std::log10(b.gain_elec));
-        p.x.push_back(b.f_hz), p.y.push_back(b.phase_deg);
-        me.x.push_back(b.f_hz), me.y.push_back(20 * std::log10(b.gain_elec / (gain * b.expected_mag)));
-        pe.x.push_back(b.f_hz), pe.y.push_back(b.phase_deg - b.expected_phase_deg);
-      }
-      mag.series.push_back(m), phase.series.push_back(p), mag_err.series.push_back(me), phase_err.series.push_back(pe);
-    }
-    write_xy_svg(dir / "bode.svg", "Bode response of the chains, profile " + profile.name(), {mag, phase, mag_err, phase_err});
-    svg_to_png(*rsvg, dir / "bode.svg", dir / "bode.png");
+// bode.svg and .png: measured against the analytic response, and the errors.
+void plot_bode(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
+  const auto& all = s.all;
+  const auto& selected = s.selected;
+  const double fc = s.fc, q = s.q, gain = s.gain;
+  const auto& frequencies = s.frequencies;
+  const auto& bode = s.bode;
+  XyPanel mag{"magnitude, sensor volts to ADC volts [dB]: measured (dots), 20 log10(G |H|) (line)", "frequency [Hz]", true, false, {}};
+  XyPanel phase{"phase [deg]: measured (dots), arg H (line)", "frequency [Hz]", true, false, {}};
+  XyPanel mag_err{"magnitude error against G |H| [dB]", "frequency [Hz]", true, false, {}};
+  XyPanel phase_err{"phase error against arg H [deg]", "frequency [Hz]", true, false, {}};
+  XySeries analytic_mag{"analytic", "#000", {}, {}, false, true}, analytic_phase{"analytic", "#000", {}, {}, false, true};
+  for (double f = frequencies.front(); f <= frequencies.back() * 1.0001; f *= 1.02) {
+    const auto h = lowpass_response(f, fc, q);
+    analytic_mag.x.push_back(f), analytic_mag.y.push_back(20 * std::log10(gain * std::abs(h)));
+    analytic_phase.x.push_back(f), analytic_phase.y.push_back(std::arg(h) * kRadToDeg);
   }
-  {
-    XyPanel dev{"static transfer: deviation of the decoded mean from its straight-line fit [% fs]", "input [% of the staircase span]",
-                false, false, {}};
-    XyPanel err{"static transfer: decoded mean - input [LSB]", "input [% of the staircase span]", false, false, {}};
-    for (size_t n = 0; n < selected.size(); ++n) {
-      const size_t i = selected[n];
-      XySeries d{all[i].name, kColours[n % 7], {}, {}, false, false}, e = d;
-      const auto& pts = stairs[i];
-      const double span = pts.back().input - pts.front().input;
-      for (size_t k = 0; k < pts.size(); ++k) {
-        const double x = 100 * (pts[k].input - pts.front().input) / span;
-        d.x.push_back(x), d.y.push_back(static_deviation_pct[i][k]);
-        e.x.push_back(x), e.y.push_back((pts[k].decoded_mean - pts[k].input) / all[i].lsb_unit);
-      }
-      dev.series.push_back(d), err.series.push_back(e);
+  mag.series.push_back(analytic_mag);
+  phase.series.push_back(analytic_phase);
+  for (size_t n = 0; n < selected.size(); ++n) {
+    const size_t i = selected[n];
+    XySeries m{all[i].name, kColours[n % 7], {}, {}, true, false}, p = m, me = m, pe = m;
+    me.markers = pe.markers = false;
+    for (const auto& b : bode[i]) {
+      m.x.push_back(b.f_hz), m.y.push_back(20 * std::log10(b.gain_elec));
+      p.x.push_back(b.f_hz), p.y.push_back(b.phase_deg);
+      me.x.push_back(b.f_hz), me.y.push_back(20 * std::log10(b.gain_elec / (gain * b.expected_mag)));
+      pe.x.push_back(b.f_hz), pe.y.push_back(b.phase_deg - b.expected_phase_deg);
     }
-    write_xy_svg(dir / "static.svg", "Static transfer, profile " + profile.name(), {dev, err});
-    svg_to_png(*rsvg, dir / "static.svg", dir / "static.png");
+    mag.series.push_back(m), phase.series.push_back(p), mag_err.series.push_back(me), phase_err.series.push_back(pe);
   }
-  {
-    std::vector<XyPanel> panels;
-    for (size_t i : selected) {
-      const auto& c = all[i];
-      const bool constant = std::all_of(allan_rows[i].begin(), allan_rows[i].end(), [](const AllanRow& r) { return r.adev == 0; });
-      XyPanel p{c.name + ": overlapping Allan deviation [" + c.unit + "]" +
-                    (constant ? ": a constant code (no noise to dither the quantiser), 0 at every tau" : ""),
-                "averaging time tau [s]", true, true, {}};
-      XySeries meas{"measured", "#1f77b4", {}, {}, true, false}, white{"white line e_r/sqrt(2 tau ENBW)", "#000", {}, {}, false, true},
-          expected{"expected (filter + quantisation)", "#2ca02c", {}, {}, false, false},
-          quant{"quantisation error", "#d62728", {}, {}, true, false}, lsb{"1 LSB", "#888", {}, {}, false, true},
-          paper{"paper III.A resolution", "#9467bd", {}, {}, false, true};
-      for (const auto& r : allan_rows[i]) {
-        meas.x.push_back(r.tau), meas.y.push_back(r.adev * c.display_scale);
-        white.x.push_back(r.tau), white.y.push_back(r.white * c.display_scale);
-        expected.x.push_back(r.tau), expected.y.push_back(r.expected * c.display_scale);
-        quant.x.push_back(r.tau), quant.y.push_back(r.quant_adev * c.display_scale);
-      }
-      if (!allan_rows[i].empty()) {
-        lsb.x = {allan_rows[i].front().tau, allan_rows[i].back().tau};
-        lsb.y = {c.lsb_unit * c.display_scale, c.lsb_unit * c.display_scale};
-        if (std::isfinite(paper_resolution[i])) {
-          paper.x = lsb.x;
-          paper.y = {paper_resolution[i] * c.display_scale, paper_resolution[i] * c.display_scale};
-        }
-      }
-      p.series = {meas, expected, quant, lsb};
-      if (c.spec->noise_rms_unit() > 0) p.series.insert(p.series.begin() + 1, white);
-      if (!paper.x.empty()) p.series.push_back(paper);
-      panels.push_back(std::move(p));
+  write_xy_svg(dir / "bode.svg", "Bode response of the chains, profile " + s.profile.name(), {mag, phase, mag_err, phase_err});
+  svg_to_png(rsvg, dir / "bode.svg", dir / "bode.png");
+}
+
+// static.svg and .png: the staircase's deviations from its line and from the input.
+void plot_static(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
+  const auto& all = s.all;
+  const auto& selected = s.selected;
+  const auto& stairs = s.stairs;
+  const auto& static_deviation_pct = s.static_deviation_pct;
+  XyPanel dev{"static transfer: deviation of the decoded mean from its straight-line fit [% fs]", "input [% of the staircase span]",
+              false, false, {}};
+  XyPanel err{"static transfer: decoded mean - input [LSB]", "input [% of the staircase span]", false, false, {}};
+  for (size_t n = 0; n < selected.size(); ++n) {
+    const size_t i = selected[n];
+    XySeries d{all[i].name, kColours[n % 7], {}, {}, false, false}, e = d;
+    const auto& pts = stairs[i];
+    const double span = pts.back().input - pts.front().input;
+    for (size_t k = 0; k < pts.size(); ++k) {
+      const double x = 100 * (pts[k].input - pts.front().input) / span;
+      d.x.push_back(x), d.y.push_back(static_deviation_pct[i][k]);
+      e.x.push_back(x), e.y.push_back((pts[k].decoded_mean - pts[k].input) / all[i].lsb_unit);
     }
-    write_xy_svg(dir / "allan.svg", "Allan deviation of a " + svg_number(options.allan_duration_s) + " s static record, profile " +
-                                        profile.name(), panels);
-    svg_to_png(*rsvg, dir / "allan.svg", dir / "allan.png");
+    dev.series.push_back(d), err.series.push_back(e);
   }
+  write_xy_svg(dir / "static.svg", "Static transfer, profile " + s.profile.name(), {dev, err});
+  svg_to_png(rsvg, dir / "static.svg", dir / "static.png");
+}
+
+// allan.svg and .png: per channel the measured Allan deviation, its expectations, one LSB and the paper's figure.
+void plot_allan(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
+  const auto& all = s.all;
+  const auto& allan_rows = s.allan_rows;
+  const auto& paper_resolution = s.paper_resolution;
+  std::vector<XyPanel> panels;
+  for (size_t i : s.selected) {
+    const auto& c = all[i];
+    const bool constant = std::all_of(allan_rows[i].begin(), allan_rows[i].end(), [](const AllanRow& r) { return r.adev == 0; });
+    XyPanel p{c.name + ": overlapping Allan deviation [" + c.unit + "]" +
+                  (constant ? ": a constant code (no noise to dither the quantiser), 0 at every tau" : ""),
+              "averaging time tau [s]", true, true, {}};
+    XySeries meas{"measured", "#1f77b4", {}, {}, true, false}, white{"white line e_r/sqrt(2 tau ENBW)", "#000", {}, {}, false, true},
+        expected{"expected (filter + quantisation)", "#2ca02c", {}, {}, false, false},
+        quant{"quantisation error", "#d62728", {}, {}, true, false}, lsb{"1 LSB", "#888", {}, {}, false, true},
+        paper{"paper III.A resolution", "#9467bd", {}, {}, false, true};
+    for (const auto& r : allan_rows[i]) {
+      meas.x.push_back(r.tau), meas.y.push_back(r.adev * c.display_scale);
+      white.x.push_back(r.tau), white.y.push_back(r.white * c.display_scale);
+      expected.x.push_back(r.tau), expected.y.push_back(r.expected * c.display_scale);
+      quant.x.push_back(r.tau), quant.y.push_back(r.quant_adev * c.display_scale);
+    }
+    if (!allan_rows[i].empty()) {
+      lsb.x = {allan_rows[i].front().tau, allan_rows[i].back().tau};
+      lsb.y = {c.lsb_unit * c.display_scale, c.lsb_unit * c.display_scale};
+      if (std::isfinite(paper_resolution[i])) {
+        paper.x = lsb.x;
+        paper.y = {paper_resolution[i] * c.display_scale, paper_resolution[i] * c.display_scale};
+      }
+    }
+    p.series = {meas, expected, quant, lsb};
+    if (c.spec->noise_rms_unit() > 0) p.series.insert(p.series.begin() + 1, white);
+    if (!paper.x.empty()) p.series.push_back(paper);
+    panels.push_back(std::move(p));
+  }
+  write_xy_svg(dir / "allan.svg", "Allan deviation of a " + svg_number(s.options.allan_duration_s) + " s static record, profile " +
+                                      s.profile.name(), panels);
+  svg_to_png(rsvg, dir / "allan.svg", dir / "allan.png");
+}
+
+}  // namespace
+
+json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptions& options) {
+  check_options(options);
+  Study s(profile, options);
+  s.selected = select_channels(s.all, options.channels);
+  s.frequencies = sweep_frequencies(options, s.fc);
+  std::filesystem::path rsvg;
+  if (!options.out_dir.empty()) rsvg = require_rsvg_convert();  // fail before minutes of work, not after
+
+  json result;
+  result["profile"] = profile.name();
+  result["seed"] = options.seed;
+  json channel_names = json::array();
+  for (size_t i : s.selected) channel_names.push_back(s.all[i].name);
+  result["channels"] = channel_names;
+  result["model"] = model_json(s);
+
+  measure_bode(s);
+  json bode_json = json::object();
+  for (size_t i : s.selected) bode_json[s.all[i].name] = bode_channel_json(s, i);
+  result["bode"] = bode_json;
+
+  measure_static(s);
+  s.static_deviation_pct.assign(s.all.size(), {});
+  json static_json = json::object();
+  for (size_t i : s.selected) static_json[s.all[i].name] = static_channel_json(s, i);
+  result["static"] = static_json;
+
+  measure_noise_and_allan(s, result);
+  bool all_pass = true;
+  for (const auto& ch : s.checks) all_pass = all_pass && ch["pass"].get<bool>();
+  result["checks"] = s.checks;
+  result["all_checks_pass"] = all_pass;
+
+  if (options.out_dir.empty()) return result;
+  write_tables(s, result, options.out_dir);
+  plot_bode(s, options.out_dir, rsvg);
+  plot_static(s, options.out_dir, rsvg);
+  plot_allan(s, options.out_dir, rsvg);
   return result;
 }
 
