@@ -114,6 +114,137 @@ std::string characteristics_table(const CalibrationResult& r) {
   return out.str();
 }
 
+// The three scenarios of one unit, loaded and checked before anything runs: the kinds of motion, and that
+// they describe one unit.
+struct Unit {
+  LoadedRun faces, rates;
+  std::optional<LoadedRun> oven;
+  hil::rig::PlacedCalibrationSchedule faces_schedule, rates_schedule;
+};
+
+Unit load_unit(const CalibrateOptions& o) {
+  LoadedRun faces{load_scenario(o.faces_scenario, o.profiles_dir, o.seed), {}};
+  LoadedRun rates{load_scenario(o.rates_scenario, o.profiles_dir, o.seed), {}};
+  std::optional<LoadedRun> oven;
+  if (!o.oven_scenario.empty()) oven.emplace(LoadedRun{load_scenario(o.oven_scenario, o.profiles_dir, o.seed), {}});
+  auto faces_schedule = schedule_of(faces, o.faces_scenario, "faces");
+  auto rates_schedule = schedule_of(rates, o.rates_scenario, "rates");
+  auto same_unit = [](const LoadedRun& a, const LoadedRun& b) {
+    return a.scenario.profile.SerializeAsString() == b.scenario.profile.SerializeAsString() && a.scenario.seed == b.scenario.seed;
+  };
+  if (!same_unit(faces, rates) || (oven && !same_unit(faces, *oven))) {
+    throw UsageError("the calibration scenarios describe different units (profile, board layout or seed)");
+  }
+  return {std::move(faces), std::move(rates), std::move(oven), std::move(faces_schedule), std::move(rates_schedule)};
+}
+
+// The chains' LSBs and full scales, for the III.A characteristics.
+CharacteristicsOptions characteristics_options(const hil::v1::DeviceProfile& profile) {
+  CharacteristicsOptions characteristics;
+  for (const auto& c : profile.channels()) {
+    const int axis = static_cast<int>(c.axis()) - 1;
+    if (axis < 0 || axis > 2) continue;
+    const double lsb = hil::device::NominalConversion(c, profile).lsb_unit();
+    if (c.kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
+      characteristics.accelerometer_lsb_m_s2[axis] = lsb;
+      characteristics.accelerometer_full_scale_m_s2 = c.range_max_unit();
+    } else if (c.kind() == hil::v1::CHANNEL_KIND_GYROSCOPE) {
+      characteristics.gyroscope_lsb_rad_s[axis] = lsb;
+      characteristics.gyroscope_full_scale_rad_s = c.range_max_unit();
+    }
+  }
+  return characteristics;
+}
+
+// The firmware's matrix and offset (nominal code conversion) with the triad's calibration composed onto them.
+void compose(std::array<std::array<float, 3>, 3>& m, std::array<float, 3>& b, const hil::reconstruction::TriadCalibration& c,
+             double unit_scale) {
+  Eigen::Matrix3d m_nom = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b_nom;
+  for (int i = 0; i < 3; ++i) {
+    b_nom[i] = b[static_cast<size_t>(i)];
+    for (int j = 0; j < 3; ++j) m_nom(i, j) = m[static_cast<size_t>(i)][static_cast<size_t>(j)];
+  }
+  const Eigen::Matrix3d m_cal = c.matrix * m_nom;
+  const Eigen::Vector3d b_cal = c.matrix * b_nom + unit_scale * c.offset;
+  for (int i = 0; i < 3; ++i) {
+    b[static_cast<size_t>(i)] = static_cast<float>(b_cal[i]);
+    for (int j = 0; j < 3; ++j) m[static_cast<size_t>(i)][static_cast<size_t>(j)] = static_cast<float>(m_cal(i, j));
+  }
+}
+
+// The firmware's NVM image: the calibration composed with the nominal code conversion, and the thermal
+// table from the oven (or the profile's nominal drift law without an oven run).
+NvmContents calibrated_nvm(const hil::v1::DeviceProfile& profile, const CalibrationResult& result,
+                           const std::optional<std::vector<NvmThermalRow>>& oven_table) {
+  NvmContents nvm = nvm_contents_from_profile(profile, false);
+  if (oven_table) nvm.thermal = *oven_table;
+  compose(nvm.accelerometer_matrix, nvm.accelerometer_offset, result.accelerometer.calibration, 1.0);
+  compose(nvm.gyroscope_matrix, nvm.gyroscope_offset, result.gyroscope.calibration, 180.0 / 3.14159265358979323846);
+  return nvm;
+}
+
+// calibration.json, nvm.bin, summary.json and calibration.txt into `dir`; fills out.summary and out.table.
+void write_calibration_files(const std::filesystem::path& dir, const hil::v1::DeviceProfile& profile, uint64_t seed,
+                             const NvmContents& nvm, const std::string& thermal_source, CalibrateOutcome& out) {
+  const auto image = serialise_nvm(nvm);
+  write_file(dir / "nvm.bin", std::string(image.begin(), image.end()));
+  nlohmann::json calibration = calibration_json(out.result);
+  nlohmann::json thermal = nlohmann::json::array();
+  for (const auto& row : nvm.thermal) {
+    thermal.push_back({{"temperature_c", row.temperature_c},
+                       {"gyro_offset_v", {row.gyro_offset_v[0], row.gyro_offset_v[1], row.gyro_offset_v[2]}}});
+  }
+  calibration["thermal_table"] = {{"source", thermal_source}, {"rows", thermal}};
+  calibration["unit"] = {{"device_profile", profile.name()}, {"seed", seed}};
+  // The unit and the thermal table beside the matrices (the folder is renamed into place whole, so the
+  // files need no rename of their own).
+  write_file(dir / "calibration.json", calibration.dump(2) + "\n");
+  out.table = "unit: profile " + profile.name() + ", seed " + std::to_string(seed) + "\n" + characteristics_table(out.result);
+  out.summary = {{"unit", calibration["unit"]},
+                 {"accelerometer_points", out.result.accelerometer_points.size()},
+                 {"gyroscope_points", out.result.gyroscope_points.size()},
+                 {"thermal_rows", nvm.thermal.size()},
+                 {"thermal_source", thermal_source},
+                 {"characteristics", {{"accelerometer", calibration["accelerometer"]["characteristics"]},
+                                      {"gyroscope", calibration["gyroscope"]["characteristics"]}}},
+                 {"files", {"calibration.json", "nvm.bin", "calibration.txt", "faces/", "rates/"}}};
+  write_file(dir / "summary.json", out.summary.dump(2) + "\n");
+  write_file(dir / "calibration.txt", out.table);
+}
+
+// 1. The oven (zeroing off): the thermal table, indexed by the unit's own LM335 reading. 2. The faces
+// and the rates with that table in the firmware's NVM, so that C_A and C_RG (with their offsets) are
+// fitted on the zeroed outputs the unit will send from now on (paper II.A then II.D).
+CalibrateOutcome calibrate_into(const CalibrateOptions& o, const std::filesystem::path& dir) {
+  Unit unit = load_unit(o);
+  std::optional<std::filesystem::path> thermal_image;
+  std::optional<std::vector<NvmThermalRow>> table;
+  std::string thermal_source = "the profile's nominal drift law (no oven run)";
+  if (unit.oven) {
+    unit.oven = run_one(std::move(*unit.oven), o.oven_scenario, dir / "oven");
+    table = thermal_table(unit.oven->run.decoded, unit.oven->scenario.profile, o.thermal_rows);
+    NvmContents zeroing = nvm_contents_from_profile(unit.oven->scenario.profile, false);
+    zeroing.thermal = *table;
+    thermal_image = dir / "thermal_nvm.bin";
+    const auto image = serialise_nvm(zeroing);
+    write_file(*thermal_image, std::string(image.begin(), image.end()));
+    thermal_source = o.oven_scenario.filename().string();
+  }
+  const LoadedRun faces = run_one(std::move(unit.faces), o.faces_scenario, dir / "faces", thermal_image);
+  const LoadedRun rates = run_one(std::move(unit.rates), o.rates_scenario, dir / "rates", thermal_image);
+  const hil::v1::DeviceProfile& profile = faces.scenario.profile;
+  AveragingOptions averaging;
+  averaging.lag_s = faces.run.summary.at("filter_lag_s").get<double>();  // the receiver's own figure
+  averaging.gravity_m_s2 = faces.scenario.rig.gravity_m_s2();
+  auto acc = accelerometer_points(faces.run.decoded, shifted(unit.faces_schedule), averaging);
+  auto gyro = gyroscope_points(rates.run.decoded, shifted(unit.rates_schedule), averaging);
+  CalibrateOutcome out;
+  out.result = calibrate(std::move(acc), std::move(gyro), characteristics_options(profile));
+  write_calibration_files(dir, profile, faces.scenario.seed, calibrated_nvm(profile, out.result, table), thermal_source, out);
+  return out;
+}
+
 }  // namespace
 
 CalibrateOutcome run_calibration(const CalibrateOptions& o) {
@@ -127,105 +258,7 @@ CalibrateOutcome run_calibration(const CalibrateOptions& o) {
   fs::remove_all(partial);
   fs::create_directories(partial);
   try {
-    // 1. The oven (zeroing off): the thermal table, indexed by the unit's own LM335 reading. 2. The faces
-    // and the rates with that table in the firmware's NVM, so that C_A and C_RG (with their offsets) are
-    // fitted on the zeroed outputs the unit will send from now on (paper II.A then II.D).
-    // Everything is checked before anything runs: the kinds of motion, and that the three describe one unit.
-    LoadedRun faces{load_scenario(o.faces_scenario, o.profiles_dir, o.seed), {}};
-    LoadedRun rates{load_scenario(o.rates_scenario, o.profiles_dir, o.seed), {}};
-    std::optional<LoadedRun> oven;
-    if (!o.oven_scenario.empty()) oven.emplace(LoadedRun{load_scenario(o.oven_scenario, o.profiles_dir, o.seed), {}});
-    const auto faces_schedule = schedule_of(faces, o.faces_scenario, "faces");
-    const auto rates_schedule = schedule_of(rates, o.rates_scenario, "rates");
-    auto same_unit = [](const LoadedRun& a, const LoadedRun& b) {
-      return a.scenario.profile.SerializeAsString() == b.scenario.profile.SerializeAsString() && a.scenario.seed == b.scenario.seed;
-    };
-    if (!same_unit(faces, rates) || (oven && !same_unit(faces, *oven))) {
-      throw UsageError("the calibration scenarios describe different units (profile, board layout or seed)");
-    }
-    std::optional<fs::path> thermal_image;
-    std::vector<NvmThermalRow> table;
-    std::string thermal_source = "the profile's nominal drift law (no oven run)";
-    if (oven) {
-      oven = run_one(std::move(*oven), o.oven_scenario, partial / "oven");
-      table = thermal_table(oven->run.decoded, oven->scenario.profile, o.thermal_rows);
-      NvmContents zeroing = nvm_contents_from_profile(oven->scenario.profile, false);
-      zeroing.thermal = table;
-      thermal_image = partial / "thermal_nvm.bin";
-      const auto image = serialise_nvm(zeroing);
-      write_file(*thermal_image, std::string(image.begin(), image.end()));
-      thermal_source = o.oven_scenario.filename().string();
-    }
-    faces = run_one(std::move(faces), o.faces_scenario, partial / "faces", thermal_image);
-    rates = run_one(std::move(rates), o.rates_scenario, partial / "rates", thermal_image);
-    const hil::v1::DeviceProfile& profile = faces.scenario.profile;
-    AveragingOptions averaging;
-    averaging.lag_s = faces.run.summary.at("filter_lag_s").get<double>();  // the receiver's own figure
-    averaging.gravity_m_s2 = faces.scenario.rig.gravity_m_s2();
-    auto acc = accelerometer_points(faces.run.decoded, shifted(faces_schedule), averaging);
-    auto gyro = gyroscope_points(rates.run.decoded, shifted(rates_schedule), averaging);
-    CharacteristicsOptions characteristics;
-    for (const auto& c : profile.channels()) {
-      const int axis = static_cast<int>(c.axis()) - 1;
-      if (axis < 0 || axis > 2) continue;
-      const double lsb = hil::device::NominalConversion(c, profile).lsb_unit();
-      if (c.kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
-        characteristics.accelerometer_lsb_m_s2[axis] = lsb;
-        characteristics.accelerometer_full_scale_m_s2 = c.range_max_unit();
-      } else if (c.kind() == hil::v1::CHANNEL_KIND_GYROSCOPE) {
-        characteristics.gyroscope_lsb_rad_s[axis] = lsb;
-        characteristics.gyroscope_full_scale_rad_s = c.range_max_unit();
-      }
-    }
-    CalibrateOutcome out;
-    out.result = calibrate(std::move(acc), std::move(gyro), characteristics);
-
-    // The firmware's NVM image: the calibration composed with the nominal code conversion, and the
-    // thermal table from the oven (or the profile's nominal drift law without an oven run).
-    NvmContents nvm = nvm_contents_from_profile(profile, false);
-    if (oven) nvm.thermal = table;
-    auto compose = [](std::array<std::array<float, 3>, 3>& m, std::array<float, 3>& b,
-                      const hil::reconstruction::TriadCalibration& c, double unit_scale) {
-      Eigen::Matrix3d m_nom = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d b_nom;
-      for (int i = 0; i < 3; ++i) {
-        b_nom[i] = b[static_cast<size_t>(i)];
-        for (int j = 0; j < 3; ++j) m_nom(i, j) = m[static_cast<size_t>(i)][static_cast<size_t>(j)];
-      }
-      const Eigen::Matrix3d m_cal = c.matrix * m_nom;
-      const Eigen::Vector3d b_cal = c.matrix * b_nom + unit_scale * c.offset;
-      for (int i = 0; i < 3; ++i) {
-        b[static_cast<size_t>(i)] = static_cast<float>(b_cal[i]);
-        for (int j = 0; j < 3; ++j) m[static_cast<size_t>(i)][static_cast<size_t>(j)] = static_cast<float>(m_cal(i, j));
-      }
-    };
-    compose(nvm.accelerometer_matrix, nvm.accelerometer_offset, out.result.accelerometer.calibration, 1.0);
-    compose(nvm.gyroscope_matrix, nvm.gyroscope_offset, out.result.gyroscope.calibration, 180.0 / 3.14159265358979323846);
-    const auto image = serialise_nvm(nvm);
-    write_file(partial / "nvm.bin", std::string(image.begin(), image.end()));
-    nlohmann::json calibration = calibration_json(out.result);
-    nlohmann::json thermal = nlohmann::json::array();
-    for (const auto& row : nvm.thermal) {
-      thermal.push_back({{"temperature_c", row.temperature_c},
-                         {"gyro_offset_v", {row.gyro_offset_v[0], row.gyro_offset_v[1], row.gyro_offset_v[2]}}});
-    }
-    calibration["thermal_table"] = {{"source", thermal_source}, {"rows", thermal}};
-    calibration["unit"] = {{"device_profile", profile.name()}, {"seed", faces.scenario.seed}};
-    // The unit and the thermal table beside the matrices (the folder is renamed into place whole, so the
-    // files need no rename of their own).
-    write_file(partial / "calibration.json", calibration.dump(2) + "\n");
-    out.table = "unit: profile " + profile.name() + ", seed " + std::to_string(faces.scenario.seed) + "\n" +
-                characteristics_table(out.result);
-    out.summary = {{"unit", calibration["unit"]},
-                   {"accelerometer_points", out.result.accelerometer_points.size()},
-                   {"gyroscope_points", out.result.gyroscope_points.size()},
-                   {"thermal_rows", nvm.thermal.size()},
-                   {"thermal_source", thermal_source},
-                   {"characteristics", {{"accelerometer", calibration["accelerometer"]["characteristics"]},
-                                        {"gyroscope", calibration["gyroscope"]["characteristics"]}}},
-                   {"files", {"calibration.json", "nvm.bin", "calibration.txt", "faces/", "rates/"}}};
-    write_file(partial / "summary.json", out.summary.dump(2) + "\n");
-    write_file(partial / "calibration.txt", out.table);
+    CalibrateOutcome out = calibrate_into(o, partial);
     if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
     fs::rename(partial, o.out_dir);
     return out;

@@ -16,6 +16,7 @@
 
 #include "hil/device/device_node.hpp"
 #include "hil/run/scenario.hpp"
+#include "hil/report/file_io.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/rig/servo_trajectory.hpp"
@@ -196,116 +197,141 @@ nlohmann::json rig_figures(const std::string& scenario_file, double duration_s, 
   return f;
 }
 
+struct BenchArgs {
+  std::string scenario_file = "scenarios/rotation_60deg_1hz.yaml", json_out;
+  double duration_s = 60.0, quantum_ms = 0;
+  int repeats = 3;
+  std::vector<std::string> transports = {"inproc", "ipc", "tcp"};
+  std::string rig_scenario = "scenarios/bench_rotation_60deg_1hz.yaml";
+  bool rig_only = false;
+};
+
+// One row of the printed table: wall and CPU seconds for `device_s` of device time.
+void print_row(const std::string& name, double wall_s, double device_s, double cpu_s) {
+  std::cout << std::left << std::setw(38) << name << std::right << std::fixed << std::setprecision(3)
+            << std::setw(10) << wall_s << std::setprecision(0) << std::setw(14) << device_s / wall_s
+            << std::setprecision(3) << std::setw(10) << cpu_s << std::setprecision(0) << std::setw(16)
+            << device_s / cpu_s << "\n";
+}
+
+// The models alone in one thread, no frames: the floor of the closed loop.
+nlohmann::json floor_figures(const hil::harness::Scenario& scenario, int repeats) {
+  std::vector<double> walls, cpus;
+  for (int i = 0; i < repeats; ++i) {
+    const double cpu0 = cpu_seconds();
+    walls.push_back(floor_seconds(scenario));
+    cpus.push_back(cpu_seconds() - cpu0);
+  }
+  const double wall = median(walls), cpu = median(cpus);
+  print_row("floor (models, no frames)", wall, scenario.duration_s, cpu);
+  return {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", scenario.duration_s / wall}};
+}
+
+// The device node's CPU cost per device second with each of two profiles.
+nlohmann::json device_figures(const hil::harness::Scenario& scenario, int repeats) {
+  nlohmann::json figures;
+  for (const char* name : {"ideal", "paper"}) {
+    std::vector<double> costs;
+    const auto profile = hil::harness::load_profile(hil::harness::default_profiles_dir() / (std::string(name) + ".yaml"));
+    for (int i = 0; i < repeats; ++i) costs.push_back(device_cpu_per_second(scenario, profile));
+    const double cost = median(costs);
+    print_row("device alone, " + std::string(name) + " profile", cost * scenario.duration_s, scenario.duration_s,
+              cost * scenario.duration_s);
+    figures[name] = {{"cpu_s_per_device_s", cost}, {"realtime_factor", 1.0 / cost}};
+  }
+  return figures;
+}
+
+// The whole loop sustained, on each transport.
+nlohmann::json sustained_figures(const hil::harness::Scenario& scenario, const std::vector<std::string>& transports,
+                                 int repeats, const std::filesystem::path& scratch) {
+  nlohmann::json figures;
+  for (const auto& name : transports) {
+    std::vector<double> walls, cpus;
+    for (int i = 0; i < repeats; ++i) {
+      hil::harness::RunOptions options;
+      options.transport = hil::transport::parse_kind(name);
+      options.out_dir = scratch / (name + std::to_string(i));
+      const double cpu0 = cpu_seconds();
+      const auto result = hil::harness::run_scenario(scenario, options);
+      cpus.push_back(cpu_seconds() - cpu0);
+      walls.push_back(result.summary["wall_time_s"].get<double>());
+    }
+    const double wall = median(walls), cpu = median(cpus);
+    print_row(name + (name == "inproc" ? " (one process)" : " (each node a process)"), wall, scenario.duration_s, cpu);
+    figures[name] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", scenario.duration_s / wall}};
+  }
+  return figures;
+}
+
+// What a user waits for: the scenario as it is, node start-up and outputs included.
+nlohmann::json end_to_end_figures(const hil::harness::Scenario& scenario, int repeats, const std::filesystem::path& scratch) {
+  std::vector<double> walls, cpus;
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = Clock::now();
+    const double cpu0 = cpu_seconds();
+    hil::harness::RunOptions options;
+    options.transport = hil::transport::Kind::ipc;
+    options.out_dir = scratch / ("e2e" + std::to_string(i));
+    hil::harness::run_scenario(scenario, options);
+    cpus.push_back(cpu_seconds() - cpu0);
+    walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  const double wall = median(walls), cpu = median(cpus);
+  print_row("end to end, " + std::to_string(static_cast<int>(scenario.duration_s)) + "-s scenario, ipc", wall,
+            scenario.duration_s, cpu);
+  return {{"device_s", scenario.duration_s}, {"wall_s", wall}, {"cpu_s", cpu}};
+}
+
+nlohmann::json all_figures(const BenchArgs& args, const std::filesystem::path& scratch) {
+  auto scenario = hil::harness::load_scenario(args.scenario_file, hil::harness::default_profiles_dir());
+  if (args.quantum_ms > 0) scenario.quantum_ns = static_cast<int64_t>(std::llround(args.quantum_ms * 1e6));
+  nlohmann::json figures;
+  figures["scenario"] = scenario.name;
+  figures["quantum_ns"] = scenario.quantum_ns;
+  figures["duration_s"] = args.duration_s;
+  figures["repeats"] = args.repeats;
+  if (!args.rig_only) {
+    std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, " << args.duration_s
+              << " s sustained runs, median of " << args.repeats << "\n\n";
+    std::cout << std::left << std::setw(38) << "configuration" << std::right << std::setw(10) << "wall s"
+              << std::setw(14) << "real-time x" << std::setw(10) << "cpu s" << std::setw(16) << "per cpu-s x" << "\n";
+    auto long_scenario = scenario;
+    long_scenario.duration_s = args.duration_s;
+    figures["floor"] = floor_figures(long_scenario, args.repeats);
+    figures["device_alone"] = device_figures(long_scenario, args.repeats);
+    figures["sustained"] = sustained_figures(long_scenario, args.transports, args.repeats, scratch);
+    figures["end_to_end_ipc"] = end_to_end_figures(scenario, args.repeats, scratch);
+  }
+  figures["rig"] = rig_figures(args.rig_scenario, args.duration_s, args.repeats, scratch);
+  return figures;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   hil::transport::keep_large_buffers_on_heap();
   CLI::App app{"hil-bench: real-time factor of the closed loop"};
-  std::string scenario_file = "scenarios/rotation_60deg_1hz.yaml", json_out;
-  double duration_s = 60.0, quantum_ms = 0;
-  int repeats = 3;
-  std::vector<std::string> transports = {"inproc", "ipc", "tcp"};
-  app.add_option("--scenario", scenario_file, "scenario whose motion is run");
-  app.add_option("--duration", duration_s, "virtual seconds of the sustained runs")->check(CLI::PositiveNumber);
-  app.add_option("--quantum-ms", quantum_ms, "lockstep quantum (default: the scenario's)");
-  app.add_option("--repeats", repeats, "runs per figure (the median is reported)")->check(CLI::Range(1, 50));
-  app.add_option("--transports", transports, "transports to measure");
-  app.add_option("--json", json_out, "also write the figures to this JSON file");
-  std::string rig_scenario = "scenarios/bench_rotation_60deg_1hz.yaml";
-  bool rig_only = false;
-  app.add_option("--rig-scenario", rig_scenario, "scenario with rig.servo on for the rig's cost (servo on vs off)");
-  app.add_flag("--rig-only", rig_only, "measure only the rig's cost");
+  BenchArgs args;
+  app.add_option("--scenario", args.scenario_file, "scenario whose motion is run");
+  app.add_option("--duration", args.duration_s, "virtual seconds of the sustained runs")->check(CLI::PositiveNumber);
+  app.add_option("--quantum-ms", args.quantum_ms, "lockstep quantum (default: the scenario's)");
+  app.add_option("--repeats", args.repeats, "runs per figure (the median is reported)")->check(CLI::Range(1, 50));
+  app.add_option("--transports", args.transports, "transports to measure");
+  app.add_option("--json", args.json_out, "also write the figures to this JSON file");
+  app.add_option("--rig-scenario", args.rig_scenario, "scenario with rig.servo on for the rig's cost (servo on vs off)");
+  app.add_flag("--rig-only", args.rig_only, "measure only the rig's cost");
   CLI11_PARSE(app, argc, argv);
 
+  const auto scratch = std::filesystem::temp_directory_path() / ("hil-bench-" + std::to_string(::getpid()));
   try {
-    auto scenario = hil::harness::load_scenario(scenario_file, hil::harness::default_profiles_dir());
-    if (quantum_ms > 0) scenario.quantum_ns = static_cast<int64_t>(std::llround(quantum_ms * 1e6));
-    const auto scratch = std::filesystem::temp_directory_path() / ("hil-bench-" + std::to_string(::getpid()));
-    nlohmann::json figures;
-    figures["scenario"] = scenario.name;
-    figures["quantum_ns"] = scenario.quantum_ns;
-    figures["duration_s"] = duration_s;
-    figures["repeats"] = repeats;
-
-    if (rig_only) {
-      figures["rig"] = rig_figures(rig_scenario, duration_s, repeats, scratch);
-      std::filesystem::remove_all(scratch);
-      if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
-      return 0;
-    }
-    std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, "
-              << duration_s << " s sustained runs, median of " << repeats << "\n\n";
-    std::cout << std::left << std::setw(38) << "configuration" << std::right << std::setw(10) << "wall s"
-              << std::setw(14) << "real-time x" << std::setw(10) << "cpu s" << std::setw(16) << "per cpu-s x" << "\n";
-    auto row = [](const std::string& name, double wall_s, double device_s, double cpu_s) {
-      std::cout << std::left << std::setw(38) << name << std::right << std::fixed << std::setprecision(3)
-                << std::setw(10) << wall_s << std::setprecision(0) << std::setw(14) << device_s / wall_s
-                << std::setprecision(3) << std::setw(10) << cpu_s << std::setprecision(0) << std::setw(16)
-                << device_s / cpu_s << "\n";
-    };
-
-    auto long_scenario = scenario;
-    long_scenario.duration_s = duration_s;
-    {
-      std::vector<double> walls, cpus;
-      for (int i = 0; i < repeats; ++i) {
-        const double cpu0 = cpu_seconds();
-        walls.push_back(floor_seconds(long_scenario));
-        cpus.push_back(cpu_seconds() - cpu0);
-      }
-      const double wall = median(walls), cpu = median(cpus);
-      row("floor (models, no frames)", wall, duration_s, cpu);
-      figures["floor"] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", duration_s / wall}};
-    }
-    for (const char* name : {"ideal", "paper"}) {
-      std::vector<double> costs;
-      const auto profile = hil::harness::load_profile(hil::harness::default_profiles_dir() / (std::string(name) + ".yaml"));
-      for (int i = 0; i < repeats; ++i) costs.push_back(device_cpu_per_second(long_scenario, profile));
-      const double cost = median(costs);
-      std::cout << std::left << std::setw(38) << ("device alone, " + std::string(name) + " profile") << std::right
-                << std::fixed << std::setprecision(3) << std::setw(10) << cost * duration_s << std::setprecision(0)
-                << std::setw(14) << 1.0 / cost << std::setprecision(3) << std::setw(10) << cost * duration_s
-                << std::setprecision(0) << std::setw(16) << 1.0 / cost << "\n";
-      figures["device_alone"][name] = {{"cpu_s_per_device_s", cost}, {"realtime_factor", 1.0 / cost}};
-    }
-    for (const auto& name : transports) {
-      std::vector<double> walls, cpus;
-      for (int i = 0; i < repeats; ++i) {
-        hil::harness::RunOptions options;
-        options.transport = hil::transport::parse_kind(name);
-        options.out_dir = scratch / (name + std::to_string(i));
-        const double cpu0 = cpu_seconds();
-        const auto result = hil::harness::run_scenario(long_scenario, options);
-        cpus.push_back(cpu_seconds() - cpu0);
-        walls.push_back(result.summary["wall_time_s"].get<double>());
-      }
-      const double wall = median(walls), cpu = median(cpus);
-      row(name + (name == "inproc" ? " (one process)" : " (each node a process)"), wall, duration_s, cpu);
-      figures["sustained"][name] = {{"wall_s", wall}, {"cpu_s", cpu}, {"realtime_factor", duration_s / wall}};
-    }
-    {
-      // What a user waits for: the default 4-s scenario, node start-up and outputs included.
-      std::vector<double> walls, cpus;
-      for (int i = 0; i < repeats; ++i) {
-        const auto start = Clock::now();
-        const double cpu0 = cpu_seconds();
-        hil::harness::RunOptions options;
-        options.transport = hil::transport::Kind::ipc;
-        options.out_dir = scratch / ("e2e" + std::to_string(i));
-        hil::harness::run_scenario(scenario, options);
-        cpus.push_back(cpu_seconds() - cpu0);
-        walls.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-      }
-      const double wall = median(walls), cpu = median(cpus);
-      row("end to end, " + std::to_string(static_cast<int>(scenario.duration_s)) + "-s scenario, ipc", wall,
-          scenario.duration_s, cpu);
-      figures["end_to_end_ipc"] = {{"device_s", scenario.duration_s}, {"wall_s", wall}, {"cpu_s", cpu}};
-    }
-    figures["rig"] = rig_figures(rig_scenario, duration_s, repeats, scratch);
+    const nlohmann::json figures = all_figures(args, scratch);
     std::filesystem::remove_all(scratch);
-    if (!json_out.empty()) std::ofstream(json_out) << figures.dump(2) << "\n";
+    if (!args.json_out.empty()) hil::harness::write_file(args.json_out, figures.dump(2) + "\n");
     return 0;
   } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove_all(scratch, ignored);
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
