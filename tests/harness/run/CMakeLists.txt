@@ -7,3 +7,12 @@ foreach(t run_test pose_run_test rig_run_test)
 endforeach()
 hil_add_test(firmware_run_test SOURCES firmware_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 900)
 add_dependencies(firmware_run_test hil)
+
+# A short soak: 20 device s of the servo bench with every process's RSS and descriptors sampled, and the
+# summary's counters checked (scripts/soak.py; the 30-minute soak is a benchmark, docs/reliability.md).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME soak.short
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/soak.py
+                 ${PROJECT_SOURCE_DIR}/scenarios/bench_combined_60deg_0p5m_1hz.yaml --duration 20
+                 --hil ${CMAKE_BINARY_DIR}/bin/hil --out ${CMAKE_CURRENT_BINARY_DIR}/soak-short --interval 0.2 --check)
+set_tests_properties(soak.short PROPERTIES TIMEOUT 300)
