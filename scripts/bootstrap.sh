@@ -2,7 +2,16 @@
 # Installs what is missing (Debian packages only), then configures and builds into build/.
 # Idempotent and non-interactive: a second run installs nothing and rebuilds only what changed.
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DHIL_SANITIZE=ON" scripts/bootstrap.sh   # a sanitizer build
+#   scripts/bootstrap.sh --with-slurm    # also Slurm and munge, for scripts/slurm-smoke.sh
 set -euo pipefail
+
+with_slurm=0
+for arg in "$@"; do
+  case $arg in
+    --with-slurm) with_slurm=1 ;;
+    *) echo "bootstrap: unknown option '$arg' (known: --with-slurm)" >&2; exit 2 ;;
+  esac
+done
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir=${BUILD_DIR:-$root/build}
@@ -18,6 +27,7 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi   # the firmware's Cortex-M4 build (scripts/build-firmware-target.sh)
   librsvg2-bin                                # rsvg-convert: the PNG plots of `hil characterize`
 )
+if ((with_slurm)); then packages+=(slurm-wlm munge); fi   # a one-node cluster for scripts/slurm-smoke.sh
 
 missing=()
 for p in "${packages[@]}"; do
