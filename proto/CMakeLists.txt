@@ -18,3 +18,15 @@ add_library(hil_transport STATIC
   src/node.cpp)
 target_include_directories(hil_transport PUBLIC include)
 target_link_libraries(hil_transport PUBLIC hil_proto PRIVATE cppzmq PkgConfig::LIBZMQ CLI11::CLI11 Threads::Threads)
+
+# The same contract for Python (harness/python's node SDK): build/python/hil_v1/frames_pb2.py.
+set(HIL_PYTHON_OUT ${CMAKE_BINARY_DIR}/python)
+add_custom_command(
+  OUTPUT ${HIL_PYTHON_OUT}/hil_v1/frames_pb2.py ${HIL_PYTHON_OUT}/hil_v1/__init__.py
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${HIL_PYTHON_OUT}/hil_v1
+  COMMAND protobuf::protoc --python_out=${HIL_PYTHON_OUT}/hil_v1 -I ${CMAKE_CURRENT_SOURCE_DIR}/hil/v1
+          ${CMAKE_CURRENT_SOURCE_DIR}/hil/v1/frames.proto
+  COMMAND ${CMAKE_COMMAND} -E touch ${HIL_PYTHON_OUT}/hil_v1/__init__.py
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hil/v1/frames.proto
+  COMMENT "Generating the Python module of hil.v1")
+add_custom_target(hil_proto_python ALL DEPENDS ${HIL_PYTHON_OUT}/hil_v1/frames_pb2.py)
