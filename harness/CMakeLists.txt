@@ -10,6 +10,7 @@ add_library(hil_harness STATIC
   src/campaign.cpp
   src/campaign_report.cpp
   src/characterize.cpp
+  src/child_process.cpp
   src/config.cpp
   src/downlink.cpp
   src/nvm_image.cpp

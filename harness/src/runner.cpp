@@ -2,7 +2,6 @@
 
 #include <openssl/evp.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +18,7 @@
 #include "hil/device/device_node.hpp"
 #include "hil/firmware_host/hal_host.hpp"
 #include "hil/harness/calibration.hpp"
+#include "hil/harness/child_process.hpp"
 #include "hil/harness/csv.hpp"
 #include "hil/harness/pose_comparison.hpp"
 #include "hil/harness/downlink.hpp"
@@ -30,8 +30,6 @@
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
 #include "file_io.hpp"
-
-extern char** environ;
 
 namespace hil::harness {
 
@@ -85,13 +83,6 @@ std::string seconds_text(int64_t t_ns) {
   return s.str();
 }
 
-std::string describe_exit(int status) {
-  if (WIFSIGNALED(status)) {
-    return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
-  }
-  return "exited with status " + std::to_string(WEXITSTATUS(status));
-}
-
 std::filesystem::path own_bin_dir() {
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
@@ -103,10 +94,10 @@ struct Node {
   std::string name;
   hil::v1::NodeKind kind;
   std::optional<hil::transport::Link> link;
-  pid_t pid = -1;          // process nodes
-  std::thread thread;      // in-process nodes
+  std::optional<ChildProcess> process;  // process nodes
+  std::thread thread;                   // in-process nodes
   int64_t t_reached_ns = 0;
-  bool exited = false;
+  bool stopping = false;  // sent Stop: its exit is expected from now on
 };
 
 class Coordinator {
@@ -138,11 +129,25 @@ class Coordinator {
     for (auto& node : nodes_) accept(node);
   }
 
+  // Sends `frame` to `node`; a node that dies or takes nothing within the node timeout becomes a
+  // NodeFailure. ZeroMQ cannot tell a dead peer from a slow one, so the wait is sliced and the node
+  // processes are checked between slices.
   void send(Node& node, const hil::v1::Frame& frame) {
-    try {
-      node.link->send(frame);
-    } catch (const hil::transport::TransportError& e) {
-      throw NodeFailure(node.name, node.t_reached_ns, "link to node '" + node.name + "' broke: " + e.what());
+    const auto deadline = Clock::now() + timeout_;
+    for (;;) {
+      try {
+        if (node.link->send(frame, 50ms)) return;
+      } catch (const hil::transport::TransportError& e) {
+        check_alive(node);  // a dead node is the better report
+        throw NodeFailure(node.name, node.t_reached_ns, "link to node '" + node.name + "' broke: " + e.what());
+      }
+      check_alive(node);
+      if (Clock::now() > deadline) {
+        std::ostringstream s;
+        s << "node '" << node.name << "' took no frame within " << options_.node_timeout_s
+          << " s (wall); it had reached virtual time " << seconds_text(node.t_reached_ns);
+        throw NodeFailure(node.name, node.t_reached_ns, s.str());
+      }
     }
   }
 
@@ -154,6 +159,7 @@ class Coordinator {
       try {
         frame = node.link->receive(50ms);
       } catch (const hil::transport::TransportError& e) {
+        check_alive(node);
         throw NodeFailure(node.name, node.t_reached_ns, "link to node '" + node.name + "' broke: " + e.what());
       }
       if (frame) {
@@ -184,6 +190,7 @@ class Coordinator {
   void stop_all() {
     hil::v1::Frame stop;
     stop.mutable_stop()->set_reason("end of scenario");
+    for (auto& node : nodes_) node.stopping = true;
     for (auto& node : nodes_) send(node, stop);
     for (auto& node : nodes_) await(node, hil::v1::Frame::kStopped);
     for (auto& node : nodes_) reap(node, 5s);
@@ -238,14 +245,14 @@ class Coordinator {
       throw NodeFailure(node.name, 0, "cannot start node '" + node.name + "': " + exe + " is not an executable");
     }
     const std::string parent = std::to_string(::getpid());
-    std::vector<std::string> args = {exe, "--connect", endpoint, "--name", node.name, "--parent-pid", parent};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = -1;
-    const int rc = ::posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ);
-    if (rc != 0) throw NodeFailure(node.name, 0, "cannot start " + exe + ": " + std::strerror(rc));
-    node.pid = pid;
+    // No memory or total wall limit: a node lives as long as the run, and its every answer is bounded by
+    // the node timeout instead.
+    try {
+      node.process.emplace(std::vector<std::string>{exe, "--connect", endpoint, "--name", node.name, "--parent-pid", parent},
+                           ChildLimits{});
+    } catch (const ChildError& e) {
+      throw NodeFailure(node.name, 0, "cannot start node '" + node.name + "': " + e.what());
+    }
   }
 
   void accept(Node& node) {
@@ -267,41 +274,40 @@ class Coordinator {
     if (!refusal.empty()) throw NodeFailure(node.name, 0, "node '" + node.name + "' refused: " + refusal);
   }
 
+  // Throws a NodeFailure for `node`, or else for any other node not yet told to stop, whose process has
+  // ended: a node that died while the harness waits on another (the device waits on the rig's inputs)
+  // is named, not the one that waits on it.
   void check_alive(Node& node) {
-    if (node.pid <= 0 || node.exited) return;
-    int status = 0;
-    if (::waitpid(node.pid, &status, WNOHANG) == node.pid) {
-      node.exited = true;
-      throw NodeFailure(node.name, node.t_reached_ns,
-                        "node '" + node.name + "' (pid " + std::to_string(node.pid) + ") " + describe_exit(status) +
-                            " at virtual time " + seconds_text(node.t_reached_ns));
+    check_exited(node);
+    for (auto& other : nodes_) {
+      if (&other != &node && !other.stopping) check_exited(other);
     }
   }
 
-  void reap(Node& node, std::chrono::milliseconds grace) {
-    if (node.pid > 0 && !node.exited) {
-      const auto deadline = Clock::now() + grace;
-      int status = 0;
-      while (::waitpid(node.pid, &status, WNOHANG) == 0) {
-        if (Clock::now() > deadline) {
-          ::kill(node.pid, SIGKILL);
-          ::waitpid(node.pid, &status, 0);
-          break;
-        }
-        std::this_thread::sleep_for(2ms);
+  void check_exited(Node& node) {
+    if (!node.process) return;
+    const auto status = node.process->poll();
+    if (!status) return;
+    std::string what = "node '" + node.name + "' (pid " + std::to_string(node.process->pid()) + ") " + describe_exit(*status) +
+                       " at virtual time " + seconds_text(node.t_reached_ns);
+    // Its last word, if it left one (an Error frame sent before exiting).
+    try {
+      while (auto frame = node.link->receive(0ms)) {
+        if (frame->has_error()) what += "; it reported: " + frame->error().what();
       }
-      node.exited = true;
+    } catch (const hil::transport::TransportError&) {
     }
+    node.stopping = true;  // reported once
+    throw NodeFailure(node.name, node.t_reached_ns, what);
+  }
+
+  void reap(Node& node, std::chrono::milliseconds grace) {
+    if (node.process && !node.process->wait_for(grace)) node.process->kill_and_reap();
   }
 
   void tear_down() {
     for (auto& node : nodes_) {
-      if (node.pid > 0 && !node.exited) {
-        ::kill(node.pid, SIGKILL);
-        int status = 0;
-        ::waitpid(node.pid, &status, 0);
-        node.exited = true;
-      }
+      if (node.process) node.process->kill_and_reap();
     }
     bool threads = false;
     for (auto& node : nodes_) threads = threads || node.thread.joinable();

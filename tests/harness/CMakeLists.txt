@@ -19,3 +19,5 @@ hil_add_test(firmware_run_test SOURCES firmware_run_test.cpp LIBS nlohmann_json:
 add_dependencies(firmware_run_test hil)
 hil_add_test(calibrate_run_test SOURCES calibrate_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 900)
 add_dependencies(calibrate_run_test hil)
+hil_add_test(node_loss_test SOURCES node_loss_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(node_loss_test hil)

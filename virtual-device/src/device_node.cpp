@@ -238,11 +238,10 @@ void DeviceNode::fill_counters(hil::v1::DeviceOutput& out) const {
 
 const hil::v1::RigStateBatch& DeviceNode::inputs_for(const hil::v1::DeviceStep& step) {
   if (!input_link_ || step.rig().sample_count() > 0) return step.rig();
-  std::optional<hil::v1::Frame> frame;
-  while (!(frame = input_link_->receive(std::chrono::milliseconds(1000)))) {
-  }
-  if (!frame->has_rig_state()) throw std::invalid_argument("device node: expected the rig's inputs on the input link");
-  inputs_frame_ = std::move(*frame);
+  // For as long as the harness lives: a rig that died is the harness's to report.
+  hil::v1::Frame frame = hil::transport::await_frame(*input_link_);
+  if (!frame.has_rig_state()) throw std::invalid_argument("device node: expected the rig's inputs on the input link");
+  inputs_frame_ = std::move(frame);
   const auto& inputs = inputs_frame_.rig_state();
   const int64_t last_ns = inputs.t_first_ns() + (static_cast<int64_t>(inputs.sample_count()) - 1) * inputs.sample_period_ns();
   if (inputs.sample_count() > 0 && last_ns > step.t_end_ns()) {

@@ -120,12 +120,8 @@ void flush_output() {
   board.uart_chunk = nullptr;
 }
 
-// Blocks for the next frame of the harness.
-hil::v1::Frame next_frame() {
-  for (;;) {
-    if (auto frame = board.link->receive(1000ms)) return std::move(*frame);
-  }
-}
+// Waits for the next frame of the harness, for as long as the harness lives.
+hil::v1::Frame next_frame() { return hil::transport::await_frame(*board.link); }
 
 }  // namespace
 

@@ -54,7 +54,11 @@ struct Link::Impl {
   std::string endpoint;
   uint64_t frames_sent = 0, frames_received = 0, bytes_sent = 0, bytes_received = 0;
   explicit Impl(zmq::context_t& context) : socket(context, zmq::socket_type::dealer) {
+    // Closing never waits for a peer that is gone.
     socket.set(zmq::sockopt::linger, 0);
+    // Queue frames only on a live connection: a send to a peer that is gone (or never came) waits, and
+    // send()'s timeout reports it, instead of the frame sitting in a queue nobody reads.
+    socket.set(zmq::sockopt::immediate, 1);
     // Lockstep keeps at most a few frames in flight; never drop one because of a high-water mark.
     socket.set(zmq::sockopt::sndhwm, 0);
     socket.set(zmq::sockopt::rcvhwm, 0);
@@ -113,38 +117,74 @@ Link Link::connect(Context& context, const std::string& endpoint) {
 
 const std::string& Link::endpoint() const { return impl_->endpoint; }
 
-void Link::send(const hil::v1::Frame& frame) {
+namespace {
+using Clock = std::chrono::steady_clock;
+
+// What is left of `deadline`, in whole milliseconds (0 once it has passed).
+std::chrono::milliseconds left_until(Clock::time_point deadline) {
+  const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - Clock::now());
+  return std::max(left, std::chrono::milliseconds(0));
+}
+}  // namespace
+
+bool Link::send(const hil::v1::Frame& frame, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
   const size_t size = frame.ByteSizeLong();
   zmq::message_t message(size);
   if (!frame.SerializeToArray(message.data(), static_cast<int>(size))) {
     throw TransportError("cannot serialise a frame for " + impl_->endpoint);
   }
-  try {
-    impl_->socket.send(message, zmq::send_flags::none);
-  } catch (const zmq::error_t& e) {
-    throw TransportError("send on " + impl_->endpoint + " failed: " + e.what());
+  for (;;) {
+    try {
+      // Never a blocking send: with no live peer it would wait forever (the peer's death is not an error
+      // for a DEALER socket).
+      if (impl_->socket.send(message, zmq::send_flags::dontwait)) {
+        ++impl_->frames_sent;
+        impl_->bytes_sent += size;
+        return true;
+      }
+      const auto left = left_until(deadline);
+      if (left.count() == 0) return false;
+      zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLOUT, 0};
+      zmq::poll(&item, 1, left);
+    } catch (const zmq::error_t& e) {
+      // A signal (SIGCONT after a stop, the user's Ctrl-C) is not a broken link: wait on.
+      if (e.num() != EINTR) throw TransportError("send on " + impl_->endpoint + " failed: " + e.what());
+    }
   }
-  ++impl_->frames_sent;
-  impl_->bytes_sent += size;
+}
+
+void Link::send(const hil::v1::Frame& frame) {
+  if (!send(frame, kSendTimeout)) {
+    throw TransportError("no peer took a frame on " + impl_->endpoint + " within " +
+                         std::to_string(kSendTimeout.count() / 1000) + " s (wall): the peer is gone");
+  }
 }
 
 std::optional<hil::v1::Frame> Link::receive(std::chrono::milliseconds timeout) {
-  try {
-    zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, timeout) == 0) return std::nullopt;
-    zmq::message_t message;
-    if (!impl_->socket.recv(message, zmq::recv_flags::dontwait)) return std::nullopt;
-    hil::v1::Frame frame;
-    if (!frame.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
-      throw TransportError("malformed frame of " + std::to_string(message.size()) + " bytes on " +
-                           impl_->endpoint);
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    try {
+      zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLIN, 0};
+      if (zmq::poll(&item, 1, left_until(deadline)) == 0) return std::nullopt;
+      zmq::message_t message;
+      if (!impl_->socket.recv(message, zmq::recv_flags::dontwait)) {
+        if (left_until(deadline).count() == 0) return std::nullopt;
+        continue;
+      }
+      hil::v1::Frame frame;
+      if (!frame.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
+        throw TransportError("malformed frame of " + std::to_string(message.size()) + " bytes on " +
+                             impl_->endpoint);
+      }
+      ++impl_->frames_received;
+      impl_->bytes_received += message.size();
+      return frame;
+    } catch (const zmq::error_t& e) {
+      // A signal is retried within the timeout; the caller checks for Ctrl-C between waits.
+      if (e.num() != EINTR) throw TransportError("receive on " + impl_->endpoint + " failed: " + e.what());
+      if (left_until(deadline).count() == 0) return std::nullopt;
     }
-    ++impl_->frames_received;
-    impl_->bytes_received += message.size();
-    return frame;
-  } catch (const zmq::error_t& e) {
-    if (e.num() == EINTR) return std::nullopt;  // a signal (the user's Ctrl-C): the caller decides
-    throw TransportError("receive on " + impl_->endpoint + " failed: " + e.what());
   }
 }
 

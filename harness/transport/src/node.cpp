@@ -64,14 +64,20 @@ int64_t end_time_of(const hil::v1::Frame& frame) {
   }
 }
 
-// Blocks for the next frame; a harness that has gone away ends the node.
-hil::v1::Frame next_frame(Link& link) {
-  for (;;) {
-    if (auto frame = link.receive(1000ms)) return std::move(*frame);
-  }
-}
+// The harness named by --parent-pid (0: none, an in-process node, ended by the context's shutdown).
+int harness_pid = 0;
 
 }  // namespace
+
+hil::v1::Frame await_frame(Link& link) {
+  for (;;) {
+    if (auto frame = link.receive(1000ms)) return std::move(*frame);
+    if (harness_gone()) {
+      throw TransportError("the harness (pid " + std::to_string(harness_pid) + ") is gone; no frame will come on " +
+                           link.endpoint());
+    }
+  }
+}
 
 int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler) {
   try {
@@ -79,7 +85,7 @@ int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler) {
     FaultPlan faults;
     bool hung = false;
     for (;;) {
-      hil::v1::Frame frame = next_frame(link);
+      hil::v1::Frame frame = await_frame(link);
       if (hung) continue;  // an injected hang: keep the link open, answer nothing
       if (frame.has_stop()) {
         hil::v1::Frame stopped;
@@ -107,6 +113,7 @@ int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler) {
     }
   } catch (const TransportError& e) {
     // The harness stopped the run (context shut down) or went away: nothing left to answer.
+    if (harness_gone()) std::cerr << identity.name << ": " << e.what() << "\n";
     return 1;
   }
 }
@@ -128,11 +135,16 @@ NodeArgs parse_node_args(int argc, char** argv, const std::string& default_name)
 
 void exit_with_parent(int parent_pid) {
   if (parent_pid <= 0) return;
+  harness_pid = parent_pid;
   // A Ctrl-C reaches the whole process group: the harness decides how the run ends, not the nodes.
   std::signal(SIGINT, SIG_IGN);
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent_pid) std::exit(1);  // the harness already went away before prctl
 }
+
+// PR_SET_PDEATHSIG covers the usual case; this covers a harness whose death it missed (the signal goes
+// with the parent's thread, not its process).
+bool harness_gone() { return harness_pid > 0 && ::getppid() != harness_pid; }
 
 void keep_large_buffers_on_heap() {
   ::mallopt(M_MMAP_THRESHOLD, 64 << 20);

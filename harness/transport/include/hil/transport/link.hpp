@@ -75,10 +75,19 @@ class Link {
   ~Link();
 
   const std::string& endpoint() const;
+  // Sends within `timeout`: false when no peer took the frame in time (the peer is gone, or not yet
+  // connected); a signal during the wait is retried within the timeout. Throws TransportError when the
+  // link is broken or the context was shut down.
+  bool send(const hil::v1::Frame& frame, std::chrono::milliseconds timeout);
+  // send(frame, kSendTimeout); throws TransportError naming the endpoint when the frame could not leave.
   void send(const hil::v1::Frame& frame);
-  // Waits at most `timeout` for a frame. nullopt when none came; throws TransportError when the link is
-  // broken or the context was shut down, and when a frame cannot be parsed.
+  // Waits at most `timeout` for a frame (a signal during the wait is retried within it). nullopt when
+  // none came; throws TransportError when the link is broken or the context was shut down, and when a
+  // frame cannot be parsed.
   std::optional<hil::v1::Frame> receive(std::chrono::milliseconds timeout);
+
+  // The bound of send(frame): a peer that takes no frame for this long is gone.
+  static constexpr std::chrono::milliseconds kSendTimeout{10000};
 
   uint64_t frames_sent() const;
   uint64_t frames_received() const;

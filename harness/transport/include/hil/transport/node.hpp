@@ -45,6 +45,10 @@ void handshake(Link& link, const NodeIdentity& identity, std::chrono::millisecon
 // Makes an Error frame that names the node and the virtual time.
 hil::v1::Frame error_frame(const std::string& node_name, int32_t code, const std::string& what, int64_t t_ns);
 
+// Waits for the next frame on `link` for as long as the harness lives; throws TransportError once the
+// harness is gone (checked every second), so that a node never outlives its run by more than that.
+hil::v1::Frame await_frame(Link& link);
+
 // Runs a node until Stop: handshake, Configure, steps. Returns the exit code (0 after Stop).
 int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler);
 
@@ -58,6 +62,8 @@ struct NodeArgs {
 NodeArgs parse_node_args(int argc, char** argv, const std::string& default_name);
 // The node process ends with the harness: a node never outlives the run that started it.
 void exit_with_parent(int parent_pid);
+// True when exit_with_parent named a harness that has since ended (this process was re-parented).
+bool harness_gone();
 
 // Frames of a quantum are large (hundreds of kB) and made anew each quantum. Keeps them on the heap
 // instead of fresh mmap'ed pages, whose page faults otherwise cost more than the copies.
