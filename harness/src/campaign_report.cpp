@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -75,7 +76,8 @@ void png_beside(const std::filesystem::path& svg) {
   if (const auto tool = find_on_path("rsvg-convert")) {
     auto png = svg;
     png.replace_extension(".png");
-    svg_to_png(*tool, svg, png);
+    // The tables are the report; a plot that cannot be made is said, not fatal.
+    if (const auto warning = svg_to_png_or_warning(*tool, svg, png)) std::cerr << "warning: " << *warning << "\n";
   }
 }
 

@@ -946,6 +946,7 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
   }
 
   // Plots.
+  std::vector<std::string> warnings;  // plots that could not be made: reported, not fatal
   {
     XyPanel mag{"magnitude, sensor volts to ADC volts [dB]: measured (dots), 20 log10(G |H|) (line)", "frequency [Hz]", true, false, {}};
     XyPanel phase{"phase [deg]: measured (dots), arg H (line)", "frequency [Hz]", true, false, {}};
@@ -972,7 +973,7 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
       mag.series.push_back(m), phase.series.push_back(p), mag_err.series.push_back(me), phase_err.series.push_back(pe);
     }
     write_xy_svg(dir / "bode.svg", "Bode response of the chains, profile " + profile.name(), {mag, phase, mag_err, phase_err});
-    svg_to_png(*rsvg, dir / "bode.svg", dir / "bode.png");
+    if (auto w = svg_to_png_or_warning(*rsvg, dir / "bode.svg", dir / "bode.png")) warnings.push_back(*w);
   }
   {
     XyPanel dev{"static transfer: deviation of the decoded mean from its straight-line fit [% fs]", "input [% of the staircase span]",
@@ -991,7 +992,7 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
       dev.series.push_back(d), err.series.push_back(e);
     }
     write_xy_svg(dir / "static.svg", "Static transfer, profile " + profile.name(), {dev, err});
-    svg_to_png(*rsvg, dir / "static.svg", dir / "static.png");
+    if (auto w = svg_to_png_or_warning(*rsvg, dir / "static.svg", dir / "static.png")) warnings.push_back(*w);
   }
   {
     std::vector<XyPanel> panels;
@@ -1026,7 +1027,13 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
     }
     write_xy_svg(dir / "allan.svg", "Allan deviation of a " + svg_number(options.allan_duration_s) + " s static record, profile " +
                                         profile.name(), panels);
-    svg_to_png(*rsvg, dir / "allan.svg", dir / "allan.png");
+    if (auto w = svg_to_png_or_warning(*rsvg, dir / "allan.svg", dir / "allan.png")) warnings.push_back(*w);
+  }
+  if (!warnings.empty()) {
+    result["warnings"] = warnings;
+    std::ofstream out(dir / "characterization.json", std::ios::binary);
+    out << result.dump(2) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + (dir / "characterization.json").string());
   }
   return result;
 }
@@ -1046,6 +1053,9 @@ std::string characterization_table(const json& r) {
     << r["model"]["amplifier_gain"].get<double>() << " (" << std::setprecision(4) << r["model"]["amplifier_gain_db"].get<double>()
     << " dB)  fc = " << r["model"]["filter_cutoff_hz"].get<double>() << " Hz  ENBW = " << r["model"]["enbw_hz"].get<double>()
     << " Hz\n\n";
+  if (r.contains("warnings")) {
+    for (const auto& w : r["warnings"]) s << "warning: " << w.get<std::string>() << "\n";
+  }
   const auto num = [](const json& j, const char* key) {
     return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
   };

@@ -278,6 +278,9 @@ std::string format_table(const nlohmann::json& s) {
       << s.value("wall_time_s", 0.0) << " s, " << std::setprecision(1) << s.value("realtime_factor", 0.0)
       << "x real time\n";
   if (s.contains("error")) out << "error: " << s["error"].value("what", "") << "\n";
+  if (s.contains("warnings")) {
+    for (const auto& w : s["warnings"]) out << "warning: " << w.get<std::string>() << "\n";
+  }
   const auto& r = s["radio"];
   out << "radio: " << r.value("packets_sent", 0) << " packets sent, " << r.value("packets_received", 0)
       << " received, " << r.value("crc_rejected", 0) << " CRC rejects, " << r.value("sequence_gaps", 0)

@@ -456,7 +456,10 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
     write_pose_plot(svg, scenario.name + ", seed " + std::to_string(scenario.seed) +
                              ": reconstructed pose against the truth", comparison);
     if (const auto tool = find_on_path("rsvg-convert")) {
-      svg_to_png(*tool, svg, folder.file("pose.png"));
+      if (const auto warning = svg_to_png_or_warning(*tool, svg, folder.file("pose.png"))) {
+        summary["pose"]["png"] = "not written: " + *warning;
+        summary["warnings"].push_back("pose.png not written: " + *warning);
+      }
     } else {
       summary["pose"]["png"] = "not written: rsvg-convert (Debian package librsvg2-bin) not found";
     }

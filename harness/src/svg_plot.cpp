@@ -1,7 +1,6 @@
 #include "hil/harness/svg_plot.hpp"
 #include "file_io.hpp"
 
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,7 +15,6 @@
 #include <sstream>
 #include <stdexcept>
 
-extern char** environ;
 
 namespace hil::harness {
 
@@ -135,20 +133,22 @@ std::filesystem::path require_rsvg_convert() {
 }
 
 void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png) {
-  std::vector<std::string> args = {tool.string(), "--format=png", "--background-color=white", "-o", png.string(), svg.string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, tool.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-    throw std::runtime_error("cannot start " + tool.string());
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error("waiting for rsvg-convert failed");
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !std::filesystem::exists(png)) {
-    throw std::runtime_error("rsvg-convert failed to convert " + svg.string());
+  // The file's own name: a run's folder is still under its temporary name while its plots are made.
+  const std::string what = tool.filename().string() + " converting " + svg.filename().string() + " to PNG";
+  run_tool({tool.string(), "--format=png", "--background-color=white", "-o", png.string(), svg.string()}, kPngToolLimits,
+           what);
+  if (!std::filesystem::exists(png)) throw ChildError(what + ": " + png.string() + " was not written");
+}
+
+std::optional<std::string> svg_to_png_or_warning(const std::filesystem::path& tool, const std::filesystem::path& svg,
+                                                 const std::filesystem::path& png) {
+  try {
+    svg_to_png(tool, svg, png);
+    return std::nullopt;
+  } catch (const ChildError& e) {
+    std::error_code ignored;
+    std::filesystem::remove(png, ignored);  // no half-written picture
+    return std::string(e.what());
   }
 }
 

@@ -3,6 +3,7 @@ add_subdirectory(radio)
 
 hil_add_test(config_test SOURCES config_test.cpp LIBS hil_harness)
 hil_add_test(calibration_test SOURCES calibration_test.cpp LIBS hil_harness)
+hil_add_test(child_process_test SOURCES child_process_test.cpp LIBS hil_harness)
 hil_add_test(characterize_test SOURCES characterize_test.cpp LIBS hil_harness TIMEOUT 300)
 # These run build/bin/hil as a user would, over real processes.
 hil_add_test(run_test SOURCES run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)

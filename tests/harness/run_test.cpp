@@ -2,6 +2,9 @@
 // the golden radio hash, bad input, and nodes that crash or hang.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "run_helpers.hpp"
 
 namespace {
@@ -184,6 +187,34 @@ TEST(Run, BadCommandLineExitsTwo) {
   EXPECT_EQ(hil(kDefault + " --transport carrier-pigeon", dir).exit_code, 2);
   EXPECT_EQ(hil(kDefault + " --inject-node-fault firmware:melt@1", dir).exit_code, 2);
   EXPECT_EQ(hil(kDefault + " --transport inproc --inject-node-fault firmware:crash@1", dir).exit_code, 2);
+}
+
+TEST(Run, APlotThatCannotBeMadeIsAWarningNotAHang) {
+  // A one-megabyte scenario name makes a one-megabyte plot title: rsvg-convert, unbounded, took minutes
+  // and 3 GB over it. Within its address-space limit it either copes in seconds or fails; either way the
+  // run ends ok, and a missing plot is said, with the tool and the file.
+  const auto dir = scratch("huge-name");
+  std::filesystem::create_directories(dir.parent_path());
+  const auto scenario = dir.parent_path() / "huge-name.yaml";
+  {
+    std::istringstream in(hil::test::read_file(std::filesystem::path(HIL_SOURCE_DIR) / kDefault));
+    std::ofstream out(scenario);
+    for (std::string line; std::getline(in, line);) {
+      out << (line.rfind("name:", 0) == 0 ? "name: " + std::string(1 << 20, 'n') : line) << "\n";
+    }
+  }
+  const auto r = hil(scenario.string() + " --duration 1 --out " + dir.string(), dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err.substr(0, 2000);
+  EXPECT_LT(r.wall_s, 70.0);
+  const auto s = summary(dir);
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_TRUE(std::filesystem::exists(dir / "pose.svg"));
+  if (!std::filesystem::exists(dir / "pose.png")) {
+    ASSERT_TRUE(s.contains("warnings"));
+    const std::string warning = s["warnings"][0];
+    EXPECT_NE(warning.find("pose.png not written: rsvg-convert converting pose.svg to PNG"), std::string::npos) << warning;
+    EXPECT_NE(r.out.find("warning: pose.png not written"), std::string::npos);
+  }
 }
 
 // ---- supervision: a node that dies or stops answering is named, with its virtual time; never a hang ----

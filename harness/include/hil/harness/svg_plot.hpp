@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "hil/harness/child_process.hpp"
+
 namespace hil::harness {
 
 struct PlotSeries {
@@ -34,6 +36,16 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
 std::optional<std::filesystem::path> find_on_path(const std::string& program);
 // The tool's path; throws std::runtime_error naming the package when it is missing.
 std::filesystem::path require_rsvg_convert();
+// Converts `svg` to `png` with `tool` within kPngToolLimits; throws ChildError naming the tool and the file
+// when it cannot (it ran out of time or memory, or failed).
 void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png);
+// svg_to_png, with a failure returned as a warning's text instead of thrown: a plot that cannot be made
+// never fails or hangs the command that wanted it.
+std::optional<std::string> svg_to_png_or_warning(const std::filesystem::path& tool, const std::filesystem::path& svg,
+                                                 const std::filesystem::path& png);
+
+// Bounds of one SVG-to-PNG conversion: a few hundred milliseconds and tens of MB for the plots the
+// harness draws; a pathological SVG (a megabyte-long title) would otherwise run for minutes at gigabytes.
+inline constexpr ChildLimits kPngToolLimits{std::chrono::seconds(60), 1ull << 30};
 
 }  // namespace hil::harness
