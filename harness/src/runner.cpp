@@ -330,6 +330,24 @@ class Coordinator {
   std::array<Node, 3> nodes_;
 };
 
+// Removes the folders `.NAME.partial-PID` in `parent` that a run killed with SIGKILL left behind: those
+// whose owner PID is dead, never one of a live run.
+void remove_stale_partials(const std::filesystem::path& parent) {
+  std::error_code ec;
+  for (auto it = std::filesystem::directory_iterator(parent, ec); !ec && it != std::filesystem::directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const auto mark = name.rfind(".partial-");
+    if (name.empty() || name[0] != '.' || mark == std::string::npos || mark == 0) continue;
+    const std::string digits = name.substr(mark + 9);
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (!it->is_directory(ec) || it->is_symlink(ec)) continue;
+    if (!hil::transport::process_is_gone(std::stol(digits))) continue;
+    std::error_code ignored;
+    std::filesystem::remove_all(it->path(), ignored);
+  }
+}
+
 // The run's folder is written under a temporary name and renamed when complete, so that no reader ever
 // sees a half-written folder under the final name.
 class RunFolder {
@@ -341,6 +359,7 @@ class RunFolder {
     }
     const auto parent = final_.has_parent_path() ? final_.parent_path() : std::filesystem::path(".");
     std::filesystem::create_directories(parent);
+    remove_stale_partials(parent);
     partial_ = parent / ("." + final_.filename().string() + ".partial-" + std::to_string(::getpid()));
     std::filesystem::remove_all(partial_);
     std::filesystem::create_directories(partial_);

@@ -22,3 +22,5 @@ hil_add_test(calibrate_run_test SOURCES calibrate_run_test.cpp LIBS nlohmann_jso
 add_dependencies(calibrate_run_test hil)
 hil_add_test(node_loss_test SOURCES node_loss_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(node_loss_test hil)
+hil_add_test(leftovers_test SOURCES leftovers_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto)
+add_dependencies(leftovers_test hil)

@@ -2,7 +2,11 @@
 
 #include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <sys/stat.h>
 #include <system_error>
 #include <unistd.h>
 #include <zmq.hpp>
@@ -34,9 +38,51 @@ Context::~Context() = default;
 void Context::shutdown() { impl_->context.shutdown(); }
 void* Context::native() { return &impl_->context; }
 
+bool process_is_gone(long pid) {
+  if (pid <= 0) return false;
+  if (::kill(static_cast<pid_t>(pid), 0) == -1) return errno == ESRCH;
+  // A zombie answers kill(pid, 0) but will never touch its folder again (a killed run whose parent
+  // was killed too waits for a reaper that may never come).
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const auto close = text.rfind(')');
+  return close != std::string::npos && close + 2 < text.size() && text[close + 2] == 'Z';
+}
+
+namespace {
+// The owner's pid of a scratch folder named hil-PID-XXXXXX, or 0 for any other name.
+long scratch_owner(const std::string& name) {
+  if (name.rfind("hil-", 0) != 0) return 0;
+  const auto dash = name.find('-', 4);
+  if (dash == std::string::npos || dash == 4 || name.size() != dash + 7) return 0;
+  const std::string digits = name.substr(4, dash - 4);
+  if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return 0;
+  return std::stol(digits);
+}
+}  // namespace
+
+size_t remove_stale_scratch_dirs(const std::filesystem::path& parent) {
+  size_t removed = 0;
+  std::error_code ec;
+  for (auto it = std::filesystem::directory_iterator(parent, ec); !ec && it != std::filesystem::directory_iterator();
+       it.increment(ec)) {
+    const long owner = scratch_owner(it->path().filename().string());
+    struct stat st {};
+    // Only our own real folders (not a symlink planted in a shared /tmp), and only of a dead owner.
+    if (owner == 0 || ::lstat(it->path().c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != ::geteuid()) continue;
+    if (!process_is_gone(owner)) continue;
+    std::error_code ignored;
+    if (std::filesystem::remove_all(it->path(), ignored) > 0) ++removed;
+  }
+  return removed;
+}
+
 ScratchDir::ScratchDir() {
   const char* tmp = std::getenv("TMPDIR");
-  std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/hil-XXXXXX";
+  const std::string parent = tmp && *tmp ? tmp : "/tmp";
+  // A run killed with SIGKILL cannot remove its folder: the next run does.
+  remove_stale_scratch_dirs(parent);
+  std::string pattern = parent + "/hil-" + std::to_string(::getpid()) + "-XXXXXX";
   if (::mkdtemp(pattern.data()) == nullptr) {
     throw TransportError("cannot create a private folder for ipc endpoints from '" + pattern +
                          "': " + std::generic_category().message(errno));

@@ -44,8 +44,10 @@ class Context {
 };
 
 // A private folder for ipc endpoints, removed with its sockets when destroyed, so parallel runs never collide.
+// Named hil-PID-XXXXXX after its owner, so that a later run can tell a leftover of a killed one.
 class ScratchDir {
  public:
+  // Removes the leftovers of dead owners (remove_stale_scratch_dirs), then makes a fresh folder.
   ScratchDir();
   ~ScratchDir();
   ScratchDir(const ScratchDir&) = delete;
@@ -55,6 +57,14 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+// Removes the scratch folders in `parent` whose owner (the PID in the name) is dead, and returns how many;
+// never one whose owner is alive or unknown. A folder is left behind only by a killed owner.
+size_t remove_stale_scratch_dirs(const std::filesystem::path& parent);
+
+// True when no process has this pid (kill(pid, 0) fails with ESRCH) or it is a zombie: the owner of a
+// leftover is dead.
+bool process_is_gone(long pid);
 
 // A fresh endpoint for `name` that no other run uses: inproc a name unique in this process, ipc a socket
 // file in `scratch`, tcp 127.0.0.1 with the port left to the system at bind time.
