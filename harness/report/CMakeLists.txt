@@ -1,5 +1,6 @@
 # hil_report: what every job writes with: whole files written atomically, CSV, SVG/PNG plots, digests.
 add_library(hil_report STATIC
+  src/child_process.cpp
   src/junit.cpp
   src/plot.cpp
   src/statistics.cpp)

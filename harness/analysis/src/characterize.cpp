@@ -894,8 +894,8 @@ void write_tables(const Study& s, const json& result, const std::filesystem::pat
   write_file(dir / "characterization.json", result.dump(2) + "\n");
 }
 
-// bode.svg and .png: measured against the analytic response, and the errors.
-void plot_bode(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
+// bode.svg and .png (a PNG that cannot be made is a warning's text): measured against the analytic response, and the errors.
+std::optional<std::string> plot_bode(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
   const auto& all = s.all;
   const auto& selected = s.selected;
   const double fc = s.fc, q = s.q, gain = s.gain;
@@ -926,11 +926,11 @@ void plot_bode(const Study& s, const std::filesystem::path& dir, const std::file
     mag.series.push_back(m), phase.series.push_back(p), mag_err.series.push_back(me), phase_err.series.push_back(pe);
   }
   write_xy_svg(dir / "bode.svg", "Bode response of the chains, profile " + s.profile.name(), {mag, phase, mag_err, phase_err});
-  svg_to_png(rsvg, dir / "bode.svg", dir / "bode.png");
+  return svg_to_png_or_warning(rsvg, dir / "bode.svg", dir / "bode.png");
 }
 
 // static.svg and .png: the staircase's deviations from its line and from the input.
-void plot_static(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
+std::optional<std::string> plot_static(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
   const auto& all = s.all;
   const auto& selected = s.selected;
   const auto& stairs = s.stairs;
@@ -951,11 +951,11 @@ void plot_static(const Study& s, const std::filesystem::path& dir, const std::fi
     dev.series.push_back(d), err.series.push_back(e);
   }
   write_xy_svg(dir / "static.svg", "Static transfer, profile " + s.profile.name(), {dev, err});
-  svg_to_png(rsvg, dir / "static.svg", dir / "static.png");
+  return svg_to_png_or_warning(rsvg, dir / "static.svg", dir / "static.png");
 }
 
 // allan.svg and .png: per channel the measured Allan deviation, its expectations, one LSB and the paper's figure.
-void plot_allan(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
+std::optional<std::string> plot_allan(const Study& s, const std::filesystem::path& dir, const std::filesystem::path& rsvg) {
   const auto& all = s.all;
   const auto& allan_rows = s.allan_rows;
   const auto& paper_resolution = s.paper_resolution;
@@ -991,7 +991,7 @@ void plot_allan(const Study& s, const std::filesystem::path& dir, const std::fil
   }
   write_xy_svg(dir / "allan.svg", "Allan deviation of a " + svg_number(s.options.allan_duration_s) + " s static record, profile " +
                                       s.profile.name(), panels);
-  svg_to_png(rsvg, dir / "allan.svg", dir / "allan.png");
+  return svg_to_png_or_warning(rsvg, dir / "allan.svg", dir / "allan.png");
 }
 
 }  // namespace
@@ -1030,10 +1030,13 @@ json characterize(const hil::v1::DeviceProfile& profile, const CharacterizeOptio
   result["all_checks_pass"] = all_pass;
 
   if (options.out_dir.empty()) return result;
+  // Plots first: one that cannot be made is a warning in characterization.json, not a failure.
+  json warnings = json::array();
+  for (const auto& plot : {plot_bode, plot_static, plot_allan}) {
+    if (const auto warning = plot(s, options.out_dir, rsvg)) warnings.push_back(*warning);
+  }
+  if (!warnings.empty()) result["warnings"] = warnings;
   write_tables(s, result, options.out_dir);
-  plot_bode(s, options.out_dir, rsvg);
-  plot_static(s, options.out_dir, rsvg);
-  plot_allan(s, options.out_dir, rsvg);
   return result;
 }
 
@@ -1052,6 +1055,9 @@ std::string characterization_table(const json& r) {
     << r["model"]["amplifier_gain"].get<double>() << " (" << std::setprecision(4) << r["model"]["amplifier_gain_db"].get<double>()
     << " dB)  fc = " << r["model"]["filter_cutoff_hz"].get<double>() << " Hz  ENBW = " << r["model"]["enbw_hz"].get<double>()
     << " Hz\n\n";
+  if (r.contains("warnings")) {
+    for (const auto& w : r["warnings"]) s << "warning: " << w.get<std::string>() << "\n";
+  }
   const auto num = [](const json& j, const char* key) {
     return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
   };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -31,6 +32,11 @@ std::string format(double x, int precision = 3) {
   return s.str();
 }
 std::string format(const std::optional<double>& x) { return x ? format(*x) : "–"; }
+
+// The tables are the report; a plot that cannot be made is said, not fatal.
+void png_beside_or_warn(const std::filesystem::path& svg) {
+  if (const auto warning = png_beside(svg)) std::cerr << "warning: " << *warning << "\n";
+}
 
 }  // namespace
 
@@ -181,17 +187,17 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                         {"eq. 7 (paper)", "#c0392b", t, eq7},
                         {"fit a + bt + ct²", "#27ae60", t, fitted},
                         {"mean over trials", "#1f5fbf", t, mean}}}});
-      png_beside(svg);
+      png_beside_or_warn(svg);
     }
     if (!angle.empty()) {
       const auto a_svg = dir / ("angle_errors_" + row.name + ".svg");
       write_svg_plot(a_svg, spec.name + " / " + row.name + ": distribution of the angle error over trials",
                      {{"trials per bin", {histogram_series(angle, "angle error", "#1f5fbf")}}}, "deg");
-      png_beside(a_svg);
+      png_beside_or_warn(a_svg);
       const auto d_svg = dir / ("displacement_errors_" + row.name + ".svg");
       write_svg_plot(d_svg, spec.name + " / " + row.name + ": distribution of the displacement error over trials",
                      {{"trials per bin", {histogram_series(displacement, "displacement error", "#1f5fbf")}}}, "m");
-      png_beside(d_svg);
+      png_beside_or_warn(d_svg);
     }
     rows.push_back(entry);
   }

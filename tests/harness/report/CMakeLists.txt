@@ -1,2 +1,3 @@
 # Tests of the report library: CSV, plots, JUnit, statistics.
 hil_add_test(report_test SOURCES report_test.cpp LIBS hil_report)
+hil_add_test(child_process_test SOURCES child_process_test.cpp LIBS hil_report)

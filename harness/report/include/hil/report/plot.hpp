@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "hil/report/child_process.hpp"
+
+
 namespace hil::harness {
 
 struct PlotSeries {
@@ -55,8 +58,19 @@ PlotSeries histogram_series(const std::vector<double>& values, const std::string
 std::optional<std::filesystem::path> find_on_path(const std::string& program);
 // The tool's path; throws std::runtime_error naming the package when it is missing.
 std::filesystem::path require_rsvg_convert();
+// Converts `svg` to `png` with `tool` within kPngToolLimits; throws ChildError naming the tool and the file
+// when it cannot (it ran out of time or memory, or failed).
 void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png);
-// The PNG beside `svg` (same name, .png) when rsvg-convert is installed; nothing when it is not.
-void png_beside(const std::filesystem::path& svg);
+// svg_to_png, with a failure returned as a warning's text instead of thrown: a plot that cannot be made
+// never fails or hangs the command that wanted it.
+std::optional<std::string> svg_to_png_or_warning(const std::filesystem::path& tool, const std::filesystem::path& svg,
+                                                 const std::filesystem::path& png);
+
+// Bounds of one SVG-to-PNG conversion: a few hundred milliseconds and tens of MB for the plots the
+// harness draws; a pathological SVG (a megabyte-long title) would otherwise run for minutes at gigabytes.
+inline constexpr ChildLimits kPngToolLimits{std::chrono::seconds(60), 1ull << 30};
+// The PNG beside `svg` (same name, .png) when rsvg-convert is installed; the warning's text when it could
+// not be made, nothing otherwise.
+std::optional<std::string> png_beside(const std::filesystem::path& svg);
 
 }  // namespace hil::harness
