@@ -247,6 +247,12 @@ void apply_board_layout(const std::filesystem::path& file, hil::v1::DeviceProfil
   }
 }
 
+// Records a file the scenario reads (Scenario::input_files) and returns it.
+const std::filesystem::path& input(Scenario& s, const std::string& field, const std::filesystem::path& path) {
+  s.input_files.push_back({field, path});
+  return path;
+}
+
 // The law's own checks, and the servo's reach when it is on ("rate above the motor's reach").
 void check_rig(const std::filesystem::path& file, int motion_line, int rig_line, const Scenario& s) {
   try {
@@ -461,7 +467,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
                        std::optional<uint64_t> seed_override) {
   Fields top(parse_file(file), "", file);
   Scenario s;
-  s.file = file;
+  s.file = input(s, "scenario", file);
   s.name = top.required<std::string>("name");
   s.duration_s = top.number("duration_s", 1e-3, 86400);
   const YAML::Node seed = top.raw("seed");
@@ -489,7 +495,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
     const YAML::Node layout_at = has_layout ? device.raw("board_layout") : YAML::Node();
     if (has_layout) layout = device.required<std::string>("board_layout");
     device.finish();
-    s.profile = load_profile(s.profile_file);
+    s.profile = load_profile(input(s, "device.profile", s.profile_file));
     if (!layout.empty()) {
       const bool layout_is_path = layout.find('/') != std::string::npos || layout.ends_with(".yaml");
       s.board_layout_file = layout_is_path ? file.parent_path() / layout : profiles_dir / (layout + ".yaml");
@@ -497,7 +503,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
         device.fail(layout_at, "device.board_layout",
                     "no board layout '" + layout + "' (looked for " + s.board_layout_file.string() + ")");
       }
-      apply_board_layout(s.board_layout_file, s.profile);
+      apply_board_layout(input(s, "device.board_layout", s.board_layout_file), s.profile);
     }
   }
   if (s.quantum_ns % s.profile.analog_step_ns() != 0) {
@@ -584,7 +590,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
       const YAML::Node at = r.raw("calibration");
       s.calibration_file = file.parent_path() / r.required<std::string>("calibration");
       try {
-        load_calibration_file(s.calibration_file);
+        load_calibration_file(input(s, "reconstruction.calibration", s.calibration_file));
       } catch (const std::runtime_error& e) {
         r.fail(at, "reconstruction.calibration", e.what());
       }
@@ -600,6 +606,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
     read_rig_section(Fields(YAML::Load("{}"), "rig", file), s.rig);
   }
   read_firmware_sections(top, s.firmware);
+  if (s.firmware.nvm == FirmwareScenario::Nvm::file) input(s, "firmware.nvm", s.firmware.nvm_file);
   if (top.has("output")) {
     Fields o = top.child("output");
     s.truth_rate_hz = o.number("truth_rate_hz", 1, 1e5, 1000.0);

@@ -38,6 +38,12 @@ struct FirmwareScenario {
   std::vector<ScheduledCommand> commands;  // in time order
 };
 
+// A file a scenario reads, with the field that named it ("scenario", "device.profile", ...).
+struct InputFile {
+  std::string field;
+  std::filesystem::path path;
+};
+
 struct Scenario {
   std::filesystem::path file;
   std::string name;
@@ -55,6 +61,9 @@ struct Scenario {
   std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
   std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
   FirmwareScenario firmware;
+  // Every file above that the loader or a run reads, in reading order: what a campaign fingerprints.
+  // A new file field must be recorded here too (load_scenario's `input`).
+  std::vector<InputFile> input_files;
 };
 
 // Where named profiles live: <directory of the executables>/../share/hil/profiles.
