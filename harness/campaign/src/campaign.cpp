@@ -14,12 +14,17 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
+#include "campaign_files.hpp"
 #include "hil/campaign/campaign_report.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/transport/link.hpp"
@@ -53,40 +58,80 @@ std::vector<nlohmann::json> read_results(const std::filesystem::path& file, bool
   while (std::getline(lines, line)) {
     ++number;
     if (line.empty()) continue;
-    try {
-      results.push_back(nlohmann::json::parse(line));
-    } catch (const nlohmann::json::parse_error&) {
+    auto result = nlohmann::json::parse(line, nullptr, false);
+    if (result.is_discarded() || !result.is_object() || !result.contains("trial") || !result["trial"].is_number_unsigned()) {
       throw std::runtime_error(file.string() + ":" + std::to_string(number) + ": not a result line");
     }
+    results.push_back(std::move(result));
   }
   return results;
 }
 
+// Keeps the first result of each trial, in file order (two campaigns in one folder each appended one);
+// returns how many lines it dropped.
+size_t keep_first_of_each_trial(std::vector<nlohmann::json>& results) {
+  std::set<size_t> seen;
+  std::vector<nlohmann::json> kept;
+  for (auto& r : results) {
+    if (seen.insert(r["trial"].get<size_t>()).second) kept.push_back(std::move(r));
+  }
+  const size_t dropped = results.size() - kept.size();
+  results = std::move(kept);
+  return dropped;
+}
+
+std::string result_lines(const std::vector<nlohmann::json>& results) {
+  std::string text;
+  for (const auto& r : results) text += r.dump() + "\n";
+  return text;
+}
+
+void report_duplicates(size_t dropped) {
+  if (dropped == 0) return;
+  std::cerr << "campaign: " << dropped << " duplicate result line" << (dropped == 1 ? "" : "s")
+            << " dropped (the first result of each trial is kept)\n";
+}
+
 class ResultsLog {
  public:
-  explicit ResultsLog(const std::filesystem::path& file) {
+  explicit ResultsLog(const std::filesystem::path& file) : file_(file) {
     fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot open " + file.string());
+    if (fd_ < 0) fail("opening", errno);
   }
   ~ResultsLog() {
     if (fd_ >= 0) ::close(fd_);
   }
   ResultsLog(const ResultsLog&) = delete;
   ResultsLog& operator=(const ResultsLog&) = delete;
-  // One whole line per write(2) on an O_APPEND file, then fdatasync: a trial is either on disk or not.
+  // One whole line per write(2) on an O_APPEND file, then fdatasync: a trial is either on disk or not
+  // (a line cut short by a full disk is cut off again).
   void append(const nlohmann::json& result) {
     const std::string line = result.dump() + "\n";
+    const off_t before = ::lseek(fd_, 0, SEEK_END);
     size_t done = 0;
     while (done < line.size()) {
       const ssize_t n = ::write(fd_, line.data() + done, line.size() - done);
       if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) throw std::runtime_error("cannot append to the results file");
+      if (n <= 0) {
+        const int error = n < 0 ? errno : ENOSPC;
+        // Best effort: the error to report is the write's.
+        [[maybe_unused]] const int cut = before >= 0 ? ::ftruncate(fd_, before) : 0;
+        fail("appending to", error);
+      }
       done += static_cast<size_t>(n);
     }
-    ::fdatasync(fd_);
+    if (::fdatasync(fd_) != 0) fail("syncing", errno);
+  }
+  void close() {
+    const int fd = std::exchange(fd_, -1);
+    if (fd >= 0 && ::close(fd) != 0) fail("closing", errno);
   }
 
  private:
+  [[noreturn]] void fail(const char* step, int error) const {
+    throw std::runtime_error(std::string(step) + " " + file_.string() + " failed: " + std::strerror(error));
+  }
+  std::filesystem::path file_;
   int fd_ = -1;
 };
 
@@ -99,15 +144,14 @@ struct Worker {
   std::optional<size_t> trial;  // the trial it is running
 };
 
-Worker spawn_worker(const std::filesystem::path& exe, const std::filesystem::path& spec,
-                    const std::filesystem::path& profiles_dir) {
+Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, const std::filesystem::path& profiles_dir) {
   int in_pipe[2], out_pipe[2];
   if (::pipe2(in_pipe, O_CLOEXEC) != 0 || ::pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, in_pipe[0], STDIN_FILENO);
   posix_spawn_file_actions_adddup2(&actions, out_pipe[1], STDOUT_FILENO);
-  std::vector<std::string> args = {exe.string(), "campaign-worker", spec.string()};
+  std::vector<std::string> args = {exe.string(), "campaign-worker", spec.file.string(), "--fingerprint", spec.fingerprint};
   if (!profiles_dir.empty()) {
     args.push_back("--profiles");
     args.push_back(profiles_dir.string());
@@ -155,6 +199,26 @@ std::string describe_status(int status) {
   return "exited with code " + std::to_string(WEXITSTATUS(status));
 }
 
+// The worker died during a trial (a firmware assertion ends an in-process run's process): reaps it and
+// returns the trial's result, "crashed"; the caller starts a fresh worker for the next one.
+nlohmann::json crashed_result(const CampaignSpec& spec, Worker& w) {
+  const size_t trial = *w.trial;
+  int status = 0;
+  ::close(w.to_worker);
+  ::close(w.from_worker);
+  w.to_worker = w.from_worker = -1;
+  while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  w.pid = -1;
+  w.trial.reset();
+  w.buffer.clear();
+  return {{"trial", trial},
+          {"row", spec.rows[trial / spec.trials].name},
+          {"seed", trial_seed(spec.seed, trial)},
+          {"status", "crashed"},
+          {"error", "worker " + describe_status(status)}};
+}
+
 // ---- Progress: one redrawn line on a terminal, plain lines otherwise. ----
 
 class Progress {
@@ -193,8 +257,11 @@ volatile std::sig_atomic_t campaign_stop = 0;
 void on_campaign_interrupt(int) { campaign_stop = 1; }
 
 nlohmann::json campaign_identity(const CampaignSpec& spec, const Shard& shard) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& i : spec.inputs) inputs.push_back({{"field", i.field}, {"file", i.file.string()}, {"sha256", i.sha256}});
   return {{"campaign", spec.name},
           {"fingerprint", spec.fingerprint},
+          {"inputs", inputs},
           {"seed", spec.seed},
           {"trials_per_row", spec.trials},
           {"rows", [&] {
@@ -203,6 +270,136 @@ nlohmann::json campaign_identity(const CampaignSpec& spec, const Shard& shard) {
              return rows;
            }()},
           {"shard", {{"index", shard.index}, {"count", shard.count}}}};
+}
+
+// How the input files recorded in a folder differ from the spec's ("" when they do not), by field: the
+// path may differ (another working folder), the bytes may not.
+std::string inputs_difference(const nlohmann::json& was, const nlohmann::json& now) {
+  std::map<std::string, std::string> before;
+  for (const auto& i : was) before[i.value("field", "")] = i.value("sha256", "");
+  for (const auto& i : now) {
+    const std::string field = i["field"], file = i["file"];
+    const auto it = before.find(field);
+    if (it == before.end()) return "the campaign was started without " + field + " (" + file + ")";
+    if (it->second != i["sha256"]) return file + " changed since the campaign started (" + field + ")";
+    before.erase(it);
+  }
+  if (!before.empty()) return "the campaign was started with " + before.begin()->first + ", which the spec no longer has";
+  return "";
+}
+
+// How a folder's campaign.json differs from this campaign ("" when it does not).
+std::string identity_difference(const nlohmann::json& was, const nlohmann::json& now, bool compare_shard) {
+  for (const std::string key : {"campaign", "seed", "trials_per_row", "rows", "shard"}) {
+    if (key == "shard" && !compare_shard) continue;
+    const auto recorded = was.value(key, nlohmann::json());
+    if (recorded != now[key]) return "its " + key + " is " + recorded.dump() + ", the spec's " + now[key].dump();
+  }
+  if (was.contains("inputs")) {
+    if (const std::string d = inputs_difference(was["inputs"], now["inputs"]); !d.empty()) return d;
+  }
+  if (was.value("fingerprint", "") != now["fingerprint"]) return "it holds another version of the spec (fingerprint)";
+  return "";
+}
+
+// Refuses a folder whose campaign.json is not this campaign's, naming what differs.
+void check_same_campaign(const std::filesystem::path& dir, const nlohmann::json& identity, bool compare_shard) {
+  const auto file = dir / "campaign.json";
+  if (!std::filesystem::exists(file)) throw UsageError(dir.string() + ": no campaign.json: not a campaign folder");
+  const auto was = nlohmann::json::parse(read_file(file), nullptr, false);
+  if (was.is_discarded() || !was.is_object()) throw UsageError(file.string() + ": not a campaign file (not JSON)");
+  const std::string difference = identity_difference(was, identity, compare_shard);
+  if (!difference.empty()) {
+    throw UsageError("campaign folder " + dir.string() + ": " + difference +
+                     "; --resume and merge need the same spec, input files and shard (--force starts again)");
+  }
+}
+
+bool holds_nothing_but_the_lock(const std::filesystem::path& dir) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().filename() != kLockFileName) return false;
+  }
+  return true;
+}
+
+// Empties a folder we hold the lock of, all but the lock file (removing it would race with a next locker).
+void clear_folder(const std::filesystem::path& dir) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().filename() != kLockFileName) std::filesystem::remove_all(entry.path());
+  }
+}
+
+// Locks the campaign folder and makes it this campaign's: a new or empty one gets campaign.json, --force
+// empties it, --resume checks it. Throws UsageError naming the folder when it may not be used.
+std::unique_ptr<FolderLock> open_campaign_folder(const std::filesystem::path& dir, const nlohmann::json& identity,
+                                                 const CampaignOptions& options) {
+  if (std::filesystem::exists(dir) && !options.resume && !options.force) {
+    if (const auto pid = FolderLock::holder(dir)) throw UsageError(FolderLock::in_use(dir, *pid));
+    throw UsageError("campaign folder " + dir.string() + " exists: pass --resume to continue it or --force to restart");
+  }
+  std::filesystem::create_directories(dir);
+  auto lock = std::make_unique<FolderLock>(dir);
+  if (options.force) clear_folder(dir);
+  if (holds_nothing_but_the_lock(dir)) {
+    write_durably(dir / "campaign.json", identity.dump(2) + "\n");
+    return lock;
+  }
+  if (!std::filesystem::exists(dir / "campaign.json")) {
+    throw UsageError("cannot resume in " + dir.string() + ": it has no campaign.json, so it is not a campaign folder "
+                     "(choose another --out, or --force to empty it)");
+  }
+  check_same_campaign(dir, identity, true);
+  remove_staging_files(dir);
+  return lock;
+}
+
+std::string sha256_of_file(const std::filesystem::path& file) {
+  Sha256 hash;
+  hash.update(read_file(file));
+  return hash.hex();
+}
+
+// A count or a seed: in [lo, hi] and whole (`trials: 2.5` must be refused, not run as 2).
+uint64_t whole_number(Fields& f, const std::string& key, double lo, double hi) {
+  const double x = f.number(key, lo, hi);
+  if (x != std::floor(x)) f.fail(f.raw(key), f.name(key), "must be a whole number, got " + f.raw(key).Scalar());
+  return static_cast<uint64_t>(x);
+}
+
+// A name that becomes part of file names (the folder, the plots) and CSV fields: no separators, no quotes.
+void check_name(Fields& f, const std::string& key, const std::string& value) {
+  const bool plain = std::all_of(value.begin(), value.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '-' || c == '.';
+  });
+  if (!plain || value.empty() || value == "." || value == "..") {
+    f.fail(f.raw(key), f.name(key), "must be letters, digits, '_', '-' or '.', got '" + value + "'");
+  }
+}
+
+// Every file row `row`'s scenario reads (the loader's list), hashed.
+void add_inputs(CampaignSpec& spec, size_t row, const Scenario& scenario) {
+  for (const auto& f : scenario.input_files) {
+    spec.inputs.push_back({"rows[" + std::to_string(row) + "]." + f.field, f.path, sha256_of_file(f.path)});
+  }
+}
+
+std::string fingerprint_of(const CampaignSpec& spec) {
+  Sha256 hash;
+  for (const auto& i : spec.inputs) hash.update(i.field + " " + i.sha256 + "\n");
+  for (const auto& r : spec.rows) hash.update(std::to_string(r.scenario.duration_s) + " " + r.angle_error + "\n");
+  return hash.hex();
+}
+
+// The first file of the trial's freshly loaded scenario whose bytes are not the ones the spec hashed.
+std::optional<std::string> changed_input(const CampaignSpec& spec, size_t row, const Scenario& scenario) {
+  const std::string prefix = "rows[" + std::to_string(row) + "].";
+  for (const auto& f : scenario.input_files) {
+    const auto it = std::find_if(spec.inputs.begin(), spec.inputs.end(), [&](const auto& i) { return i.field == prefix + f.field; });
+    if (it == spec.inputs.end() || it->sha256 != sha256_of_file(f.path)) {
+      return f.path.string() + " changed during the campaign (" + prefix + f.field + ")";
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -216,15 +413,15 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   spec.file = file;
   spec.profiles_dir = profiles_dir;
   spec.name = top.required<std::string>("name");
+  check_name(top, "name", spec.name);
   spec.title = top.optional<std::string>("title", spec.name);
-  spec.seed = static_cast<uint64_t>(top.number("seed", 0, 9.0e15));
-  spec.trials = static_cast<uint32_t>(top.number("trials", 1, 1e7));
+  spec.seed = whole_number(top, "seed", 0, 9.0e15);
+  spec.trials = static_cast<uint32_t>(whole_number(top, "trials", 1, 1e7));
   spec.transport = top.choice("transport", {"inproc", "ipc", "tcp"}, "inproc");
   spec.error_statistic = top.choice("error_statistic", {"max", "final"}, "max");
   const std::optional<double> duration_s =
       top.has("duration_s") ? std::optional<double>(top.number("duration_s", 1e-3, 86400)) : std::nullopt;
-  Sha256 fingerprint;
-  fingerprint.update(read_file(file));
+  spec.inputs.push_back({"spec", file, sha256_of_file(file)});
   const YAML::Node rows = top.raw("rows");
   if (!rows || !rows.IsSequence() || rows.size() == 0) {
     top.fail(rows ? rows : root, "rows", "must be a list of rows (name, scenario, paper)");
@@ -235,6 +432,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
     CampaignRow row;
     const YAML::Node name_at = r.raw("name");
     row.name = r.required<std::string>("name");
+    check_name(r, "name", row.name);
     if (!names.insert(row.name).second) r.fail(name_at, r.name("name"), "'" + row.name + "' is already a row");
     const YAML::Node scenario_at = r.raw("scenario");
     row.scenario_file = file.parent_path() / r.required<std::string>("scenario");
@@ -260,10 +458,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
       p.finish();
     }
     r.finish();
-    fingerprint.update(read_file(row.scenario_file));
-    fingerprint.update(read_file(row.scenario.profile_file));
-    if (!row.scenario.calibration_file.empty()) fingerprint.update(read_file(row.scenario.calibration_file));
-    fingerprint.update(std::to_string(row.scenario.duration_s) + row.angle_error);
+    add_inputs(spec, i, row.scenario);
     spec.rows.push_back(std::move(row));
   }
   if (top.has("pass")) {
@@ -283,7 +478,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
     }
   }
   top.finish();
-  spec.fingerprint = fingerprint.hex();
+  spec.fingerprint = fingerprint_of(spec);
   return spec;
 }
 
@@ -308,6 +503,11 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
     // Loaded again with the trial's seed: what the file draws while loading (a locomotion subject, the
     // VICON noise) must come from it too.
     Scenario scenario = load_scenario(row.scenario_file, spec.profiles_dir, seed);
+    if (const auto changed = changed_input(spec, row_index, scenario)) {
+      result["status"] = "input_changed";
+      result["error"] = *changed;
+      return result;
+    }
     if (row.duration_s) scenario.duration_s = *row.duration_s;
     const RunResult run = run_scenario(scenario, options);
     const auto& s = run.summary;
@@ -391,66 +591,27 @@ std::vector<size_t> trials_of_shard(size_t total, const Shard& shard) {
 
 // ---- The campaign. ----
 
-CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& options) {
-  namespace fs = std::filesystem;
-  const fs::path& dir = options.out_dir;
-  const nlohmann::json identity = campaign_identity(spec, options.shard);
-  if (fs::exists(dir)) {
-    if (options.force) {
-      fs::remove_all(dir);
-    } else if (!options.resume) {
-      throw UsageError("campaign folder " + dir.string() + " exists: pass --resume to continue it or --force to restart");
-    } else {
-      const auto existing = nlohmann::json::parse(read_file(dir / "campaign.json"), nullptr, false);
-      if (existing.is_discarded() || existing != identity) {
-        throw UsageError("campaign folder " + dir.string() + " holds another campaign, spec version or shard; "
-                         "--resume needs the same spec and --shard");
-      }
-    }
-  }
-  fs::create_directories(dir);
-  if (!fs::exists(dir / "campaign.json")) write_file_atomically(dir / "campaign.json", identity.dump(2) + "\n");
+namespace {
 
-  const fs::path results_file = dir / "results.jsonl";
-  std::vector<nlohmann::json> results = read_results(results_file, true);
-  std::set<size_t> done;
-  for (const auto& r : results) done.insert(r.at("trial").get<size_t>());
-  std::vector<size_t> pending;
-  const auto mine = trials_of_shard(spec.total_trials(), options.shard);
-  for (size_t k : mine) {
-    if (!done.count(k)) pending.push_back(k);
-  }
-  CampaignOutcome outcome;
-  outcome.trials_skipped = mine.size() - pending.size();
-  if (outcome.trials_skipped > 0) {
-    std::cerr << "campaign: resuming, " << outcome.trials_skipped << " of " << mine.size() << " trials already done\n";
-  }
+// The worker pool over the pending trials: each result is passed to `record` as it arrives. Stops handing
+// out trials on Ctrl-C or when a worker reports a changed input file (returned, "" when none).
+struct PoolOutcome {
+  size_t handed_out = 0;
+  std::string input_changed;
+};
 
-  const auto wall_start = Clock::now();
-  campaign_stop = 0;
-  struct sigaction action {}, previous_int {}, previous_term {};
-  action.sa_handler = on_campaign_interrupt;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, &previous_int);
-  sigaction(SIGTERM, &action, &previous_term);
-
-  ResultsLog log(results_file);
-  Progress progress(mine.size(), outcome.trials_skipped, options.progress_bar);
+PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options, const std::vector<size_t>& pending,
+                        const std::function<void(nlohmann::json)>& record) {
   std::vector<Worker> workers;
-  size_t next = 0;
-  auto record = [&](nlohmann::json result) {
-    if (result.value("status", "") != "ok") ++outcome.trials_failed;
-    log.append(result);
-    results.push_back(std::move(result));
-    ++outcome.trials_run;
-    progress.trial_done();
+  PoolOutcome pool;
+  auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir); };
+  auto hand_out = [&](Worker& w) {
+    if (!campaign_stop && pool.input_changed.empty() && pool.handed_out < pending.size()) send_trial(w, pending[pool.handed_out++]);
   };
   try {
     const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(pending.size())));
-    for (int j = 0; j < jobs && !pending.empty(); ++j) workers.push_back(spawn_worker(options.worker_executable, spec.file, options.profiles_dir));
-    for (auto& w : workers) {
-      if (next < pending.size()) send_trial(w, pending[next++]);
-    }
+    for (int j = 0; j < jobs && !pending.empty(); ++j) workers.push_back(spawn());
+    for (auto& w : workers) hand_out(w);
     while (true) {
       std::vector<pollfd> fds;
       std::vector<Worker*> owners;
@@ -475,31 +636,18 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
           nlohmann::json result = nlohmann::json::parse(w.buffer.substr(0, newline));
           w.buffer.erase(0, newline + 1);
           w.trial.reset();
-          record(std::move(result));
-          if (!campaign_stop && next < pending.size()) send_trial(w, pending[next++]);
+          if (result.value("status", "") == "input_changed") {
+            pool.input_changed = result.value("error", "an input file changed");  // not a result: never recorded
+          } else {
+            record(std::move(result));
+          }
+          hand_out(w);
           continue;
         }
-        // The worker died during a trial (a firmware assertion ends an in-process run's process): the
-        // trial is recorded as crashed, and a fresh worker takes the next one.
-        const size_t trial = *w.trial;
-        int status = 0;
-        ::close(w.to_worker);
-        ::close(w.from_worker);
-        w.to_worker = w.from_worker = -1;
-        while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
-        }
-        w.pid = -1;
-        w.trial.reset();
-        w.buffer.clear();
-        nlohmann::json crashed = {{"trial", trial},
-                                  {"row", spec.rows[trial / spec.trials].name},
-                                  {"seed", trial_seed(spec.seed, trial)},
-                                  {"status", "crashed"},
-                                  {"error", "worker " + describe_status(status)}};
-        record(std::move(crashed));
-        if (!campaign_stop && next < pending.size()) {
-          w = spawn_worker(options.worker_executable, spec.file, options.profiles_dir);
-          send_trial(w, pending[next++]);
+        record(crashed_result(spec, w));
+        if (!campaign_stop && pool.input_changed.empty() && pool.handed_out < pending.size()) {
+          w = spawn();
+          hand_out(w);
         }
       }
     }
@@ -508,18 +656,85 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
       if (w.pid > 0) ::kill(w.pid, SIGKILL);
       close_worker(w);
     }
-    sigaction(SIGINT, &previous_int, nullptr);
-    sigaction(SIGTERM, &previous_term, nullptr);
     throw;
   }
   for (auto& w : workers) close_worker(w);
-  sigaction(SIGINT, &previous_int, nullptr);
-  sigaction(SIGTERM, &previous_term, nullptr);
-  outcome.interrupted = campaign_stop != 0 && next < pending.size();
-  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return pool;
+}
 
+// SIGINT and SIGTERM stop handing out trials while this lives.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    campaign_stop = 0;
+    struct sigaction action {};
+    action.sa_handler = on_campaign_interrupt;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_int_);
+    sigaction(SIGTERM, &action, &previous_term_);
+  }
+  ~InterruptGuard() {
+    sigaction(SIGINT, &previous_int_, nullptr);
+    sigaction(SIGTERM, &previous_term_, nullptr);
+  }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  struct sigaction previous_int_ {}, previous_term_ {};
+};
+
+// The results already in the folder, one per trial; rewrites results.jsonl when it held duplicates.
+std::vector<nlohmann::json> recorded_results(const std::filesystem::path& results_file, size_t& duplicates) {
+  std::vector<nlohmann::json> results = read_results(results_file, true);
+  duplicates = keep_first_of_each_trial(results);
+  if (duplicates > 0) write_durably(results_file, result_lines(results));
+  report_duplicates(duplicates);
+  return results;
+}
+
+}  // namespace
+
+CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& options) {
+  const std::filesystem::path& dir = options.out_dir;
+  const auto lock = open_campaign_folder(dir, campaign_identity(spec, options.shard), options);
+  const auto results_file = dir / "results.jsonl";
   ReportTiming timing;
-  timing.wall_s = wall_s;
+  std::vector<nlohmann::json> results = recorded_results(results_file, timing.duplicates_dropped);
+  std::set<size_t> done;
+  for (const auto& r : results) done.insert(r.at("trial").get<size_t>());
+  std::vector<size_t> pending;
+  const auto mine = trials_of_shard(spec.total_trials(), options.shard);
+  for (size_t k : mine) {
+    if (!done.count(k)) pending.push_back(k);
+  }
+  CampaignOutcome outcome;
+  outcome.trials_skipped = mine.size() - pending.size();
+  if (outcome.trials_skipped > 0) {
+    std::cerr << "campaign: resuming, " << outcome.trials_skipped << " of " << mine.size() << " trials already done\n";
+  }
+
+  const auto wall_start = Clock::now();
+  PoolOutcome pool;
+  {
+    const InterruptGuard interrupts;
+    ResultsLog log(results_file);
+    Progress progress(mine.size(), outcome.trials_skipped, options.progress_bar);
+    pool = run_pending(spec, options, pending, [&](nlohmann::json result) {
+      if (result.value("status", "") != "ok") ++outcome.trials_failed;
+      log.append(result);
+      results.push_back(std::move(result));
+      ++outcome.trials_run;
+      progress.trial_done();
+    });
+    log.close();
+    outcome.interrupted = campaign_stop != 0 && pool.handed_out < pending.size();
+  }
+  if (!pool.input_changed.empty()) {
+    throw UsageError("campaign stopped: " + pool.input_changed + "; the trials recorded so far are kept, and --resume "
+                     "refuses the folder until the file is restored (or --force starts again)");
+  }
+  timing.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   timing.trials_run = outcome.trials_run;
   timing.jobs = options.jobs;
   rusage children{};
@@ -528,58 +743,77 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
   return outcome;
 }
 
-int campaign_worker(const CampaignSpec& spec) {
+int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint) {
   // The parent decides when to stop: a Ctrl-C reaches the whole process group, and the trial under way
   // must still end and be reported.
   std::signal(SIGINT, SIG_IGN);
   std::signal(SIGTERM, SIG_IGN);
+  // A file edited between the parent's reading of the spec and ours: no trial of ours may count.
+  const bool changed = !expected_fingerprint.empty() && expected_fingerprint != spec.fingerprint;
   std::string line;
   while (std::getline(std::cin, line)) {
     if (line.empty()) continue;
     const size_t trial = std::stoul(line);
-    const nlohmann::json result = run_trial(spec, trial);
+    const nlohmann::json result =
+        changed ? nlohmann::json{{"trial", trial}, {"status", "input_changed"},
+                                 {"error", "the spec or an input file of " + spec.file.string() + " changed"}}
+                : run_trial(spec, trial);
     std::cout << result.dump() << "\n" << std::flush;
   }
   return 0;
 }
 
-CampaignOutcome merge_campaigns(const CampaignSpec& spec, const std::vector<std::filesystem::path>& shard_dirs,
-                                const std::filesystem::path& out_dir, bool force) {
-  namespace fs = std::filesystem;
-  if (fs::exists(out_dir)) {
-    if (!force) throw UsageError("output folder " + out_dir.string() + " exists: choose another --out or pass --force");
-    fs::remove_all(out_dir);
-  }
-  std::map<size_t, nlohmann::json> by_trial;
-  size_t duplicates = 0;
+namespace {
+
+// Every shard folder's results, one per trial: identical duplicates dropped (and counted), two different
+// results for a trial refused, naming the trial and the folders.
+std::map<size_t, nlohmann::json> union_of_shards(const CampaignSpec& spec, const std::vector<std::filesystem::path>& shard_dirs,
+                                                 size_t& duplicates) {
+  const nlohmann::json identity = campaign_identity(spec, Shard{});
+  std::map<size_t, std::pair<nlohmann::json, std::filesystem::path>> by_trial;
   for (const auto& d : shard_dirs) {
-    const auto identity = nlohmann::json::parse(read_file(d / "campaign.json"), nullptr, false);
-    if (identity.is_discarded() || identity.value("fingerprint", "") != spec.fingerprint) {
-      throw UsageError(d.string() + ": not a shard of this campaign (another spec, or a changed scenario or profile)");
-    }
-    for (auto& r : read_results(d / "results.jsonl", false)) {
+    if (const auto pid = FolderLock::holder(d)) throw UsageError(FolderLock::in_use(d, *pid));
+    check_same_campaign(d, identity, false);
+    auto results = read_results(d / "results.jsonl", false);
+    duplicates += keep_first_of_each_trial(results);
+    for (auto& r : results) {
       const size_t k = r.at("trial").get<size_t>();
-      auto [it, inserted] = by_trial.emplace(k, r);
+      auto [it, inserted] = by_trial.emplace(k, std::make_pair(r, d));
       if (inserted) continue;
-      if (it->second != r) throw UsageError("trial " + std::to_string(k) + " has two different results in the shards");
+      if (it->second.first != r) {
+        throw UsageError("trial " + std::to_string(k) + " has two different results, in " + it->second.second.string() +
+                         " and " + d.string());
+      }
       ++duplicates;
     }
   }
-  fs::create_directories(out_dir);
-  write_file_atomically(out_dir / "campaign.json", campaign_identity(spec, Shard{}).dump(2) + "\n");
-  std::vector<nlohmann::json> results;
-  {
-    ResultsLog log(out_dir / "results.jsonl");
-    for (auto& [k, r] : by_trial) {
-      log.append(r);
-      results.push_back(r);
-    }
+  std::map<size_t, nlohmann::json> results;
+  for (auto& [k, entry] : by_trial) results.emplace(k, std::move(entry.first));
+  return results;
+}
+
+}  // namespace
+
+CampaignOutcome merge_campaigns(const CampaignSpec& spec, const std::vector<std::filesystem::path>& shard_dirs,
+                                const std::filesystem::path& out_dir, bool force) {
+  namespace fs = std::filesystem;
+  if (fs::exists(out_dir) && !force) {
+    throw UsageError("output folder " + out_dir.string() + " exists: choose another --out or pass --force");
   }
+  ReportTiming timing;
+  const auto by_trial = union_of_shards(spec, shard_dirs, timing.duplicates_dropped);
+  report_duplicates(timing.duplicates_dropped);
+  fs::create_directories(out_dir);
+  const FolderLock lock(out_dir);
+  clear_folder(out_dir);
+  write_durably(out_dir / "campaign.json", campaign_identity(spec, Shard{}).dump(2) + "\n");
+  std::vector<nlohmann::json> results;
+  for (const auto& [k, r] : by_trial) results.push_back(r);
+  write_durably(out_dir / "results.jsonl", result_lines(results));
   std::vector<size_t> all(spec.total_trials());
   for (size_t k = 0; k < all.size(); ++k) all[k] = k;
   CampaignOutcome outcome;
-  outcome.trials_skipped = duplicates;
-  ReportTiming timing;
+  outcome.trials_skipped = timing.duplicates_dropped;
   outcome.passed = write_campaign_report(spec, results, all, out_dir, timing, false);
   return outcome;
 }

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "campaign_files.hpp"
 #include "hil/report/csv.hpp"
 #include "hil/report/junit.hpp"
 #include "hil/report/plot.hpp"
@@ -31,6 +33,15 @@ std::string format(double x, int precision = 3) {
   return s.str();
 }
 std::string format(const std::optional<double>& x) { return x ? format(*x) : "–"; }
+
+// An SVG plot drawn by `draw` and its PNG copy (when rsvg-convert is installed), each staged and renamed.
+void write_plot(const std::filesystem::path& svg, const std::function<void(const std::filesystem::path&)>& draw) {
+  write_staged(svg, draw);
+  const auto tool = find_on_path("rsvg-convert");
+  if (!tool) return;
+  const auto png = std::filesystem::path(svg).replace_extension(".png");
+  write_staged(png, [&](const std::filesystem::path& staged) { svg_to_png(*tool, svg, staged); });
+}
 
 }  // namespace
 
@@ -57,8 +68,8 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
   for (size_t k : expected) missing += present.count(k) ? 0 : 1;
 
   // trials.csv: every trial, in trial order.
-  {
-    CsvWriter csv(dir / "trials.csv.partial",
+  write_staged(dir / "trials.csv", [&](const std::filesystem::path& staged) {
+    CsvWriter csv(staged,
                   {"trial", "row", "seed", "status", "angle_error_deg", "displacement_error_m", "angle_error_max_deg",
                    "angle_error_final_deg", "displacement_error_max_m", "displacement_error_final_m", "packets_sent",
                    "packets_received", "crc_rejected", "sequence_gaps"});
@@ -79,8 +90,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       csv.end_row();
     }
     csv.close();
-    std::filesystem::rename(dir / "trials.csv.partial", dir / "trials.csv");
-  }
+  });
 
   nlohmann::json rows = nlohmann::json::array();
   std::ostringstream md;
@@ -173,25 +183,25 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
         eq7[i] = kEq7A + kEq7B * t[i] + kEq7C * t[i] * t[i];
         fitted[i] = c[0] + c[1] * t[i] + c[2] * t[i] * t[i];
       }
-      const auto svg = dir / ("growth_" + row.name + ".svg");
-      write_svg_plot(svg, spec.name + " / " + row.name + ": orientation error over time",
-                     {{"angle error [deg]",
-                       {{"mean + SD", "#bbbbbb", t, sd_band_hi},
-                        {"mean − SD", "#bbbbbb", t, sd_band_lo},
-                        {"eq. 7 (paper)", "#c0392b", t, eq7},
-                        {"fit a + bt + ct²", "#27ae60", t, fitted},
-                        {"mean over trials", "#1f5fbf", t, mean}}}});
-      png_beside(svg);
+      write_plot(dir / ("growth_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
+        write_svg_plot(svg, spec.name + " / " + row.name + ": orientation error over time",
+                       {{"angle error [deg]",
+                         {{"mean + SD", "#bbbbbb", t, sd_band_hi},
+                          {"mean − SD", "#bbbbbb", t, sd_band_lo},
+                          {"eq. 7 (paper)", "#c0392b", t, eq7},
+                          {"fit a + bt + ct²", "#27ae60", t, fitted},
+                          {"mean over trials", "#1f5fbf", t, mean}}}});
+      });
     }
     if (!angle.empty()) {
-      const auto a_svg = dir / ("angle_errors_" + row.name + ".svg");
-      write_svg_plot(a_svg, spec.name + " / " + row.name + ": distribution of the angle error over trials",
-                     {{"trials per bin", {histogram_series(angle, "angle error", "#1f5fbf")}}}, "deg");
-      png_beside(a_svg);
-      const auto d_svg = dir / ("displacement_errors_" + row.name + ".svg");
-      write_svg_plot(d_svg, spec.name + " / " + row.name + ": distribution of the displacement error over trials",
-                     {{"trials per bin", {histogram_series(displacement, "displacement error", "#1f5fbf")}}}, "m");
-      png_beside(d_svg);
+      write_plot(dir / ("angle_errors_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
+        write_svg_plot(svg, spec.name + " / " + row.name + ": distribution of the angle error over trials",
+                       {{"trials per bin", {histogram_series(angle, "angle error", "#1f5fbf")}}}, "deg");
+      });
+      write_plot(dir / ("displacement_errors_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
+        write_svg_plot(svg, spec.name + " / " + row.name + ": distribution of the displacement error over trials",
+                       {{"trials per bin", {histogram_series(displacement, "displacement error", "#1f5fbf")}}}, "m");
+      });
     }
     rows.push_back(entry);
   }
@@ -228,7 +238,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       suite.cases.push_back({"campaign." + spec.name + "." + c.row, c.statistic + " below " + format(c.below), std::nullopt});
       if (!ok) suite.cases.back().failure = c.statistic + " = " + format(value, 6);
     }
-    write_junit(dir / "junit.xml", suite);
+    write_durably(dir / "junit.xml", junit_xml(suite));
     md << "## Pass criteria\n\n| row | statistic | below | ours | |\n|---|---|---|---|---|\n";
     for (const auto& c : criteria) {
       md << "| " << c["row"].get<std::string>() << " | " << c["statistic"].get<std::string>() << " | "
@@ -250,6 +260,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       {"trials_with_result", present.size()},
       {"trials_missing", missing},
       {"trials_failed", failed_trials},
+      {"duplicates_dropped", timing.duplicates_dropped},
       {"error_statistic", spec.error_statistic},
       {"transport", spec.transport},
       {"interrupted", interrupted},
@@ -266,8 +277,8 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                          {"device_s_per_wall_s_per_job", device_s / timing.wall_s / std::max(1, timing.jobs)},
                          {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
   }
-  write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
-  write_file_atomically(dir / "report.md", md.str());
+  write_durably(dir / "summary.json", summary.dump(2) + "\n");
+  write_durably(dir / "report.md", md.str());
   return passed;
 }
 

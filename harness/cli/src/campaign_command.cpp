@@ -14,7 +14,7 @@ namespace hil::cli {
 namespace {
 
 struct CampaignArgs {
-  std::string spec_file, out_dir, shard, profiles_dir;
+  std::string spec_file, out_dir, shard, profiles_dir, fingerprint;
   int jobs = 1;
   bool resume = false, force = false;
 };
@@ -71,9 +71,11 @@ Command add_campaign_worker_command(CLI::App& hil) {
   CLI::App* p = hil.add_subcommand("campaign-worker", "")->group("");  // hidden: started by `hil campaign`
   p->add_option("spec", args->spec_file)->required();
   p->add_option("--profiles", args->profiles_dir);
+  p->add_option("--fingerprint", args->fingerprint);  // the parent's: refuse trials of a changed spec
   return {p, [args] {
             return hil::harness::campaign_worker(
-                hil::harness::load_campaign_spec(args->spec_file, profiles_or_default(args->profiles_dir)));
+                hil::harness::load_campaign_spec(args->spec_file, profiles_or_default(args->profiles_dir)),
+                args->fingerprint);
           }};
 }
 

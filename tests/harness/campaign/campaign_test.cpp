@@ -1,6 +1,8 @@
 // `hil campaign` and `hil merge` as a user runs them: determinism across worker counts, resume after a
-// kill, shards merged, and bad specs.
+// kill, shards merged, the folder's integrity (fingerprint, lock, duplicates, disk full), and bad specs.
 #include <signal.h>
+#include <sys/mount.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -8,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -35,6 +38,36 @@ size_t lines_in(const std::filesystem::path& file) {
   size_t n = 0;
   for (std::string line; std::getline(in, line);) n += line.empty() ? 0 : 1;
   return n;
+}
+
+std::vector<std::string> lines_of(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// `hil campaign SPEC --out DIR ARGS...` in a child process that the test can kill; output beside DIR.
+pid_t start_campaign(const std::string& spec, const std::filesystem::path& dir, const char* jobs) {
+  std::filesystem::create_directories(dir.parent_path());
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string out = dir.string() + ".log";
+    ::freopen(out.c_str(), "w", stderr);
+    ::freopen(out.c_str(), "w", stdout);
+    ::execl((std::string(HIL_BIN_DIR) + "/hil").c_str(), "hil", "campaign", spec.c_str(), "--out", dir.c_str(), jobs,
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Waits until `file` has `n` lines or a minute has passed.
+void wait_for_lines(const std::filesystem::path& file, size_t n) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (lines_in(file) < n && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
 }
 
 // One uninterrupted -j1 run, shared by the tests below as the reference.
@@ -81,21 +114,9 @@ TEST(Campaign, TwoWorkersGiveTheSameResultsAsOne) {
 
 TEST(Campaign, ResumeAfterAKillRepeatsAndLosesNothing) {
   const auto dir = scratch("campaign-killed");
-  std::filesystem::create_directories(dir.parent_path());
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const std::string out = dir.string() + ".log";
-    ::freopen(out.c_str(), "w", stderr);
-    ::freopen(out.c_str(), "w", stdout);
-    ::execl((std::string(HIL_BIN_DIR) + "/hil").c_str(), "hil", "campaign", kSpec.c_str(), "--out", dir.c_str(), "-j2",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t pid = start_campaign(kSpec, dir, "-j2");
   // Kill it (no chance to clean up) once a few trials are on disk.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (lines_in(dir / "results.jsonl") < 3 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  wait_for_lines(dir / "results.jsonl", 3);
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -119,8 +140,12 @@ TEST(Campaign, TwoShardsMergedEqualOneUnshardedRun) {
   EXPECT_EQ(results_of(a).size(), 6u);
   EXPECT_EQ(results_of(b).size(), 6u);
   EXPECT_EQ(results_of(b).count(1), 1u);
+  // A line repeated in a shard (two campaigns in one folder) is kept once and reported.
+  std::ofstream(a / "results.jsonl", std::ios::app) << lines_of(a / "results.jsonl").front() << "\n";
   const auto r = hil_command("merge " + kSpec + " " + a.string() + " " + b.string() + " --out " + merged.string(), merged);
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("1 duplicate result line dropped"), std::string::npos) << r.err;
+  EXPECT_EQ(lines_in(merged / "results.jsonl"), 12u);
   EXPECT_EQ(results_of(merged), results_of(reference()));
   EXPECT_EQ(read_file(merged / "trials.csv"), read_file(reference() / "trials.csv"));
   EXPECT_EQ(summary(merged)["rows"], summary(reference())["rows"]);
@@ -133,6 +158,164 @@ TEST(Campaign, TwoShardsMergedEqualOneUnshardedRun) {
                         other)
                 .exit_code,
             2);
+}
+
+// A campaign of one short trial whose scenario reads its profile, board layout and NVM image from a
+// folder of its own, so that a test can edit each of them.
+struct OwnInputs {
+  std::filesystem::path spec, profile, layout, nvm;
+};
+
+OwnInputs campaign_with_own_inputs(const std::string& name) {
+  const auto dir = scratch(name);
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path source = HIL_SOURCE_DIR;
+  OwnInputs in{dir / "spec.yaml", dir / "paper.yaml", dir / "board.yaml", dir / "nvm.bin"};
+  std::filesystem::copy_file(source / "virtual-device/profiles/paper.yaml", in.profile);
+  std::filesystem::copy_file(source / "virtual-device/profiles/board_4x5cm.yaml", in.layout);
+  std::ofstream(in.nvm, std::ios::binary) << std::string(256, '\xff');
+  std::ofstream(dir / "scenario.yaml") << "name: own\nduration_s: 0.5\nseed: 1\nmotion: {kind: static}\n"
+                                          "device: {profile: paper.yaml, board_layout: board.yaml}\n"
+                                          "firmware: {nvm: nvm.bin}\n";
+  std::ofstream(in.spec) << "name: own\nseed: 3\ntrials: 1\nrows:\n  - {name: r, scenario: scenario.yaml}\n";
+  return in;
+}
+
+TEST(Campaign, ResumeRefusesAChangedInputFileAndNamesIt) {
+  const auto in = campaign_with_own_inputs("campaign-own-inputs");
+  const auto dir = scratch("campaign-own-inputs-out");
+  const std::string resume = "campaign " + in.spec.string() + " --out " + dir.string() + " --resume";
+  const auto first = hil_command("campaign " + in.spec.string() + " --out " + dir.string(), dir);
+  ASSERT_LE(first.exit_code, 1) << first.err;
+  for (const auto& file : {in.profile, in.layout, in.nvm}) {
+    const std::string original = read_file(file);
+    std::ofstream(file, std::ios::app | std::ios::binary) << "\n# edited\n";
+    const auto r = hil_command(resume, dir);
+    EXPECT_EQ(r.exit_code, 2) << file << "\n" << r.err;
+    EXPECT_NE(r.err.find(file.string() + " changed"), std::string::npos) << r.err;
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << original;
+  }
+  const auto again = hil_command(resume, dir);
+  EXPECT_LE(again.exit_code, 1) << "the unchanged inputs are accepted again: " << again.err;
+}
+
+TEST(Campaign, ASecondCampaignOnTheSameFolderIsRefusedAndNamesTheHolder) {
+  const auto dir = scratch("campaign-locked");
+  const pid_t pid = start_campaign(kSpec, dir, "-j1");
+  wait_for_lines(dir / "results.jsonl", 1);
+  ASSERT_LT(lines_in(dir / "results.jsonl"), 12u) << "the first campaign finished too soon: the test proves nothing";
+  for (const char* mode : {" --resume", ""}) {
+    const auto r = hil_command("campaign " + kSpec + " --out " + dir.string() + " -j2" + mode, scratch("campaign-locked-second"));
+    EXPECT_EQ(r.exit_code, 2) << mode << ": " << r.err;
+    EXPECT_NE(r.err.find(dir.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("PID " + std::to_string(pid)), std::string::npos) << r.err;
+    EXPECT_LT(r.wall_s, 5.0) << "refused at once";
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read_file(dir.string() + ".log");
+  EXPECT_EQ(lines_in(dir / "results.jsonl"), 12u);
+  EXPECT_EQ(results_of(dir), results_of(reference()));
+}
+
+TEST(Campaign, ResumeKeepsTheFirstResultOfEachTrialAndReportsDuplicates) {
+  const auto dir = scratch("campaign-duplicates");
+  std::filesystem::copy(reference(), dir, std::filesystem::copy_options::recursive);
+  // What two campaigns in one folder leave: the first row's trials twice, then another line for trial 0.
+  const auto lines = lines_of(dir / "results.jsonl");
+  {
+    std::ofstream out(dir / "results.jsonl", std::ios::app);
+    for (const auto& line : lines) {
+      if (nlohmann::json::parse(line)["trial"].get<size_t>() < 6) out << line << "\n";
+    }
+    out << R"({"trial": 0, "row": "rotation", "seed": 1, "status": "crashed", "error": "worker killed"})" << "\n";
+  }
+  const auto r = hil_command("campaign " + kSpec + " --out " + dir.string() + " --resume", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("7 duplicate result lines dropped"), std::string::npos) << r.err;
+  EXPECT_EQ(lines_in(dir / "results.jsonl"), 12u);
+  EXPECT_EQ(results_of(dir), results_of(reference()));
+  EXPECT_EQ(read_file(dir / "trials.csv"), read_file(reference() / "trials.csv"));
+  EXPECT_EQ(summary(dir)["rows"], summary(reference())["rows"]);
+  EXPECT_EQ(summary(dir)["duplicates_dropped"], 7);
+}
+
+TEST(Campaign, ResumeOfAFolderWithoutCampaignJsonIsABadInput) {
+  const auto dir = scratch("campaign-not-a-campaign");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "notes.txt") << "not a campaign\n";
+  const auto r = hil_command("campaign " + kSpec + " --out " + dir.string() + " --resume", dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(dir.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("campaign.json"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "results.jsonl"));
+}
+
+// A tmpfs of its own: a disk that a test can fill.
+class SmallDisk {
+ public:
+  explicit SmallDisk(const std::filesystem::path& dir) : dir_(dir) {
+    std::filesystem::create_directories(dir);
+    mounted_ = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=4m") == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
+  }
+  bool mounted() const { return mounted_; }
+  // Fills the disk but for `room` bytes.
+  void leave(size_t room) const {
+    struct statvfs s {};
+    ::statvfs(dir_.c_str(), &s);
+    const size_t free = s.f_bavail * s.f_frsize;
+    std::ofstream(dir_ / "filler", std::ios::binary) << std::string(free > room ? free - room : 0, 'x');
+  }
+  void unfill() const { std::filesystem::remove(dir_ / "filler"); }
+
+ private:
+  std::filesystem::path dir_;
+  bool mounted_ = false;
+};
+
+// Every file under its final name is whole: what the reference holds, byte for byte, and no staging file.
+void expect_nothing_torn(const std::filesystem::path& dir, const std::filesystem::path& reference) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_EQ(name.find("partial"), std::string::npos) << "left behind: " << entry.path();
+    if (name == "campaign.lock") continue;
+    if (name == "summary.json") {
+      EXPECT_FALSE(nlohmann::json::parse(read_file(entry.path()), nullptr, false).is_discarded()) << "torn: " << name;
+    } else {
+      EXPECT_EQ(read_file(entry.path()), read_file(reference / name)) << "torn: " << entry.path();
+    }
+  }
+}
+
+TEST(Campaign, DiskFullFailsNamingTheFileAndLeavesNothingTorn) {
+  const auto disk = scratch("campaign-disk");
+  const SmallDisk small(disk);
+  if (!small.mounted()) GTEST_SKIP() << "cannot mount a tmpfs (needs root)";
+  const auto& ref = reference();
+  size_t failures = 0;
+  bool completed = false;
+  // The report of a finished campaign, written with less and less room left: 0 to 2 MiB.
+  for (size_t room_kib = 0; room_kib <= 2048 && !completed; room_kib = room_kib ? 2 * room_kib : 4) {
+    const auto dir = disk / ("room" + std::to_string(room_kib));
+    std::filesystem::create_directories(dir);
+    for (const char* f : {"campaign.json", "results.jsonl"}) std::filesystem::copy_file(ref / f, dir / f);
+    small.leave(room_kib * 1024);
+    const auto r = hil_command("campaign " + kSpec + " --out " + dir.string() + " --resume",
+                               scratch("campaign-disk-room" + std::to_string(room_kib)));
+    small.unfill();
+    completed = r.exit_code == 0;
+    if (completed) break;
+    ++failures;
+    EXPECT_EQ(r.exit_code, 4) << room_kib << " KiB: " << r.err;
+    EXPECT_NE(r.err.find(dir.string() + "/"), std::string::npos) << "names the file: " << r.err;
+    expect_nothing_torn(dir, ref);
+    std::filesystem::remove_all(dir);
+  }
+  EXPECT_GT(failures, 0u);
+  EXPECT_TRUE(completed) << "2 MiB are enough for the report";
 }
 
 struct BadSpec {
@@ -174,7 +357,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"bad_paper_figure",
                 "name: x\nseed: 1\ntrials: 2\nrows:\n  - name: r\n    scenario: ../../../../scenarios/static_level.yaml\n"
                 "    paper: {me_angle_deg: lots}\n",
-                "7: rows[0].paper.me_angle_deg: must be a number"}),
+                "7: rows[0].paper.me_angle_deg: must be a number"},
+        BadSpec{"fractional_trials", "name: x\nseed: 1\ntrials: 2.5\nrows:\n  - {name: r, scenario: ../../../../scenarios/static_level.yaml}\n",
+                "3: trials: must be a whole number, got 2.5"},
+        BadSpec{"fractional_seed", "name: x\nseed: 1.5\ntrials: 2\nrows:\n  - {name: r, scenario: ../../../../scenarios/static_level.yaml}\n",
+                "2: seed: must be a whole number"},
+        BadSpec{"row_name_with_a_slash",
+                "name: x\nseed: 1\ntrials: 2\nrows:\n  - {name: ../r, scenario: ../../../../scenarios/static_level.yaml}\n",
+                "5: rows[0].name: must be letters, digits, '_', '-' or '.'"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Campaign, BadShardIsAUsageError) {

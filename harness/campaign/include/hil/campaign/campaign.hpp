@@ -39,6 +39,13 @@ struct PassCriterion {
   double below = 0;
 };
 
+// One file the campaign reads: the spec, or one its rows' scenarios read (Scenario::input_files).
+struct InputHash {
+  std::string field;  // "spec", "rows[0].scenario", "rows[0].device.board_layout", ...
+  std::filesystem::path file;
+  std::string sha256;  // of the file's bytes
+};
+
 struct CampaignSpec {
   std::filesystem::path file;
   std::string name, title;
@@ -48,7 +55,8 @@ struct CampaignSpec {
   std::string error_statistic = "max";  // the per-trial error: "max" over the interval, or "final"
   std::vector<CampaignRow> rows;
   std::vector<PassCriterion> pass;
-  std::string fingerprint;         // SHA-256 of the spec and its scenario and profile files
+  std::vector<InputHash> inputs;   // every file a trial reads, hashed (what --resume and merge check)
+  std::string fingerprint;         // SHA-256 of the inputs' hashes and the rows' overrides
   std::filesystem::path profiles_dir;  // where the scenarios' named profiles are
 
   size_t total_trials() const { return rows.size() * trials; }
@@ -62,7 +70,8 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
 uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index);
 
 // Runs one trial in this process and returns its result line (row, trial, seed, status, errors, radio
-// counters, the error series). Never throws for a failed run: the failure is the result.
+// counters, the error series). Never throws for a failed run: the failure is the result. An input file
+// that no longer has the spec's hash gives status "input_changed" (and no run).
 nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index);
 
 // --shard I/N (0-based I < N); or the environment: SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_COUNT, or
@@ -91,15 +100,18 @@ struct CampaignOutcome {
   bool passed = true;  // every pass criterion held (true when there are none)
 };
 
-// Runs the shard's trials that results.jsonl does not hold yet, then writes the report. Throws
-// UsageError when out_dir exists without --resume/--force or belongs to another spec.
+// Locks out_dir, runs the shard's trials that results.jsonl does not hold yet, then writes the report.
+// Throws UsageError when out_dir is locked, exists without --resume/--force, is not a campaign folder,
+// or belongs to another spec, input file or shard; std::runtime_error naming the file when a write fails.
 CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& options);
 
-// `hil campaign-worker SPEC`: reads trial indices from stdin, one per line, answers one JSON line each.
-int campaign_worker(const CampaignSpec& spec);
+// `hil campaign-worker SPEC`: reads trial indices from stdin, one per line, answers one JSON line each;
+// every answer is "input_changed" when the spec's fingerprint is not the parent's `expected_fingerprint`.
+int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint);
 
 // Reads every results.jsonl of the shard folders and writes the report of their union into out_dir;
-// refuses folders of different specs, and reports trials missing or present twice.
+// refuses folders of different specs or inputs, running ones, and two different results for a trial;
+// keeps one of identical duplicates and reports how many it dropped.
 CampaignOutcome merge_campaigns(const CampaignSpec& spec, const std::vector<std::filesystem::path>& shard_dirs,
                                 const std::filesystem::path& out_dir, bool force);
 

@@ -21,10 +21,12 @@ struct ReportTiming {
   size_t trials_run = 0;
   int jobs = 1;
   long worker_peak_rss_kb = 0;  // the largest worker's peak resident set (getrusage of the children)
+  size_t duplicates_dropped = 0;  // result lines of a trial already recorded (two campaigns in a folder)
 };
 
 // Writes the report of `results` (any order) for the trials `expected`. Returns whether every pass
-// criterion held (true when there are none) and every expected trial ran to "ok".
+// criterion held (true when there are none) and every expected trial ran to "ok". Each file is staged and
+// renamed into place; throws std::runtime_error naming the first file that cannot be written.
 bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json> results,
                            const std::vector<size_t>& expected, const std::filesystem::path& dir,
                            const ReportTiming& timing, bool interrupted);
