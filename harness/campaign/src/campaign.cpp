@@ -238,8 +238,9 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
     if (!names.insert(row.name).second) r.fail(name_at, r.name("name"), "'" + row.name + "' is already a row");
     const YAML::Node scenario_at = r.raw("scenario");
     row.scenario_file = file.parent_path() / r.required<std::string>("scenario");
-    if (!std::filesystem::exists(row.scenario_file)) {
-      r.fail(scenario_at, r.name("scenario"), "no scenario file " + row.scenario_file.string());
+    if (const auto problem = not_a_regular_file(row.scenario_file); !problem.empty()) {
+      r.fail(scenario_at, r.name("scenario"),
+             problem == "does not exist" ? "no scenario file " + row.scenario_file.string() : row.scenario_file.string() + " " + problem);
     }
     row.scenario = load_scenario(row.scenario_file, profiles_dir);
     row.duration_s = duration_s;
