@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "hil/calibrate/calibrate.hpp"
 #include "hil/run/runner.hpp"
+#include "hil/run/scenario.hpp"
 
 namespace hil::cli {
 namespace {
@@ -14,7 +15,7 @@ namespace {
 struct CalibrateArgs {
   std::string faces = "scenarios/calibration_static_faces.yaml", rates = "scenarios/calibration_constant_rates.yaml",
               oven = "scenarios/calibration_oven.yaml", out_dir, profiles_dir;
-  std::optional<uint64_t> seed;
+  std::optional<std::string> seed;  // as typed, checked as a scenario's seed
   bool no_oven = false, force = false;
 };
 
@@ -24,14 +25,14 @@ int calibrate(const CalibrateArgs& args) {
   options.rates_scenario = args.rates;
   if (!args.no_oven) options.oven_scenario = args.oven;
   options.profiles_dir = profiles_or_default(args.profiles_dir);
-  options.seed = args.seed;
+  if (args.seed) options.seed = hil::harness::parse_seed_option("--seed", *args.seed);
   options.force = args.force;
   for (const auto& f : {options.faces_scenario, options.rates_scenario, options.oven_scenario}) {
     if (!f.empty() && !std::filesystem::exists(f)) throw hil::harness::UsageError("no scenario file " + f.string());
   }
   options.out_dir = args.out_dir.empty()
                         ? std::filesystem::path("runs") /
-                              ("calibration-seed" + (args.seed ? std::to_string(*args.seed) : std::string("1")))
+                              ("calibration-seed" + (options.seed ? std::to_string(*options.seed) : std::string("1")))
                         : std::filesystem::path(args.out_dir);
   const auto outcome = hil::harness::run_calibration(options);
   std::cout << outcome.table << "output: " << options.out_dir.string() << " (calibration.json, nvm.bin)\n";

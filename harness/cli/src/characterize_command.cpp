@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 struct CharacterizeArgs {
   std::string profile = "paper", out_dir, channels, profiles_dir;
-  uint64_t seed = 1;
+  std::string seed = "1";  // as typed, checked as a scenario's seed
   std::optional<double> allan_duration_s;
   bool force = false;
 };
@@ -37,7 +37,7 @@ hil::v1::DeviceProfile load_named_profile(const CharacterizeArgs& args) {
 
 hil::harness::CharacterizeOptions characterize_options(const CharacterizeArgs& args) {
   hil::harness::CharacterizeOptions options;
-  options.seed = args.seed;
+  options.seed = hil::harness::parse_seed_option("--seed", args.seed);
   std::stringstream names(args.channels);
   for (std::string name; std::getline(names, name, ',');) {
     if (name.empty()) throw hil::harness::UsageError("--channels: an empty channel name in '" + args.channels + "'");

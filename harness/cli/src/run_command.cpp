@@ -1,6 +1,6 @@
 // `hil run SCENARIO`: one scenario through rig, device, firmware and receiver (README, docs/scenarios.md).
-#include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -16,30 +16,13 @@ namespace {
 
 struct RunArgs {
   std::string scenario_file, out_dir, transport = "ipc", profiles_dir, rig_cache_dir;
-  std::optional<uint64_t> seed;
-  std::optional<double> duration_s, quantum_ms;
+  hil::harness::RunOverrides overrides;  // --seed, --duration, --quantum-ms as typed: checked by the loader
   double node_timeout_s = 10.0;
   bool force = false, quiet = false;
   std::vector<std::string> faults;
 };
 
 void on_interrupt(int) { hil::harness::request_stop(); }
-
-// The command line's overrides applied to the loaded scenario; throws UsageError naming the option.
-void apply_overrides(const RunArgs& args, hil::harness::Scenario& scenario) {
-  if (args.duration_s) {
-    if (!(*args.duration_s > 0)) throw hil::harness::UsageError("--duration: must be > 0");
-    scenario.duration_s = *args.duration_s;
-  }
-  if (args.quantum_ms) {
-    const auto q = static_cast<int64_t>(std::llround(*args.quantum_ms * 1e6));
-    if (q <= 0 || q % scenario.profile.analog_step_ns() != 0) {
-      throw hil::harness::UsageError("--quantum-ms: must be a positive multiple of the analog step (" +
-                                     std::to_string(scenario.profile.analog_step_ns()) + " ns)");
-    }
-    scenario.quantum_ns = q;
-  }
-}
 
 hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Scenario& scenario) {
   hil::harness::RunOptions options;
@@ -65,9 +48,8 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
 }
 
 int run(const RunArgs& args) {
-  hil::harness::Scenario scenario =
-      hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.seed);
-  apply_overrides(args, scenario);
+  const hil::harness::Scenario scenario =
+      hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.overrides);
   const hil::harness::RunOptions options = run_options(args, scenario);
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
@@ -90,11 +72,12 @@ Command add_run_command(CLI::App& hil) {
   CLI::App* run_parser = hil.add_subcommand("run", "run a scenario through rig, device, firmware and receiver");
   run_parser->add_option("scenario", args->scenario_file, "scenario file (scenarios/*.yaml)")->required();
   run_parser->add_option("--out", args->out_dir, "output folder (default runs/<scenario>-seed<N>)");
-  run_parser->add_option("--seed", args->seed, "seed of every random draw (overrides the scenario's)");
-  run_parser->add_option("--duration", args->duration_s, "virtual seconds to run (overrides the scenario's)");
+  run_parser->add_option("--seed", args->overrides.seed, "seed of every random draw, 0 to 2^64-1 (overrides the scenario's)");
+  run_parser->add_option("--duration", args->overrides.duration_s, "virtual seconds to run, 0.001 to 86400 (overrides the scenario's)");
   run_parser->add_option("--transport", args->transport, "inproc | ipc | tcp")
       ->check(CLI::IsMember({"inproc", "ipc", "tcp"}));
-  run_parser->add_option("--quantum-ms", args->quantum_ms, "lockstep quantum in ms (overrides the scenario's)");
+  run_parser->add_option("--quantum-ms", args->overrides.quantum_ms,
+                         "lockstep quantum in ms, 0.1 to 1000, a multiple of the analog step (overrides the scenario's)");
   run_parser->add_option("--profiles", args->profiles_dir, "folder of named device profiles");
   run_parser->add_option("--node-timeout-s", args->node_timeout_s, "wall seconds a node may take to answer a frame")
       ->check(CLI::Range(0.1, 3600.0));

@@ -2,7 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <set>
@@ -50,9 +53,7 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_cross_axis_range(f.number("cross_axis_range", 0, 0.2, 0.0));
     c.set_position_error_range_m(f.number("position_error_range_mm", 0, 100, 0.0) * 1e-3);
     if (f.has("position_mm")) {
-      const YAML::Node at = f.raw("position_mm");
-      if (!at.IsSequence() || at.size() != 3) f.fail(at, f.name("position_mm"), "must be [x, y, z] in mm");
-      for (size_t i = 0; i < 3; ++i) c.add_position_m(at[i].as<double>() * 1e-3);
+      for (const double x : f.numbers("position_mm", 3, "must be [x, y, z] in mm")) c.add_position_m(x * 1e-3);
     }
   } else if (kind == "gyroscope") {
     c.set_kind(hil::v1::CHANNEL_KIND_GYROSCOPE);
@@ -72,11 +73,11 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
     c.set_kind(hil::v1::CHANNEL_KIND_THERMAL);
     c.set_sensitivity_v_per_unit(f.number("sensitivity_mv_per_k", 1e-6, 1e6) * 1e-3);
     c.set_input_at_null(f.number("null_at_c", -273.15, 1000));
-    const YAML::Node range = f.raw("range_c");
-    if (!range || !range.IsSequence() || range.size() != 2) f.fail(range ? range : YAML::Node(), f.name("range_c"), "must be [min, max] in °C");
-    c.set_range_min_unit(range[0].as<double>());
-    c.set_range_max_unit(range[1].as<double>());
-    if (!(c.range_min_unit() < c.range_max_unit())) f.fail(range, f.name("range_c"), "min must be below max");
+    const YAML::Node range_at = f.has("range_c") ? f.raw("range_c") : YAML::Node();
+    const auto range = f.numbers("range_c", 2, "must be [min, max] in °C");
+    c.set_range_min_unit(range[0]);
+    c.set_range_max_unit(range[1]);
+    if (!(c.range_min_unit() < c.range_max_unit())) f.fail(range_at, f.name("range_c"), "min must be below max");
     c.set_noise_rms_unit(f.number("noise_rms_k", 0, 1e3));
     c.set_offset_range_unit(f.number("offset_range_k", 0, 100, 0.0));
   }
@@ -90,7 +91,6 @@ void read_channel(Fields f, hil::v1::AnalogChannel& c) {
 
 // motion.kind calibration_faces / calibration_rates / locomotion: the fields of each program.
 void read_motion_program(Fields& m, const std::string& kind, uint64_t seed, hil::v1::MotionLaw& law) {
-  law.set_start_time_s(m.number("start_time_s", 0, 86400, 0.0));
   if (kind == "calibration_faces") {
     law.set_kind(hil::v1::MOTION_KIND_CALIBRATION_FACES);
     law.set_calibration_dwell_s(m.number("dwell_s", 1e-3, 3600, 6.0));  // paper II.D: 6 s per face
@@ -109,7 +109,7 @@ void read_motion_program(Fields& m, const std::string& kind, uint64_t seed, hil:
         try {
           r = at[i].as<double>();
         } catch (const YAML::Exception&) {
-          m.fail(at[i], m.name("rates_deg_s") + "[" + std::to_string(i) + "]", "must be a number");
+          m.fail(at[i], m.name("rates_deg_s") + "[" + std::to_string(i) + "]", "must be a number, got '" + at[i].Scalar() + "'");
         }
         if (!(r > 0 && r <= 300)) {
           m.fail(at[i], m.name("rates_deg_s") + "[" + std::to_string(i) + "]",
@@ -194,17 +194,10 @@ hil::rig::ViconOptions read_vicon(Fields v, uint64_t seed) {
 void apply_board_layout(const std::filesystem::path& file, hil::v1::DeviceProfile& profile) {
   Fields top(parse_file(file), "", file);
   top.required<std::string>("name");
-  double half_x_m = 0, half_y_m = 0, half_z_m = 0;
-  {
-    const YAML::Node size = top.raw("size_mm");
-    if (!size || !size.IsSequence() || size.size() != 3) {
-      top.fail(size ? size : YAML::Node(), "size_mm", "must be [x, y, z] in mm (the paper's board: 40 x 50)");
-    }
-    half_x_m = 0.5e-3 * size[0].as<double>();
-    half_y_m = 0.5e-3 * size[1].as<double>();
-    half_z_m = 0.5e-3 * size[2].as<double>();
-    if (!(half_x_m > 0 && half_y_m > 0 && half_z_m >= 0)) top.fail(size, "size_mm", "must be positive");
-  }
+  const YAML::Node size_at = top.has("size_mm") ? top.raw("size_mm") : YAML::Node();
+  const auto size = top.numbers("size_mm", 3, "must be [x, y, z] in mm (the paper's board: 40 x 50)");
+  const double half_x_m = 0.5e-3 * size[0], half_y_m = 0.5e-3 * size[1], half_z_m = 0.5e-3 * size[2];
+  if (!(half_x_m > 0 && half_y_m > 0 && half_z_m >= 0)) top.fail(size_at, "size_mm", "must be positive");
   const YAML::Node sensors = top.raw("sensors");
   if (!sensors || !sensors.IsSequence()) top.fail(sensors ? sensors : YAML::Node(), "sensors", "must be a list");
   std::set<std::string> seen;
@@ -221,16 +214,10 @@ void apply_board_layout(const std::filesystem::path& file, hil::v1::DeviceProfil
     }
     if (!seen.insert(name).second) f.fail(name_at, f.name("name"), "'" + name + "' is listed twice");
     channel->set_axis(parse_axis(f.choice("axis", {"x", "y", "z"})));
-    const YAML::Node at = f.raw("position_mm");
-    if (!at || !at.IsSequence() || at.size() != 3) f.fail(at ? at : YAML::Node(), f.name("position_mm"), "must be [x, y, z] in mm");
+    const YAML::Node at = f.has("position_mm") ? f.raw("position_mm") : YAML::Node();
     double p[3];
-    for (size_t k = 0; k < 3; ++k) {
-      try {
-        p[k] = at[k].as<double>() * 1e-3;
-      } catch (const YAML::Exception&) {
-        f.fail(at[k], f.name("position_mm"), "must be numbers in mm");
-      }
-    }
+    const auto mm = f.numbers("position_mm", 3, "must be [x, y, z] in mm");
+    for (size_t k = 0; k < 3; ++k) p[k] = mm[k] * 1e-3;
     if (std::abs(p[0]) > half_x_m || std::abs(p[1]) > half_y_m || std::abs(p[2]) > half_z_m) {
       f.fail(at, f.name("position_mm"), "lies outside the board (size_mm, centred on the device origin)");
     }
@@ -271,6 +258,64 @@ void check_rig(const std::filesystem::path& file, int motion_line, int rig_line,
   }
 }
 
+// One downlink command's name and arguments, encoded as in docs/radio-protocol.md "Downlink".
+void read_command_fields(Fields& c, const std::string& path, const YAML::Node& entry, ScheduledCommand& command) {
+  command.command = c.choice("command", {"start", "stop", "set_rate", "set_scan_period_us", "read_nvm", "write_nvm",
+                                         "reset", "watchdog_test", "raw"});
+  auto u16 = [](std::vector<std::uint8_t>& out, unsigned v) {
+    out.push_back(static_cast<std::uint8_t>(v & 0xFF));
+    out.push_back(static_cast<std::uint8_t>(v >> 8));
+  };
+  auto bytes_of = [&](const std::string& key, size_t max) {
+    const YAML::Node at = c.raw(key);
+    if (!at || !at.IsSequence() || at.size() == 0 || at.size() > max) {
+      c.fail(at ? at : entry, path + "." + key, "must be a list of 1.." + std::to_string(max) + " bytes");
+    }
+    std::vector<std::uint8_t> out;
+    for (const auto& b : at) {
+      int v = -1;
+      try {
+        v = b.as<int>();
+      } catch (const YAML::Exception&) {
+      }
+      if (v < 0 || v > 255) c.fail(b, path + "." + key, "bytes must be 0..255, got '" + b.Scalar() + "'");
+      out.push_back(static_cast<std::uint8_t>(v));
+    }
+    return out;
+  };
+  const std::string& name = command.command;
+  if (name == "start") {
+    command.type = 0x8;
+  } else if (name == "stop") {
+    command.type = 0x9;
+  } else if (name == "set_rate") {
+    // A sample rate in Hz; the firmware takes the scan period in µs.
+    command.type = 0xA;
+    const double hz = c.number("value", 1, 1e6);
+    u16(command.payload, static_cast<unsigned>(std::min(65535.0, std::round(1e6 / hz))));
+  } else if (name == "set_scan_period_us") {
+    command.type = 0xA;
+    u16(command.payload, static_cast<unsigned>(c.number("value", 0, 65535)));
+  } else if (name == "read_nvm") {
+    command.type = 0xB;
+    u16(command.payload, static_cast<unsigned>(c.number("offset", 0, 65535)));
+    command.payload.push_back(static_cast<std::uint8_t>(c.number("length", 0, 255)));
+  } else if (name == "write_nvm") {
+    command.type = 0xC;
+    u16(command.payload, static_cast<unsigned>(c.number("offset", 0, 65535)));
+    const auto data = bytes_of("data", 64);
+    command.payload.insert(command.payload.end(), data.begin(), data.end());
+  } else if (name == "reset") {
+    command.type = 0xD;
+    command.payload.push_back(static_cast<std::uint8_t>(c.number("key", 0, 255, 0xA5)));
+  } else if (name == "watchdog_test") {
+    command.type = 0xE;
+    command.payload.push_back(static_cast<std::uint8_t>(c.number("key", 0, 255, 0x5A)));
+  } else {
+    command.payload = bytes_of("bytes", 300);  // sent as they are: for malformed-command tests
+  }
+}
+
 // The `firmware:` section and the `commands:` list (docs/scenarios.md, "Firmware"), apart from the rest
 // of the scenario so that the rig's and the firmware's parts of the file stay separate.
 void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
@@ -279,7 +324,7 @@ void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
     Fields f = top.child("firmware");
     if (f.has("nvm")) {
       const YAML::Node at = f.raw("nvm");
-      const auto nvm = at.as<std::string>();
+      const auto nvm = f.required<std::string>("nvm");
       if (nvm == "profile") {
         fw.nvm = FirmwareScenario::Nvm::profile;
       } else if (nvm == "corrupt") {
@@ -289,8 +334,10 @@ void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
       } else {
         fw.nvm = FirmwareScenario::Nvm::file;
         fw.nvm_file = file.parent_path() / nvm;
-        if (!std::filesystem::is_regular_file(fw.nvm_file)) {
+        if (const auto problem = not_a_regular_file(fw.nvm_file); problem == "does not exist") {
           f.fail(at, "firmware.nvm", "must be profile, corrupt, missing or an image file; no file " + fw.nvm_file.string());
+        } else if (!problem.empty()) {
+          f.fail(at, "firmware.nvm", fw.nvm_file.string() + " " + problem);
         }
       }
     }
@@ -310,60 +357,7 @@ void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
     command.at_s = c.number("at_s", 0, 86400);
     if (command.at_s < previous_s) c.fail(list[i]["at_s"], path + ".at_s", "commands must be in time order");
     previous_s = command.at_s;
-    command.command = c.choice("command", {"start", "stop", "set_rate", "set_scan_period_us", "read_nvm", "write_nvm",
-                                           "reset", "watchdog_test", "raw"});
-    auto u16 = [](std::vector<std::uint8_t>& out, unsigned v) {
-      out.push_back(static_cast<std::uint8_t>(v & 0xFF));
-      out.push_back(static_cast<std::uint8_t>(v >> 8));
-    };
-    auto bytes_of = [&](const std::string& key, size_t max) {
-      const YAML::Node at = c.raw(key);
-      if (!at || !at.IsSequence() || at.size() == 0 || at.size() > max) {
-        c.fail(at ? at : list[i], path + "." + key, "must be a list of 1.." + std::to_string(max) + " bytes");
-      }
-      std::vector<std::uint8_t> out;
-      for (const auto& b : at) {
-        int v = -1;
-        try {
-          v = b.as<int>();
-        } catch (const YAML::Exception&) {
-        }
-        if (v < 0 || v > 255) c.fail(b, path + "." + key, "bytes must be 0..255, got '" + b.Scalar() + "'");
-        out.push_back(static_cast<std::uint8_t>(v));
-      }
-      return out;
-    };
-    const std::string& name = command.command;
-    if (name == "start") {
-      command.type = 0x8;
-    } else if (name == "stop") {
-      command.type = 0x9;
-    } else if (name == "set_rate") {
-      // A sample rate in Hz; the firmware takes the scan period in µs.
-      command.type = 0xA;
-      const double hz = c.number("value", 1, 1e6);
-      u16(command.payload, static_cast<unsigned>(std::min(65535.0, std::round(1e6 / hz))));
-    } else if (name == "set_scan_period_us") {
-      command.type = 0xA;
-      u16(command.payload, static_cast<unsigned>(c.number("value", 0, 65535)));
-    } else if (name == "read_nvm") {
-      command.type = 0xB;
-      u16(command.payload, static_cast<unsigned>(c.number("offset", 0, 65535)));
-      command.payload.push_back(static_cast<std::uint8_t>(c.number("length", 0, 255)));
-    } else if (name == "write_nvm") {
-      command.type = 0xC;
-      u16(command.payload, static_cast<unsigned>(c.number("offset", 0, 65535)));
-      const auto data = bytes_of("data", 64);
-      command.payload.insert(command.payload.end(), data.begin(), data.end());
-    } else if (name == "reset") {
-      command.type = 0xD;
-      command.payload.push_back(static_cast<std::uint8_t>(c.number("key", 0, 255, 0xA5)));
-    } else if (name == "watchdog_test") {
-      command.type = 0xE;
-      command.payload.push_back(static_cast<std::uint8_t>(c.number("key", 0, 255, 0x5A)));
-    } else {
-      command.payload = bytes_of("bytes", 300);  // sent as they are: for malformed-command tests
-    }
+    read_command_fields(c, path, list[i], command);
     c.finish();
     fw.commands.push_back(std::move(command));
   }
@@ -457,193 +451,305 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file) {
   return p;
 }
 
-Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
-                       std::optional<uint64_t> seed_override) {
-  Fields top(parse_file(file), "", file);
-  Scenario s;
-  s.file = file;
+namespace {
+
+// ---------------------------------------------------------------------------------------------------
+// The scenario file, one reader per section. The run fields' rules are here once, for the file and for
+// the command line's overrides (RunOverrides) alike.
+
+constexpr Range kDurationRange{1e-3, 86400, "s"};  // 1 ms is 10 analog steps at the slowest allowed (0.1 ms)
+constexpr Range kQuantumRange{0.1, 1000, "ms"};
+const std::string kSeedRule = "must be a non-negative integer in [0, 18446744073709551615]";
+// The name becomes the run's folder (runs/<name>-seed<N>): no separators, no "..", no leading dot or dash.
+const std::string kNameRule = "must be 1 to 128 letters, digits, '.', '_' or '-', starting with a letter or digit";
+
+bool is_safe_name(const std::string& name) {
+  auto ok = [](char c, bool first) {
+    return std::isalnum(static_cast<unsigned char>(c)) || (!first && (c == '.' || c == '_' || c == '-'));
+  };
+  if (name.empty() || name.size() > 128) return false;
+  for (size_t i = 0; i < name.size(); ++i) {
+    if (!ok(name[i], i == 0)) return false;
+  }
+  return true;
+}
+
+// Decimal digits only: strtoull would take "-1" (as 2^64 - 1), " 1" and "0x10".
+std::optional<uint64_t> decimal_u64(const std::string& text) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  uint64_t value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size()) return std::nullopt;  // too big
+  return value;
+}
+
+// A number typed on the command line, with the file's range: the message the file would give.
+double option_number(const std::string& option, const std::string& text, const Range& range) {
+  char* end = nullptr;
+  const double x = text.empty() || std::isspace(static_cast<unsigned char>(text[0])) ? 0 : std::strtod(text.c_str(), &end);
+  if (end == nullptr || *end != '\0') throw OptionError(option + ": must be a number, got '" + text + "'");
+  if (const auto problem = range_problem(x, range, text); !problem.empty()) throw OptionError(option + ": " + problem);
+  return x;
+}
+
+// name, duration_s, seed: the run's identity and length. The file's values are checked even when an
+// option replaces them, so a file never holds a value that only works with an option.
+void read_run_fields(Fields& top, const RunOverrides& overrides, Scenario& s) {
+  const YAML::Node name_at = top.has("name") ? top.raw("name") : YAML::Node();
   s.name = top.required<std::string>("name");
-  s.duration_s = top.number("duration_s", 1e-3, 86400);
+  if (!is_safe_name(s.name)) top.fail(name_at, "name", kNameRule + " (it names the run's folder), got '" + s.name + "'");
+  s.duration_s = top.number("duration_s", kDurationRange);
+  if (overrides.duration_s) s.duration_s = option_number("--duration", *overrides.duration_s, kDurationRange);
+  if (!top.has("seed")) throw ConfigError(top.file(), top.line(), "seed", "required field is missing");
   const YAML::Node seed = top.raw("seed");
-  if (!seed) throw ConfigError(file, top.line(), "seed", "required field is missing");
-  try {
-    s.seed = seed.as<uint64_t>();
-  } catch (const YAML::Exception&) {
-    top.fail(seed, "seed", "must be a non-negative integer, got '" + seed.Scalar() + "'");
-  }
-  if (seed_override) s.seed = *seed_override;
-  const double quantum_ms = top.number("quantum_ms", 0.1, 1000, 250.0);
-  s.quantum_ns = static_cast<int64_t>(std::llround(quantum_ms * 1e6));
+  const auto file_seed = seed.IsScalar() ? decimal_u64(seed.Scalar()) : std::nullopt;
+  if (!file_seed) top.fail(seed, "seed", kSeedRule + ", got '" + seed.Scalar() + "'");
+  s.seed = overrides.seed ? parse_seed_option("--seed", *overrides.seed) : *file_seed;
+}
 
-  {
-    Fields device = top.child("device");
-    const YAML::Node at = device.has("profile") ? device.raw("profile") : YAML::Node();
-    const auto profile = device.required<std::string>("profile");
-    const bool is_path = profile.find('/') != std::string::npos || profile.ends_with(".yaml");
-    s.profile_file = is_path ? file.parent_path() / profile : profiles_dir / (profile + ".yaml");
-    if (!std::filesystem::exists(s.profile_file)) {
-      device.fail(at, "device.profile", "no profile '" + profile + "' (looked for " + s.profile_file.string() + ")");
-    }
-    std::string layout;
-    const bool has_layout = device.has("board_layout");
-    const YAML::Node layout_at = has_layout ? device.raw("board_layout") : YAML::Node();
-    if (has_layout) layout = device.required<std::string>("board_layout");
-    device.finish();
-    s.profile = load_profile(s.profile_file);
-    if (!layout.empty()) {
-      const bool layout_is_path = layout.find('/') != std::string::npos || layout.ends_with(".yaml");
-      s.board_layout_file = layout_is_path ? file.parent_path() / layout : profiles_dir / (layout + ".yaml");
-      if (!std::filesystem::exists(s.board_layout_file)) {
-        device.fail(layout_at, "device.board_layout",
-                    "no board layout '" + layout + "' (looked for " + s.board_layout_file.string() + ")");
-      }
-      apply_board_layout(s.board_layout_file, s.profile);
-    }
-  }
-  if (s.quantum_ns % s.profile.analog_step_ns() != 0) {
-    throw ConfigError(file, top.line(), "quantum_ms", "must be a multiple of the profile's analog step (" +
-                                                          std::to_string(s.profile.analog_step_ns()) + " ns)");
-  }
+// quantum_ms: in range, and a whole number of the profile's analog steps (so read after the profile).
+void read_quantum(Fields& top, const RunOverrides& overrides, Scenario& s) {
+  const int64_t step_ns = s.profile.analog_step_ns();
+  const std::string multiple = "must be a multiple of the profile's analog step (" + std::to_string(step_ns) + " ns)";
+  const bool in_file = top.has("quantum_ms");
+  const YAML::Node at = in_file ? top.raw("quantum_ms") : top.raw("device");  // the default fails at the profile
+  s.quantum_ns = static_cast<int64_t>(std::llround(top.number("quantum_ms", kQuantumRange, 250.0) * 1e6));
+  if (s.quantum_ns % step_ns != 0) top.fail(at, "quantum_ms", multiple + ", got " + (in_file ? at.Scalar() : "the default 250"));
+  if (!overrides.quantum_ms) return;
+  const double q = option_number("--quantum-ms", *overrides.quantum_ms, kQuantumRange);
+  s.quantum_ns = static_cast<int64_t>(std::llround(q * 1e6));
+  if (s.quantum_ns % step_ns != 0) throw OptionError("--quantum-ms: " + multiple + ", got " + *overrides.quantum_ms);
+}
 
-  auto* law = s.rig.mutable_law();
-  int motion_line = top.line(), rig_line = top.line(), vicon_line = top.line();
-  {
-    Fields m = top.child("motion");
-    motion_line = m.line();
-    const auto kind = m.choice("kind", {"static", "rotation", "translation", "combined", "calibration_faces", "calibration_rates", "locomotion"});
-    if (kind.starts_with("calibration_") || kind == "locomotion") {
-      read_motion_program(m, kind, s.seed, *law);
-    } else if (kind == "static") {
-      law->set_kind(hil::v1::MOTION_KIND_STATIC);
-    } else {
-      law->set_kind(kind == "rotation"      ? hil::v1::MOTION_KIND_ROTATION
-                    : kind == "translation" ? hil::v1::MOTION_KIND_TRANSLATION
-                                            : hil::v1::MOTION_KIND_COMBINED);
-      law->set_axis(parse_axis(m.choice("axis", {"x", "y", "z"})));
-      const auto shape = m.choice("shape", {"one_minus_cos", "sine", "cycloidal", "minimum_jerk"}, "one_minus_cos");
-      law->set_shape(shape == "sine"        ? hil::v1::MOTION_SHAPE_SINE
-                     : shape == "cycloidal" ? hil::v1::MOTION_SHAPE_CYCLOIDAL
-                     : shape == "minimum_jerk" ? hil::v1::MOTION_SHAPE_MINIMUM_JERK
-                                               : hil::v1::MOTION_SHAPE_ONE_MINUS_COS);
-      if (kind == "rotation") {
-        law->set_amplitude_rad(m.number("amplitude_deg", 0, 360) * kDegToRad);
-      } else if (kind == "translation") {
-        law->set_amplitude_m(m.number("amplitude_m", 0, 10));
-      } else {
-        read_combined_translation(m, *law);
-      }
-      law->set_frequency_hz(m.number("frequency_hz", 1e-3, 100));
-      law->set_periods(static_cast<uint32_t>(m.number("periods", 0, 1e6, 0.0)));
-      law->set_start_time_s(m.number("start_time_s", 0, 86400, 0.0));
-    }
-    if (m.has("initial_pose")) {
-      Fields pose = m.child("initial_pose");
-      law->set_initial_roll_rad(pose.number("roll_deg", -180, 180, 0.0) * kDegToRad);
-      law->set_initial_pitch_rad(pose.number("pitch_deg", -90, 90, 0.0) * kDegToRad);
-      law->set_initial_yaw_rad(pose.number("yaw_deg", -180, 180, 0.0) * kDegToRad);
-      law->set_initial_position_x_m(pose.number("x_m", -100, 100, 0.0));
-      law->set_initial_position_y_m(pose.number("y_m", -100, 100, 0.0));
-      law->set_initial_position_z_m(pose.number("z_m", -100, 100, 0.0));
-      pose.finish();
-    }
-    m.finish();
+// A file a field names: `value` in `dir` when it is a bare name, else a path relative to the scenario.
+std::filesystem::path named_file(const Fields& f, const std::string& value, const std::filesystem::path& dir) {
+  const bool is_path = value.find('/') != std::string::npos || value.ends_with(".yaml");
+  return is_path ? f.file().parent_path() / value : dir / (value + ".yaml");
+}
+
+// Refuses a file that is missing (`missing` says so) or not a regular file, at the field that names it.
+void require_file(Fields& f, const YAML::Node& at, const std::string& field, const std::filesystem::path& file,
+                  const std::string& missing) {
+  const auto problem = not_a_regular_file(file);
+  if (problem == "does not exist") f.fail(at, field, missing);
+  if (!problem.empty()) f.fail(at, field, file.string() + " " + problem);
+}
+
+// device: the profile, then the board layout applied to it.
+void read_device_section(Fields& top, const std::filesystem::path& profiles_dir, Scenario& s) {
+  Fields device = top.child("device");
+  const YAML::Node at = device.has("profile") ? device.raw("profile") : YAML::Node();
+  const auto profile = device.required<std::string>("profile");
+  s.profile_file = named_file(device, profile, profiles_dir);
+  require_file(device, at, "device.profile", s.profile_file,
+               "no profile '" + profile + "' (looked for " + s.profile_file.string() + ")");
+  std::string layout;
+  const bool has_layout = device.has("board_layout");
+  const YAML::Node layout_at = has_layout ? device.raw("board_layout") : YAML::Node();
+  if (has_layout) layout = device.required<std::string>("board_layout");
+  device.finish();
+  s.profile = load_profile(s.profile_file);
+  if (layout.empty()) return;
+  s.board_layout_file = named_file(device, layout, profiles_dir);
+  require_file(device, layout_at, "device.board_layout", s.board_layout_file,
+               "no board layout '" + layout + "' (looked for " + s.board_layout_file.string() + ")");
+  apply_board_layout(s.board_layout_file, s.profile);
+}
+
+// motion.kind static, rotation, translation, combined: the periodic laws.
+void read_periodic_law(Fields& m, const std::string& kind, hil::v1::MotionLaw& law) {
+  if (kind == "static") {
+    law.set_kind(hil::v1::MOTION_KIND_STATIC);
+    return;
   }
-  if (top.has("environment")) {
-    Fields e = top.child("environment");
-    s.rig.set_temperature_c(e.number("temperature_c", -40, 100, 25.0));
-    s.rig.set_gravity_m_s2(e.number("gravity_m_s2", 0, 100, kStandardGravity_m_s2));
-    if (e.has("oven")) {
-      // An oven profile (paper II.A: the tuning table is compiled in a controlled oven).
-      Fields o = e.child("oven");
-      auto* oven = s.rig.mutable_oven();
-      oven->set_initial_c(o.number("initial_c", -40, 100, s.rig.temperature_c()));
-      const YAML::Node stages = o.raw("stages");
-      if (!stages || !stages.IsSequence() || stages.size() == 0) {
-        o.fail(stages ? stages : YAML::Node(), "environment.oven.stages", "must be a list of steps and ramps");
-      }
-      for (size_t i = 0; i < stages.size(); ++i) {
-        Fields st(stages[i], "environment.oven.stages[" + std::to_string(i) + "]", file);
-        auto* stage = oven->add_stages();
-        const auto kind = st.choice("kind", {"step", "ramp"});
-        stage->set_step(kind == "step");
-        stage->set_target_c(st.number("target_c", -40, 100));
-        if (kind == "ramp") stage->set_rate_c_per_s(st.number("rate_c_per_s", 1e-6, 1.0, 0.02));
-        stage->set_hold_s(st.number("hold_s", 0, 86400, 0.0));
-        st.finish();
-      }
-      o.finish();
-    }
-    e.finish();
+  law.set_kind(kind == "rotation"      ? hil::v1::MOTION_KIND_ROTATION
+               : kind == "translation" ? hil::v1::MOTION_KIND_TRANSLATION
+                                       : hil::v1::MOTION_KIND_COMBINED);
+  law.set_axis(parse_axis(m.choice("axis", {"x", "y", "z"})));
+  const auto shape = m.choice("shape", {"one_minus_cos", "sine", "cycloidal", "minimum_jerk"}, "one_minus_cos");
+  law.set_shape(shape == "sine"           ? hil::v1::MOTION_SHAPE_SINE
+                : shape == "cycloidal"    ? hil::v1::MOTION_SHAPE_CYCLOIDAL
+                : shape == "minimum_jerk" ? hil::v1::MOTION_SHAPE_MINIMUM_JERK
+                                          : hil::v1::MOTION_SHAPE_ONE_MINUS_COS);
+  if (kind == "rotation") {
+    law.set_amplitude_rad(m.number("amplitude_deg", 0, 360) * kDegToRad);
+  } else if (kind == "translation") {
+    law.set_amplitude_m(m.number("amplitude_m", 0, 10));
   } else {
-    s.rig.set_temperature_c(25.0);
-    s.rig.set_gravity_m_s2(kStandardGravity_m_s2);
+    read_combined_translation(m, law);
   }
-  if (top.has("reconstruction")) {
-    Fields r = top.child("reconstruction");
-    if (r.has("calibration")) {
-      const YAML::Node at = r.raw("calibration");
-      s.calibration_file = file.parent_path() / r.required<std::string>("calibration");
-      try {
-        load_calibration_file(s.calibration_file);
-      } catch (const std::runtime_error& e) {
-        r.fail(at, "reconstruction.calibration", e.what());
-      }
-    }
-    s.interpolation = r.choice("interpolation", {"cubic_spline", "linear", "zero_order_hold"}, "cubic_spline");
-    r.finish();
-  }
-  if (top.has("rig")) {
-    Fields r = top.child("rig");
-    rig_line = r.line();
-    read_rig_section(std::move(r), s.rig);
+  law.set_frequency_hz(m.number("frequency_hz", 1e-3, 100));
+  law.set_periods(static_cast<uint32_t>(m.number("periods", 0, 1e6, 0.0)));
+}
+
+// motion: the law or program, its start time (every kind) and the start pose. Returns its line.
+int read_motion_section(Fields& top, Scenario& s) {
+  Fields m = top.child("motion");
+  auto& law = *s.rig.mutable_law();
+  const auto kind = m.choice("kind", {"static", "rotation", "translation", "combined", "calibration_faces",
+                                      "calibration_rates", "locomotion"});
+  if (kind.starts_with("calibration_") || kind == "locomotion") {
+    read_motion_program(m, kind, s.seed, law);
   } else {
-    read_rig_section(Fields(YAML::Load("{}"), "rig", file), s.rig);
+    read_periodic_law(m, kind, law);
   }
-  read_firmware_sections(top, s.firmware);
-  if (top.has("output")) {
-    Fields o = top.child("output");
-    s.truth_rate_hz = o.number("truth_rate_hz", 1, 1e5, 1000.0);
-    if (o.has("vicon")) {
-      vicon_line = o.line();
-      s.vicon = read_vicon(o.child("vicon"), s.seed);
+  law.set_start_time_s(m.number("start_time_s", 0, 86400, 0.0));
+  if (m.has("initial_pose")) {
+    Fields pose = m.child("initial_pose");
+    law.set_initial_roll_rad(pose.number("roll_deg", -180, 180, 0.0) * kDegToRad);
+    law.set_initial_pitch_rad(pose.number("pitch_deg", -90, 90, 0.0) * kDegToRad);
+    law.set_initial_yaw_rad(pose.number("yaw_deg", -180, 180, 0.0) * kDegToRad);
+    law.set_initial_position_x_m(pose.number("x_m", -100, 100, 0.0));
+    law.set_initial_position_y_m(pose.number("y_m", -100, 100, 0.0));
+    law.set_initial_position_z_m(pose.number("z_m", -100, 100, 0.0));
+    pose.finish();
+  }
+  m.finish();
+  return m.line();
+}
+
+// environment: the ambient temperature or an oven's stages (paper II.A: the table is compiled in an oven).
+void read_environment_section(Fields& top, hil::v1::RigConfig& rig) {
+  if (!top.has("environment")) {
+    rig.set_temperature_c(25.0);
+    rig.set_gravity_m_s2(kStandardGravity_m_s2);
+    return;
+  }
+  Fields e = top.child("environment");
+  rig.set_temperature_c(e.number("temperature_c", -40, 100, 25.0));
+  rig.set_gravity_m_s2(e.number("gravity_m_s2", 0, 100, kStandardGravity_m_s2));
+  if (e.has("oven")) {
+    Fields o = e.child("oven");
+    auto* oven = rig.mutable_oven();
+    oven->set_initial_c(o.number("initial_c", -40, 100, rig.temperature_c()));
+    const YAML::Node stages = o.has("stages") ? o.raw("stages") : YAML::Node();
+    if (!stages.IsSequence() || stages.size() == 0) o.fail(stages, "environment.oven.stages", "must be a list of steps and ramps");
+    for (size_t i = 0; i < stages.size(); ++i) {
+      Fields st(stages[i], "environment.oven.stages[" + std::to_string(i) + "]", top.file());
+      auto* stage = oven->add_stages();
+      const auto kind = st.choice("kind", {"step", "ramp"});
+      stage->set_step(kind == "step");
+      stage->set_target_c(st.number("target_c", -40, 100));
+      if (kind == "ramp") stage->set_rate_c_per_s(st.number("rate_c_per_s", 1e-6, 1.0, 0.02));
+      stage->set_hold_s(st.number("hold_s", 0, 86400, 0.0));
+      st.finish();
     }
     o.finish();
   }
-  top.finish();
-  s.rig.set_sample_period_ns(s.profile.analog_step_ns());
-  const double truth_period_ns = 1e9 / s.truth_rate_hz;
-  const auto truth_steps = std::llround(truth_period_ns / static_cast<double>(s.profile.analog_step_ns()));
-  if (truth_steps < 1 || std::abs(truth_period_ns - static_cast<double>(truth_steps * s.profile.analog_step_ns())) > 0.5) {
-    throw ConfigError(file, top.line(), "output.truth_rate_hz",
-                      "must divide the analog rate (" + std::to_string(1'000'000'000 / s.profile.analog_step_ns()) +
-                          " Hz) evenly");
+  e.finish();
+}
+
+// reconstruction: the calibration file (read now, so a bad one is a file:line:field error) and the
+// interpolation.
+void read_reconstruction_section(Fields& top, Scenario& s) {
+  if (!top.has("reconstruction")) return;
+  Fields r = top.child("reconstruction");
+  if (r.has("calibration")) {
+    const YAML::Node at = r.raw("calibration");
+    s.calibration_file = top.file().parent_path() / r.required<std::string>("calibration");
+    require_file(r, at, "reconstruction.calibration", s.calibration_file, s.calibration_file.string() + ": cannot read");
+    try {
+      load_calibration_file(s.calibration_file);
+    } catch (const std::runtime_error& e) {
+      r.fail(at, "reconstruction.calibration", e.what());
+    }
   }
-  s.rig.set_pose_sample_period_ns(truth_steps * s.profile.analog_step_ns());
+  s.interpolation = r.choice("interpolation", {"cubic_spline", "linear", "zero_order_hold"}, "cubic_spline");
+  r.finish();
+}
+
+// rig: the servo (off when the section is absent). Returns its line.
+int read_rig(Fields& top, Scenario& s) {
+  if (!top.has("rig")) {
+    read_rig_section(Fields(YAML::Load("{}"), "rig", top.file()), s.rig);
+    return top.line();
+  }
+  Fields r = top.child("rig");
+  const int line = r.line();
+  read_rig_section(std::move(r), s.rig);
+  return line;
+}
+
+// output: the truth's rate and the VICON reference. Returns the line to name for VICON errors.
+int read_output_section(Fields& top, Scenario& s) {
+  if (!top.has("output")) return top.line();
+  Fields o = top.child("output");
+  s.truth_rate_hz = o.number("truth_rate_hz", 1, 1e5, 1000.0);
+  if (o.has("vicon")) s.vicon = read_vicon(o.child("vicon"), s.seed);
+  o.finish();
+  return o.line();
+}
+
+// The checks that need more than one section: the truth and VICON grids, the rig's reach, the oven.
+void check_across_sections(Fields& top, int motion_line, int rig_line, int output_line, Scenario& s) {
+  const auto& file = top.file();
+  const int64_t step_ns = s.profile.analog_step_ns();
+  s.rig.set_sample_period_ns(step_ns);
+  const double truth_period_ns = 1e9 / s.truth_rate_hz;
+  const auto truth_steps = std::llround(truth_period_ns / static_cast<double>(step_ns));
+  if (truth_steps < 1 || std::abs(truth_period_ns - static_cast<double>(truth_steps * step_ns)) > 0.5) {
+    throw ConfigError(file, output_line, "output.truth_rate_hz",
+                      "must divide the analog rate (" + std::to_string(1'000'000'000 / step_ns) + " Hz) evenly");
+  }
+  s.rig.set_pose_sample_period_ns(truth_steps * step_ns);
   check_rig(file, motion_line, rig_line, s);
   if (s.vicon) {
     // VICON frames fall on the truth grid: each is a truth sample, reconstructed from noisy markers.
     const int64_t pose_ns = s.rig.pose_sample_period_ns();
     const auto vicon_ns = std::llround(1e9 / s.vicon->sample_rate_hz);
     if (vicon_ns % pose_ns != 0 || s.vicon->trigger_offset_ns % pose_ns != 0) {
-      throw ConfigError(file, vicon_line, "output.vicon",
+      throw ConfigError(file, output_line, "output.vicon",
                         "its 1000 Hz frames and trigger_offset_ms must fall on the truth grid (output.truth_rate_hz)");
     }
     try {
       hil::rig::ViconReference check(*s.vicon);
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(file, vicon_line, "output.vicon", e.what());
+      throw ConfigError(file, output_line, "output.vicon", e.what());
     }
   }
+  if (s.rig.oven().stages_size() == 0) return;
   try {
-    if (s.rig.oven().stages_size() > 0) {
-      hil::v1::Configure configure;
-      *configure.mutable_rig() = s.rig;
-      configure.mutable_rig()->mutable_servo()->set_enabled(false);  // the servo was checked above
-      hil::rig::RigNode().configure(configure);  // the oven's own checks (range, rates)
-    }
+    hil::v1::Configure configure;
+    *configure.mutable_rig() = s.rig;
+    configure.mutable_rig()->mutable_servo()->set_enabled(false);  // the servo was checked above
+    hil::rig::RigNode().configure(configure);                      // the oven's own checks (range, rates)
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(file, top.line(), "environment.oven", e.what());
+    const int line = top.has("environment") ? top.raw("environment").Mark().line + 1 : top.line();
+    throw ConfigError(file, line, "environment.oven", e.what());
   }
+}
+
+}  // namespace
+
+uint64_t parse_seed_option(const std::string& option, const std::string& text) {
+  const auto seed = decimal_u64(text);
+  if (!seed) throw OptionError(option + ": " + kSeedRule + ", got '" + text + "'");
+  return *seed;
+}
+
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
+                       std::optional<uint64_t> seed_override) {
+  RunOverrides overrides;
+  if (seed_override) overrides.seed = std::to_string(*seed_override);
+  return load_scenario(file, profiles_dir, overrides);
+}
+
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
+                       const RunOverrides& overrides) {
+  Fields top(parse_file(file), "", file);
+  Scenario s;
+  s.file = file;
+  read_run_fields(top, overrides, s);  // the seed first: the motion and VICON draw from it
+  read_device_section(top, profiles_dir, s);
+  read_quantum(top, overrides, s);
+  const int motion_line = read_motion_section(top, s);
+  read_environment_section(top, s.rig);
+  read_reconstruction_section(top, s);
+  const int rig_line = read_rig(top, s);
+  read_firmware_sections(top, s.firmware);
+  const int output_line = read_output_section(top, s);
+  top.finish();
+  check_across_sections(top, motion_line, rig_line, output_line, s);
   return s;
 }
 

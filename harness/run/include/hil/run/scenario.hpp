@@ -57,6 +57,23 @@ struct Scenario {
   FirmwareScenario firmware;
 };
 
+// A bad command-line value (exit 2); the message starts with the option ("--duration: must be in ...").
+class OptionError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// Command-line replacements of a scenario's run fields, as typed: checked by the file's own rules (the
+// same ranges, the same messages), with the option named instead of file:line:field.
+struct RunOverrides {
+  std::optional<std::string> seed;        // --seed
+  std::optional<std::string> duration_s;  // --duration
+  std::optional<std::string> quantum_ms;  // --quantum-ms
+};
+
+// A seed as typed on a command line: a decimal integer in [0, 2^64 - 1]; throws OptionError naming `option`.
+uint64_t parse_seed_option(const std::string& option, const std::string& text);
+
 // Where named profiles live: <directory of the executables>/../share/hil/profiles.
 std::filesystem::path default_profiles_dir();
 
@@ -65,5 +82,8 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file);
 // `seed_override` replaces the file's seed before anything is drawn from it (a locomotion subject, VICON).
 Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
                        std::optional<uint64_t> seed_override = std::nullopt);
+// The same with the command line's overrides, checked as the file's fields are (OptionError if not).
+Scenario load_scenario(const std::filesystem::path& file, const std::filesystem::path& profiles_dir,
+                       const RunOverrides& overrides);
 
 }  // namespace hil::harness
