@@ -1,4 +1,6 @@
 // `hil run SCENARIO`: one scenario through rig, device, firmware and receiver (README, docs/scenarios.md).
+#include <unistd.h>
+
 #include <csignal>
 #include <filesystem>
 #include <iostream>
@@ -23,6 +25,26 @@ struct RunArgs {
 };
 
 void on_interrupt(int) { hil::harness::request_stop(); }
+
+// --rig-cache must be a writable folder or creatable as one: found out now, not by the rig mid-run.
+void check_rig_cache(const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path existing = fs::absolute(dir);
+  while (!fs::exists(existing, ec) && existing.has_parent_path() && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
+  const bool is_dir = fs::is_directory(existing, ec);
+  if (existing == fs::absolute(dir) && !is_dir) {
+    throw hil::harness::UsageError("--rig-cache: " + dir.string() + " is not a folder");
+  }
+  if (!is_dir) {
+    throw hil::harness::UsageError("--rig-cache: cannot create " + dir.string() + ": " + existing.string() + " is not a folder");
+  }
+  if (::access(existing.c_str(), W_OK | X_OK) != 0) {
+    throw hil::harness::UsageError("--rig-cache: " + existing.string() + " is not writable");
+  }
+}
 
 hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Scenario& scenario) {
   hil::harness::RunOptions options;
@@ -50,6 +72,7 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
 int run(const RunArgs& args) {
   const hil::harness::Scenario scenario =
       hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.overrides);
+  if (!args.rig_cache_dir.empty()) check_rig_cache(args.rig_cache_dir);
   const hil::harness::RunOptions options = run_options(args, scenario);
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
