@@ -9,6 +9,8 @@ hil_add_test(leftovers_test SOURCES leftovers_test.cpp LIBS nlohmann_json::nlohm
 add_dependencies(leftovers_test hil)
 hil_add_test(firmware_run_test SOURCES firmware_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 900)
 add_dependencies(firmware_run_test hil)
+hil_add_test(bad_input_test SOURCES bad_input_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(bad_input_test hil)
 
 # A short soak: 20 device s of the servo bench with every process's RSS and descriptors sampled, and the
 # summary's counters checked (scripts/soak.py; the 30-minute soak is a benchmark, docs/reliability.md).
