@@ -503,7 +503,11 @@ double option_number(const std::string& option, const std::string& text, const R
 void read_run_fields(Fields& top, const RunOverrides& overrides, Scenario& s) {
   const YAML::Node name_at = top.has("name") ? top.raw("name") : YAML::Node();
   s.name = top.required<std::string>("name");
-  if (!is_safe_name(s.name)) top.fail(name_at, "name", kNameRule + " (it names the run's folder), got '" + s.name + "'");
+  if (!is_safe_name(s.name)) {
+    // A name of a megabyte is quoted by its start: the message stays a line.
+    const std::string shown = s.name.size() > 64 ? s.name.substr(0, 64) + "... (" + std::to_string(s.name.size()) + " characters)" : s.name;
+    top.fail(name_at, "name", kNameRule + " (it names the run's folder), got '" + shown + "'");
+  }
   s.duration_s = top.number("duration_s", kDurationRange);
   if (overrides.duration_s) s.duration_s = option_number("--duration", *overrides.duration_s, kDurationRange);
   if (!top.has("seed")) throw ConfigError(top.file(), top.line(), "seed", "required field is missing");
@@ -682,6 +686,7 @@ int read_output_section(Fields& top, Scenario& s) {
   Fields o = top.child("output");
   s.truth_rate_hz = o.number("truth_rate_hz", 1, 1e5, 1000.0);
   if (o.has("vicon")) s.vicon = read_vicon(o.child("vicon"), s.seed);
+  s.record_rig_frames = o.optional<bool>("rig_frames", false);
   o.finish();
   return o.line();
 }

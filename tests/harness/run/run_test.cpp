@@ -189,10 +189,9 @@ TEST(Run, BadCommandLineExitsTwo) {
   EXPECT_EQ(hil(kDefault + " --transport inproc --inject-node-fault firmware:crash@1", dir).exit_code, 2);
 }
 
-TEST(Run, APlotThatCannotBeMadeIsAWarningNotAHang) {
-  // A one-megabyte scenario name makes a one-megabyte plot title: rsvg-convert, unbounded, took minutes
-  // and 3 GB over it. Within its address-space limit it either copes in seconds or fails; either way the
-  // run ends ok, and a missing plot is said, with the tool and the file.
+TEST(Run, AHugeNameIsRefusedAtOnceWithAShortMessage) {
+  // A one-megabyte scenario name once made a one-megabyte plot title that rsvg-convert took minutes and
+  // 3 GB over. Names are now checked (they name the run's folder), and the refusal quotes only its start.
   const auto dir = scratch("huge-name");
   std::filesystem::create_directories(dir.parent_path());
   const auto scenario = dir.parent_path() / "huge-name.yaml";
@@ -204,17 +203,34 @@ TEST(Run, APlotThatCannotBeMadeIsAWarningNotAHang) {
     }
   }
   const auto r = hil(scenario.string() + " --duration 1 --out " + dir.string(), dir);
-  EXPECT_EQ(r.exit_code, 0) << r.err.substr(0, 2000);
-  EXPECT_LT(r.wall_s, 70.0);
+  EXPECT_EQ(r.exit_code, 2) << r.err.substr(0, 2000);
+  EXPECT_LT(r.err.size(), 1000u);
+  EXPECT_NE(r.err.find(scenario.string() + ":"), std::string::npos) << r.err.substr(0, 2000);
+  EXPECT_NE(r.err.find("(1048576 characters)"), std::string::npos) << r.err.substr(0, 2000);
+  EXPECT_FALSE(std::filesystem::exists(dir));
+}
+
+TEST(Run, APlotThatCannotBeMadeIsAWarningNotAFailure) {
+  // An rsvg-convert that fails (first on PATH): the run ends ok, and each missing PNG is said, with the
+  // tool and the file, in summary.json and on stdout. (Its time and memory bounds: ChildProcess tests.)
+  const auto dir = scratch("plot-fails");
+  const auto bin = dir.parent_path() / "failing-rsvg";
+  std::filesystem::create_directories(bin);
+  {
+    std::ofstream tool(bin / "rsvg-convert");
+    tool << "#!/bin/sh\necho 'cannot draw' >&2\nexit 1\n";
+  }
+  std::filesystem::permissions(bin / "rsvg-convert", std::filesystem::perms::owner_all);
+  const auto r = hil(kDefault + " --duration 1 --out " + dir.string(), dir, "PATH=" + bin.string() + ":$PATH");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
   const auto s = summary(dir);
   EXPECT_EQ(s["status"], "ok");
   EXPECT_TRUE(std::filesystem::exists(dir / "pose.svg"));
-  if (!std::filesystem::exists(dir / "pose.png")) {
-    ASSERT_TRUE(s.contains("warnings"));
-    const std::string warning = s["warnings"][0];
-    EXPECT_NE(warning.find("pose.png not written: rsvg-convert converting pose.svg to PNG"), std::string::npos) << warning;
-    EXPECT_NE(r.out.find("warning: pose.png not written"), std::string::npos);
-  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "pose.png"));
+  ASSERT_TRUE(s.contains("warnings")) << s.dump(2).substr(0, 2000);
+  const std::string warning = s["warnings"][0];
+  EXPECT_NE(warning.find("pose.png not written: rsvg-convert converting pose.svg to PNG"), std::string::npos) << warning;
+  EXPECT_NE(r.out.find("warning: pose.png not written"), std::string::npos) << r.out;
 }
 
 // ---- supervision: a node that dies or stops answering is named, with its virtual time; never a hang ----
