@@ -32,6 +32,12 @@ hil::v1::Frame RigNode::configure(const hil::v1::Configure& configure) {
     if (context_ == nullptr) throw std::logic_error("rig node: a device input endpoint needs a transport context");
     device_link_.emplace(hil::transport::Link::connect(*context_, config_.device_input_endpoint()));
   }
+  capture_.reset();
+  capture_file_ = config_.record_frames_file();
+  if (!capture_file_.empty()) {
+    capture_.emplace(capture_file_, std::ios::binary | std::ios::trunc);
+    if (!*capture_) throw std::runtime_error("rig: cannot write the frame capture " + capture_file_);
+  }
   next_sample_ns_ = 0;
   time_ns_ = 0;
   hil::v1::Frame ready;
@@ -105,10 +111,28 @@ hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   truth->set_pose_sample_count(pose_count);
   next_sample_ns_ += count * period_ns;
   time_ns_ = t_end_ns;
-  if (!device_link_) return inputs_frame;
+  if (!device_link_) {
+    capture(CaptureDestination::harness, inputs_frame);
+    return inputs_frame;
+  }
   truth->set_sample_count(pose_count);
+  capture(CaptureDestination::device, inputs_frame);
   device_link_->send(inputs_frame);
+  capture(CaptureDestination::harness, truth_frame);
   return truth_frame;
+}
+
+void RigNode::capture(CaptureDestination destination, const hil::v1::Frame& frame) {
+  if (!capture_) return;
+  const std::string bytes = frame.SerializeAsString();
+  const auto n = static_cast<uint32_t>(bytes.size());
+  const char header[5] = {static_cast<char>(n & 0xFF), static_cast<char>((n >> 8) & 0xFF),
+                          static_cast<char>((n >> 16) & 0xFF), static_cast<char>(n >> 24),
+                          static_cast<char>(destination)};
+  capture_->write(header, sizeof header);
+  capture_->write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  capture_->flush();  // a run that fails later keeps every frame up to then
+  if (!*capture_) throw std::runtime_error("rig: writing the frame capture " + capture_file_ + " failed (disk full?)");
 }
 
 }  // namespace hil::rig

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +24,7 @@ struct RunArgs {
   double node_timeout_s = 10.0;
   bool force = false, quiet = false;
   std::vector<std::string> faults;
+  std::vector<std::string> node_commands;  // NAME=COMMAND
 };
 
 void on_interrupt(int) { hil::harness::request_stop(); }
@@ -46,6 +49,33 @@ void check_rig_cache(const std::filesystem::path& dir) {
   }
 }
 
+// --node NAME=COMMAND: the node's own program (a Python rig, a firmware build of the user's) instead of
+// build/bin/hil-NAME. COMMAND is split at spaces (no quoting); its first word must be an executable.
+std::map<std::string, std::vector<std::string>> parse_node_commands(const std::vector<std::string>& specs,
+                                                                    hil::transport::Kind transport) {
+  std::map<std::string, std::vector<std::string>> commands;
+  for (const auto& spec : specs) {
+    const auto eq = spec.find('=');
+    const std::string name = spec.substr(0, eq);
+    if (eq == std::string::npos || (name != "rig" && name != "device" && name != "firmware")) {
+      throw hil::harness::UsageError("--node: expected rig=COMMAND, device=COMMAND or firmware=COMMAND, got '" + spec + "'");
+    }
+    std::vector<std::string> argv;
+    std::istringstream words(spec.substr(eq + 1));
+    for (std::string w; words >> w;) argv.push_back(w);
+    if (argv.empty()) throw hil::harness::UsageError("--node " + name + ": no command");
+    if (::access(argv.front().c_str(), X_OK) != 0) {
+      throw hil::harness::UsageError("--node " + name + ": " + argv.front() + " is not an executable");
+    }
+    argv.front() = std::filesystem::absolute(argv.front()).string();
+    if (!commands.emplace(name, argv).second) throw hil::harness::UsageError("--node " + name + ": given twice");
+  }
+  if (!commands.empty() && transport == hil::transport::Kind::inproc) {
+    throw hil::harness::UsageError("--node: a node of its own runs as a process (--transport ipc or tcp)");
+  }
+  return commands;
+}
+
 hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Scenario& scenario) {
   hil::harness::RunOptions options;
   options.transport = hil::transport::parse_kind(args.transport);
@@ -58,6 +88,7 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
   options.node_timeout_s = args.node_timeout_s;
   options.scenario_file_label = args.scenario_file;
   for (const auto& f : args.faults) options.faults.push_back(hil::harness::parse_node_fault(f));
+  options.node_commands = parse_node_commands(args.node_commands, options.transport);
   if (options.transport == hil::transport::Kind::inproc) {
     for (const auto& f : options.faults) {
       if (f.fault.kind() == hil::v1::NodeFault::KIND_CRASH) {
@@ -105,6 +136,8 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--node-timeout-s", args->node_timeout_s, "wall seconds a node may take to answer a frame")
       ->check(CLI::Range(0.1, 3600.0));
   run_parser->add_option("--inject-node-fault", args->faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests");
+  run_parser->add_option("--node", args->node_commands,
+                         "NAME=COMMAND: run node rig, device or firmware as COMMAND (split at spaces) instead of hil-NAME");
   run_parser->add_option("--rig-cache", args->rig_cache_dir, "folder where servo trajectories are kept and reused across runs");
   run_parser->add_flag("--force", args->force, "replace the output folder if it exists");
   run_parser->add_flag("--quiet", args->quiet, "print nothing on success");

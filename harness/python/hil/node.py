@@ -201,19 +201,93 @@ def node_arguments(default_name):
 
 
 def run_rig(motion: Motion):
-    """The main of a Python rig process: serves `motion` on the link `hil run` names; returns the exit code."""
-    args = node_arguments("rig")
+    """The main of a Python rig process serving `motion`; returns the exit code."""
+    return run_node(lambda context: RigNode(motion, context))
+
+
+# ---- The rig's frame capture (docs/protocol.md, "The rig's frame capture") -------------------------------
+
+CAPTURE_TO_DEVICE, CAPTURE_TO_HARNESS = 1, 2
+
+
+def read_frame_capture(path):
+    """Every record of a rig_frames.bin: (destination, hil.v1.Frame), in the order the rig sent them.
+    Raises ValueError naming the file and the byte offset of a truncated or unreadable record."""
+    data = open(path, "rb").read()
+    records, offset = [], 0
+    while offset < len(data):
+        if offset + 5 > len(data):
+            raise ValueError(f"{path}: a record header cut short at byte {offset}")
+        length, destination = struct.unpack_from("<IB", data, offset)
+        if destination not in (CAPTURE_TO_DEVICE, CAPTURE_TO_HARNESS) or offset + 5 + length > len(data):
+            raise ValueError(f"{path}: a bad record at byte {offset} (destination {destination}, {length} bytes)")
+        frame = pb.Frame()
+        frame.ParseFromString(data[offset + 5:offset + 5 + length])
+        records.append((destination, frame))
+        offset += 5 + length
+    return records
+
+
+class ReplayRig:
+    """A rig node that replays a capture of another rig's frames: each RigStep sends the captured sensor
+    inputs to the device and answers with the captured truth. The run must step as the recorded one did
+    (same scenario, duration and quantum); a step that does not match the capture is an error."""
+
+    def __init__(self, capture_path, context):
+        self.records = read_frame_capture(capture_path)
+        self.next = 0
+        self.context = context
+        self.device = None
+        self.time_ns = 0
+
+    def configure(self, configure):
+        if configure.rig.device_input_endpoint:
+            self.device = Link(self.context, configure.rig.device_input_endpoint)
+        ready = pb.Frame()
+        ready.ready.SetInParent()
+        return ready
+
+    def _take(self, destination, t_end_ns):
+        if self.next >= len(self.records):
+            raise ValueError(f"the capture ends before the step to t = {t_end_ns} ns")
+        got, frame = self.records[self.next]
+        if got != destination:
+            raise ValueError(f"capture record {self.next} went to the {'device' if got == 1 else 'harness'}, "
+                             f"expected the {'device' if destination == 1 else 'harness'}: not a run like this one")
+        self.next += 1
+        return frame
+
+    def step(self, frame):
+        if not frame.HasField("rig_step"):
+            raise ValueError("rig node: expected RigStep")
+        t_end = frame.rig_step.t_end_ns
+        if self.device:
+            inputs = self._take(CAPTURE_TO_DEVICE, t_end)
+            last_ns = inputs.rig_state.t_first_ns + (inputs.rig_state.sample_count - 1) * inputs.rig_state.sample_period_ns
+            if inputs.rig_state.sample_count and last_ns > t_end:
+                raise ValueError(f"the captured inputs run to {last_ns} ns, past this step's end {t_end} ns")
+            self.device.send(inputs)
+        truth = self._take(CAPTURE_TO_HARNESS, t_end)
+        self.time_ns = t_end
+        return truth
+
+
+def run_node(make_handler, kind=pb.NODE_KIND_RIG, default_name="rig"):
+    """The main of a Python node process: `make_handler(context)` builds the handler, served on the link
+    `hil run` names. Returns the exit code."""
+    args = node_arguments(default_name)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the harness decides how the run ends
     context = zmq.Context()
     link = Link(context, args.connect)
-    node = RigNode(motion, context)
+    handler = None
     try:
-        return serve(link, pb.NODE_KIND_RIG, args.name, node, args.parent_pid)
+        handler = make_handler(context)
+        return serve(link, kind, args.name, handler, args.parent_pid)
     except HarnessGone as e:
-        print(f"rig: {e}", file=sys.stderr)
+        print(f"{args.name}: {e}", file=sys.stderr)
         return 1
     finally:
         link.close()
-        if node.device:
-            node.device.close()
+        if handler is not None and getattr(handler, "device", None):
+            handler.device.close()
         context.term()

@@ -240,16 +240,21 @@ class Coordinator {
       return;
     }
     const std::filesystem::path bin = options_.node_bin_dir.empty() ? own_bin_dir() : options_.node_bin_dir;
-    const std::string exe = (bin / ("hil-" + node.name)).string();
-    if (::access(exe.c_str(), X_OK) != 0) {
-      throw NodeFailure(node.name, 0, "cannot start node '" + node.name + "': " + exe + " is not an executable");
+    const auto own = options_.node_commands.find(node.name);
+    std::vector<std::string> argv = own != options_.node_commands.end()
+                                        ? own->second
+                                        : std::vector<std::string>{(bin / ("hil-" + node.name)).string()};
+    if (::access(argv.front().c_str(), X_OK) != 0) {
+      throw NodeFailure(node.name, 0, "cannot start node '" + node.name + "': " + argv.front() + " is not an executable");
     }
-    const std::string parent = std::to_string(::getpid());
+    for (const std::string& a : {std::string("--connect"), endpoint, std::string("--name"), node.name,
+                                 std::string("--parent-pid"), std::to_string(::getpid())}) {
+      argv.push_back(a);
+    }
     // No memory or total wall limit: a node lives as long as the run, and its every answer is bounded by
     // the node timeout instead.
     try {
-      node.process.emplace(std::vector<std::string>{exe, "--connect", endpoint, "--name", node.name, "--parent-pid", parent},
-                           ChildLimits{});
+      node.process.emplace(argv, ChildLimits{});
     } catch (const ChildError& e) {
       throw NodeFailure(node.name, 0, "cannot start node '" + node.name + "': " + e.what());
     }
@@ -664,6 +669,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
         f.mutable_configure()->mutable_rig()->set_device_input_endpoint(device_ready.ready().input_endpoint());
         f.mutable_configure()->mutable_rig()->set_duration_ns(end_ns);
         f.mutable_configure()->mutable_rig()->set_trajectory_cache_dir(options.rig_cache_dir.string());
+        if (scenario.record_rig_frames && folder.enabled()) {
+          const auto capture = std::filesystem::absolute(folder.file("rig_frames.bin"));
+          f.mutable_configure()->mutable_rig()->set_record_frames_file(capture.string());
+        }
         configure(run.rig(), f);
       }
       {

@@ -1,6 +1,8 @@
 // The rig as a lockstep node: answers RigStep with the truth on its sample grid.
 #pragma once
 
+#include <cstdint>
+#include <fstream>
 #include <memory>
 #include <optional>
 
@@ -22,7 +24,15 @@ class RigNode : public hil::transport::NodeHandler {
   hil::v1::Frame step(const hil::v1::Frame& frame) override;
   int64_t time_ns() const override { return time_ns_; }
 
+  // Where a captured frame went (docs/protocol.md, "The rig's frame capture").
+  enum class CaptureDestination : uint8_t { device = 1, harness = 2 };
+
  private:
+  // Appends one frame to the capture file when RigConfig.record_frames_file is set; throws
+  // std::runtime_error naming the file when the write fails.
+  void capture(CaptureDestination destination, const hil::v1::Frame& frame);
+  std::optional<std::ofstream> capture_;
+  std::string capture_file_;
   hil::transport::Context* context_;
   std::optional<hil::transport::Link> device_link_;
   hil::v1::RigConfig config_;

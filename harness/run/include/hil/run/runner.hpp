@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -48,6 +49,9 @@ struct RunOptions {
   std::vector<NodeFaultRequest> faults;
   std::string scenario_file_label;        // how the scenario file is named in summary.json
   std::filesystem::path rig_cache_dir;    // servo trajectories reused across runs; empty: computed each run
+  // A node's own command line instead of build/bin/hil-NAME (process transports): argv[0] and its
+  // arguments, to which the node arguments (--connect ENDPOINT --name NAME --parent-pid PID) are appended.
+  std::map<std::string, std::vector<std::string>> node_commands;
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far

@@ -60,6 +60,7 @@ struct Scenario {
   std::string interpolation = "cubic_spline";
   std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
   std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
+  bool record_rig_frames = false;              // output.rig_frames: the rig's frames in rig_frames.bin
   FirmwareScenario firmware;
   // Every file above that the loader or a run reads, in reading order: what a campaign fingerprints.
   // A new file field must be recorded here too (load_scenario's `input`).
