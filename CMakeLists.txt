@@ -23,6 +23,7 @@ if(HIL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+include(scripts/cmake/HilFuzz.cmake)
 
 include(scripts/cmake/HilDependencies.cmake)
 
