@@ -2,7 +2,18 @@
 # Installs what is missing (Debian packages only), then configures and builds into build/.
 # Idempotent and non-interactive: a second run installs nothing and rebuilds only what changed.
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DHIL_SANITIZE=ON" scripts/bootstrap.sh   # a sanitizer build
+#   scripts/bootstrap.sh --with-fuzz   (or WITH_FUZZ=1): also clang and its libFuzzer and sanitizer
+#   runtimes, for scripts/fuzz.sh; the default build does not need them.
+#   BUILD_TARGETS="a b": build only these targets (default: all).
 set -euo pipefail
+
+with_fuzz=${WITH_FUZZ:-0}
+for arg in "$@"; do
+  case $arg in
+    --with-fuzz) with_fuzz=1 ;;
+    *) echo "bootstrap: unknown option '$arg' (known: --with-fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir=${BUILD_DIR:-$root/build}
@@ -18,6 +29,9 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi   # the firmware's Cortex-M4 build (scripts/build-firmware-target.sh)
   librsvg2-bin                                # rsvg-convert: the PNG plots of `hil characterize`
 )
+if [[ $with_fuzz == 1 ]]; then
+  packages+=(clang libclang-rt-14-dev)          # libFuzzer, ASan and UBSan runtimes of clang 14
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -36,4 +50,5 @@ generator=()
 if [[ ! -f $build_dir/CMakeCache.txt ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
 # shellcheck disable=SC2086
 cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-RelWithDebInfo} ${CMAKE_ARGS:-}
-cmake --build "$build_dir" -j "$(nproc)"
+# shellcheck disable=SC2086
+cmake --build "$build_dir" -j "$(nproc)" ${BUILD_TARGETS:+--target $BUILD_TARGETS}
