@@ -281,10 +281,10 @@ LoadedCalibration load_calibration_file(const std::filesystem::path& file) {
   nlohmann::json root;
   try {
     root = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number beyond double
     throw std::runtime_error(file.string() + ": not JSON (" + e.what() + ")");
   }
-  if (root.value("format", "") != "hil calibration v1") {
+  if (!root.is_object() || root.value("format", "") != "hil calibration v1") {
     throw std::runtime_error(file.string() + ": format: expected \"hil calibration v1\"");
   }
   LoadedCalibration c;
