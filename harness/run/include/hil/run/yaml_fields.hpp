@@ -110,6 +110,10 @@ class Fields {
 };
 
 inline YAML::Node parse_file(const std::filesystem::path& file) {
+  // A folder (a path like `..`) opens as a stream whose reads fail inside yaml-cpp, which then leaks
+  // its read buffer; a device could block. Only a regular file is read.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) throw ConfigError(file, 0, "(file)", "is not a regular file");
   std::ifstream in(file);
   if (!in) throw ConfigError(file, 0, "(file)", "cannot be read");
   try {
