@@ -3,13 +3,18 @@
 # Idempotent and non-interactive: a second run installs nothing and rebuilds only what changed.
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DHIL_SANITIZE=ON" scripts/bootstrap.sh   # a sanitizer build
 #   scripts/bootstrap.sh --with-slurm    # also Slurm and munge, for scripts/slurm-smoke.sh
+#   scripts/bootstrap.sh --with-fuzz     # (or WITH_FUZZ=1) also clang and its libFuzzer and sanitizer
+#                                        # runtimes, for scripts/fuzz.sh; the default build does not need them
+#   BUILD_TARGETS="a b": build only these targets (default: all).
 set -euo pipefail
 
 with_slurm=0
+with_fuzz=${WITH_FUZZ:-0}
 for arg in "$@"; do
   case $arg in
     --with-slurm) with_slurm=1 ;;
-    *) echo "bootstrap: unknown option '$arg' (known: --with-slurm)" >&2; exit 2 ;;
+    --with-fuzz) with_fuzz=1 ;;
+    *) echo "bootstrap: unknown option '$arg' (known: --with-slurm, --with-fuzz)" >&2; exit 2 ;;
   esac
 done
 
@@ -29,6 +34,9 @@ packages=(
   python3-numpy python3-zmq python3-protobuf python3-matplotlib   # the Python package (docs/python.md)
 )
 if ((with_slurm)); then packages+=(slurm-wlm munge); fi   # a one-node cluster for scripts/slurm-smoke.sh
+if [[ $with_fuzz == 1 ]]; then
+  packages+=(clang libclang-rt-14-dev)          # libFuzzer, ASan and UBSan runtimes of clang 14
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -47,4 +55,5 @@ generator=()
 if [[ ! -f $build_dir/CMakeCache.txt ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
 # shellcheck disable=SC2086
 cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=${BUILD_TYPE:-RelWithDebInfo} ${CMAKE_ARGS:-}
-cmake --build "$build_dir" -j "$(nproc)"
+# shellcheck disable=SC2086
+cmake --build "$build_dir" -j "$(nproc)" ${BUILD_TARGETS:+--target $BUILD_TARGETS}
