@@ -2,6 +2,8 @@
 #pragma once
 
 #include <openssl/evp.h>
+#include <sys/mount.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -77,5 +79,31 @@ inline size_t line_count(const std::filesystem::path& file) {
   const std::string text = read_file(file);
   return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
 }
+
+// A 4-MB tmpfs mounted on `dir` for the test's life (root only: mounted() says whether it worked), to
+// fill up and see how a full disk is met.
+class SmallDisk {
+ public:
+  explicit SmallDisk(const std::filesystem::path& dir) : dir_(dir) {
+    std::filesystem::create_directories(dir);
+    mounted_ = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=4m") == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
+  }
+  bool mounted() const { return mounted_; }
+  // Fills the disk but for `room` bytes.
+  void leave(size_t room) const {
+    struct statvfs s {};
+    ::statvfs(dir_.c_str(), &s);
+    const size_t free = s.f_bavail * s.f_frsize;
+    std::ofstream(dir_ / "filler", std::ios::binary) << std::string(free > room ? free - room : 0, 'x');
+  }
+  void unfill() const { std::filesystem::remove(dir_ / "filler"); }
+
+ private:
+  std::filesystem::path dir_;
+  bool mounted_ = false;
+};
 
 }  // namespace hil::test

@@ -584,7 +584,11 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     uart_rx_overruns += out.uart_rx_overrun_bytes();
     uart_lost_at_reset += out.uart_bytes_lost_at_reset();
     for (const auto& chunk : out.uart()) {
-      if (radio_bin.is_open()) radio_bin.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+      if (radio_bin.is_open()) {
+        radio_bin.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+        // Fail at the first lost byte, not after simulating the rest of the run.
+        if (!radio_bin) throw std::runtime_error("writing " + folder.file("radio.bin").string() + " failed (disk full?)");
+      }
       radio_sha.update(chunk.data());
       uart_decoder.feed(std::span(reinterpret_cast<const uint8_t*>(chunk.data().data()), chunk.data().size()));
       uart_bytes += chunk.data().size();
@@ -763,7 +767,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   uart_decoder.finish();
   truth.close();
   rig_outputs.close();
-  if (radio_bin.is_open()) radio_bin.close();
+  if (radio_bin.is_open()) {
+    radio_bin.close();
+    if (!radio_bin) throw std::runtime_error("writing " + folder.file("radio.bin").string() + " failed (disk full?)");
+  }
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   const bool interrupted = stop_requested != 0 && !failure;

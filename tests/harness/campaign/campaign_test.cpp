@@ -252,30 +252,6 @@ TEST(Campaign, ResumeOfAFolderWithoutCampaignJsonIsABadInput) {
 }
 
 // A tmpfs of its own: a disk that a test can fill.
-class SmallDisk {
- public:
-  explicit SmallDisk(const std::filesystem::path& dir) : dir_(dir) {
-    std::filesystem::create_directories(dir);
-    mounted_ = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=4m") == 0;
-  }
-  ~SmallDisk() {
-    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
-  }
-  bool mounted() const { return mounted_; }
-  // Fills the disk but for `room` bytes.
-  void leave(size_t room) const {
-    struct statvfs s {};
-    ::statvfs(dir_.c_str(), &s);
-    const size_t free = s.f_bavail * s.f_frsize;
-    std::ofstream(dir_ / "filler", std::ios::binary) << std::string(free > room ? free - room : 0, 'x');
-  }
-  void unfill() const { std::filesystem::remove(dir_ / "filler"); }
-
- private:
-  std::filesystem::path dir_;
-  bool mounted_ = false;
-};
-
 // Every file under its final name is whole: what the reference holds, byte for byte, and no staging file.
 void expect_nothing_torn(const std::filesystem::path& dir, const std::filesystem::path& reference) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
@@ -292,7 +268,7 @@ void expect_nothing_torn(const std::filesystem::path& dir, const std::filesystem
 
 TEST(Campaign, DiskFullFailsNamingTheFileAndLeavesNothingTorn) {
   const auto disk = scratch("campaign-disk");
-  const SmallDisk small(disk);
+  const hil::test::SmallDisk small(disk);
   if (!small.mounted()) GTEST_SKIP() << "cannot mount a tmpfs (needs root)";
   const auto& ref = reference();
   size_t failures = 0;

@@ -233,6 +233,26 @@ TEST(Run, APlotThatCannotBeMadeIsAWarningNotAFailure) {
   EXPECT_NE(r.out.find("warning: pose.png not written"), std::string::npos) << r.out;
 }
 
+TEST(Run, AFullDiskFailsAtOnceNamingTheFile) {
+  // 120 device seconds write megabytes of truth; with 256 KiB free the run must stop at the first failed
+  // write, naming the file, not simulate everything first (and leave no partial folder behind).
+  const auto disk = scratch("run-disk");
+  const hil::test::SmallDisk small(disk);
+  if (!small.mounted()) GTEST_SKIP() << "cannot mount a tmpfs (needs root)";
+  small.leave(256 * 1024);
+  const auto out = disk / "run";
+  const auto r = hil(kDefault + " --duration 120 --transport inproc --out " + out.string(), scratch("run-disk-log"));
+  small.unfill();
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("failed (disk full?)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(disk.string() + "/"), std::string::npos) << "names the file: " << r.err;
+  EXPECT_LT(r.wall_s, 10.0) << "it simulated on after the disk was full";
+  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const auto& entry : std::filesystem::directory_iterator(disk)) {
+    EXPECT_EQ(entry.path().filename().string().find("partial"), std::string::npos) << "left behind: " << entry.path();
+  }
+}
+
 // ---- supervision: a node that dies or stops answering is named, with its virtual time; never a hang ----
 
 TEST(Run, CrashedFirmwareIsReportedByNameAndTime) {
