@@ -2,7 +2,8 @@
 add_library(hil_report STATIC
   src/child_process.cpp
   src/junit.cpp
+  src/output_folder.cpp
   src/plot.cpp
   src/statistics.cpp)
 target_include_directories(hil_report PUBLIC include)
-target_link_libraries(hil_report PUBLIC OpenSSL::Crypto)
+target_link_libraries(hil_report PUBLIC OpenSSL::Crypto PRIVATE hil_transport)

@@ -38,7 +38,7 @@ set(allowed_device "proto")
 set(allowed_rig "proto;device")            # the rig draws its random numbers from the device's seeded rng
 set(allowed_firmware "")                   # C11: its own headers and hal.h only (no hil/ header at all)
 set(allowed_firmware_host "proto")
-set(allowed_report "")
+set(allowed_report "proto")                # a leftover's owner is alive: the transport's process check
 set(allowed_radio "report;device;proto")
 set(allowed_reconstruction "")
 set(allowed_analysis "reconstruction;radio;report;rig;device;proto")

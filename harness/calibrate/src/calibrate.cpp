@@ -12,6 +12,7 @@
 #include "hil/device/analog_chain.hpp"
 #include "hil/radio/nvm_image.hpp"
 #include "hil/report/file_io.hpp"
+#include "hil/report/output_folder.hpp"
 #include "hil/rig/truth_source.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/run/scenario.hpp"
@@ -248,25 +249,10 @@ CalibrateOutcome calibrate_into(const CalibrateOptions& o, const std::filesystem
 }  // namespace
 
 CalibrateOutcome run_calibration(const CalibrateOptions& o) {
-  namespace fs = std::filesystem;
-  if (fs::exists(o.out_dir) && !o.force) {
-    throw UsageError("output folder " + o.out_dir.string() + " exists: choose another --out or pass --force");
-  }
-  const fs::path parent = o.out_dir.has_parent_path() ? o.out_dir.parent_path() : fs::path(".");
-  fs::create_directories(parent);
-  const fs::path partial = parent / ("." + o.out_dir.filename().string() + ".partial-" + std::to_string(::getpid()));
-  fs::remove_all(partial);
-  fs::create_directories(partial);
-  try {
-    CalibrateOutcome out = calibrate_into(o, partial);
-    if (fs::exists(o.out_dir)) fs::remove_all(o.out_dir);
-    fs::rename(partial, o.out_dir);
-    return out;
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(partial, ignored);
-    throw;
-  }
+  OutputFolder folder(o.out_dir, o.force);
+  CalibrateOutcome out = calibrate_into(o, folder.partial_dir());
+  folder.commit();
+  return out;
 }
 
 }  // namespace hil::harness

@@ -1,7 +1,5 @@
 // `hil characterize`: the bench characterisation of the chains (docs/characterization.md). The folder is
 // written under a temporary name and renamed when complete, as `hil run` does.
-#include <unistd.h>
-
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -10,6 +8,7 @@
 
 #include "commands.hpp"
 #include "hil/analysis/characterize.hpp"
+#include "hil/report/output_folder.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/run/scenario.hpp"
 
@@ -57,25 +56,11 @@ int characterize(const CharacterizeArgs& args) {
   hil::harness::CharacterizeOptions options = characterize_options(args);
   const fs::path final_dir =
       args.out_dir.empty() ? fs::path("runs") / ("characterize-" + profile.name()) : fs::path(args.out_dir);
-  if (fs::exists(final_dir) && !args.force) {
-    throw hil::harness::UsageError("output folder " + final_dir.string() + " exists: choose another --out or pass --force");
-  }
-  const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : fs::path(".");
-  fs::create_directories(parent);
-  const fs::path partial = parent / ("." + final_dir.filename().string() + ".partial-" + std::to_string(::getpid()));
-  fs::remove_all(partial);
-  fs::create_directories(partial);
-  options.out_dir = partial;
-  try {
-    const auto result = hil::harness::characterize(profile, options);
-    if (args.force) fs::remove_all(final_dir);
-    fs::rename(partial, final_dir);
-    std::cout << hil::harness::characterization_table(result) << "output: " << final_dir.string() << "\n";
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(partial, ignored);
-    throw;
-  }
+  hil::harness::OutputFolder folder(final_dir, args.force);
+  options.out_dir = folder.partial_dir();
+  const auto result = hil::harness::characterize(profile, options);
+  folder.commit();
+  std::cout << hil::harness::characterization_table(result) << "output: " << final_dir.string() << "\n";
   return 0;
 }
 

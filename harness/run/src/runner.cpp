@@ -30,6 +30,7 @@
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
 #include "hil/report/file_io.hpp"
+#include "hil/report/output_folder.hpp"
 
 namespace hil::harness {
 
@@ -335,60 +336,8 @@ class Coordinator {
   std::array<Node, 3> nodes_;
 };
 
-// Removes the folders `.NAME.partial-PID` in `parent` that a run killed with SIGKILL left behind: those
-// whose owner PID is dead, never one of a live run.
-void remove_stale_partials(const std::filesystem::path& parent) {
-  std::error_code ec;
-  for (auto it = std::filesystem::directory_iterator(parent, ec); !ec && it != std::filesystem::directory_iterator();
-       it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    const auto mark = name.rfind(".partial-");
-    if (name.empty() || name[0] != '.' || mark == std::string::npos || mark == 0) continue;
-    const std::string digits = name.substr(mark + 9);
-    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    if (!it->is_directory(ec) || it->is_symlink(ec)) continue;
-    if (!hil::transport::process_is_gone(std::stol(digits))) continue;
-    std::error_code ignored;
-    std::filesystem::remove_all(it->path(), ignored);
-  }
-}
-
-// The run's folder is written under a temporary name and renamed when complete, so that no reader ever
-// sees a half-written folder under the final name.
-class RunFolder {
- public:
-  explicit RunFolder(const RunOptions& options) : final_(options.out_dir) {
-    if (final_.empty()) return;
-    if (std::filesystem::exists(final_) && !options.force) {
-      throw UsageError("output folder " + final_.string() + " exists: choose another --out or pass --force");
-    }
-    const auto parent = final_.has_parent_path() ? final_.parent_path() : std::filesystem::path(".");
-    std::filesystem::create_directories(parent);
-    remove_stale_partials(parent);
-    partial_ = parent / ("." + final_.filename().string() + ".partial-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(partial_);
-    std::filesystem::create_directories(partial_);
-    force_ = options.force;
-  }
-  ~RunFolder() {
-    if (!partial_.empty()) {
-      std::error_code ignored;
-      std::filesystem::remove_all(partial_, ignored);
-    }
-  }
-  bool enabled() const { return !partial_.empty(); }
-  std::filesystem::path file(const std::string& name) const { return partial_ / name; }
-  void commit() {
-    if (partial_.empty()) return;
-    if (force_) std::filesystem::remove_all(final_);
-    std::filesystem::rename(partial_, final_);
-    partial_.clear();
-  }
-
- private:
-  std::filesystem::path final_, partial_;
-  bool force_ = false;
-};
+// The run's folder appears whole or not at all.
+using RunFolder = OutputFolder;
 
 // Truth rows of truth.csv, decimated from the rig's analog grid.
 class TruthRecorder {
@@ -564,7 +513,7 @@ nlohmann::json reset_json(const hil::v1::FirmwareReset& reset) {
 }  // namespace
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
-  RunFolder folder(options);
+  RunFolder folder(options.out_dir, options.force);
   const auto wall_start = Clock::now();
   const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
   const int64_t quantum_ns = scenario.quantum_ns;
