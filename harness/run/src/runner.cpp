@@ -510,216 +510,316 @@ nlohmann::json reset_json(const hil::v1::FirmwareReset& reset) {
           {"cause", reset.cause() == hil::v1::FirmwareReset::CAUSE_WATCHDOG ? "watchdog" : "software"}};
 }
 
+// What the firmware sent: radio.bin (checked as it is written), its hash, and its packets and counters
+// decoded at the source.
+class UartRecord {
+ public:
+  explicit UartRecord(const RunFolder& folder) {
+    if (!folder.enabled()) return;
+    file_ = folder.file("radio.bin");
+    radio_bin_.open(file_, std::ios::binary);
+    if (!radio_bin_) throw std::runtime_error("cannot write " + file_.string());
+  }
+  void record(const hil::v1::FirmwareOutput& out) {
+    for (const auto& reset : out.resets()) resets_.push_back(reset_json(reset));
+    rx_overruns_ += out.uart_rx_overrun_bytes();
+    lost_at_reset_ += out.uart_bytes_lost_at_reset();
+    for (const auto& chunk : out.uart()) {
+      if (radio_bin_.is_open()) {
+        radio_bin_.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+        // Fail at the first lost byte, not after simulating the rest of the run.
+        if (!radio_bin_) throw std::runtime_error("writing " + file_.string() + " failed (disk full?)");
+      }
+      sha_.update(chunk.data());
+      decoder_.feed(std::span(reinterpret_cast<const uint8_t*>(chunk.data().data()), chunk.data().size()));
+      bytes_ += chunk.data().size();
+    }
+    rejected_ += out.uart_bytes_rejected();
+  }
+  void close() {
+    decoder_.finish();
+    if (!radio_bin_.is_open()) return;
+    radio_bin_.close();
+    if (!radio_bin_) throw std::runtime_error("writing " + file_.string() + " failed (disk full?)");
+  }
+  // "radio": sent against received, each loss counted where it happened.
+  // Called once, after close(): it finalises the hash.
+  void report(const RadioCounters& got, nlohmann::json& summary) {
+    const RadioCounters& sent = decoder_.counters();
+    // Sequence numbers missing at the source are packets the firmware dropped (its TX queue was full);
+    // the ones missing only at the receiver were lost on the link (modem overflow, CRC rejects).
+    const uint64_t lost_on_link = got.sequence_gaps >= sent.sequence_gaps ? got.sequence_gaps - sent.sequence_gaps : 0;
+    summary["radio"] = {
+        {"packets_sent", sent.packets_ok},
+        {"packets_received", got.packets_ok},
+        {"packets_lost", lost_on_link},
+        {"packets_dropped_in_firmware", sent.sequence_gaps},
+        {"crc_rejected", got.crc_rejected},
+        {"header_rejected", got.header_rejected},
+        {"sequence_gaps", got.sequence_gaps},
+        {"duplicates", got.duplicates},
+        {"bytes_sent", bytes_},
+        {"bytes_received", got.bytes_in},
+        {"bytes_skipped", got.bytes_skipped},
+        {"uart_bytes_rejected", rejected_},
+        {"radio_bin_sha256", sha_.hex()},
+        // sent = delivered + counted lost, at this hop.
+        {"accounted", sent.packets_ok == got.packets_ok + lost_on_link}};
+  }
+  void report_resets(nlohmann::json& summary) const {
+    summary["firmware_resets"] = resets_;
+    summary["radio"]["uart_rx_overrun_bytes"] = rx_overruns_;
+    summary["radio"]["uart_bytes_lost_at_reset"] = lost_at_reset_;
+  }
+
+ private:
+  std::filesystem::path file_;
+  std::ofstream radio_bin_;
+  Sha256 sha_;
+  RadioDecoder decoder_;
+  uint64_t bytes_ = 0, rejected_ = 0, rx_overruns_ = 0, lost_at_reset_ = 0;
+  nlohmann::json resets_ = nlohmann::json::array();
+};
+
+// The summary's head: the run's identity and its random streams.
+nlohmann::json summary_head(const Scenario& scenario, const RunOptions& options) {
+  return {{"scenario", scenario.name},
+          {"scenario_file", options.scenario_file_label.empty() ? scenario.file.string() : options.scenario_file_label},
+          {"seed", scenario.seed},
+          {"device_profile", scenario.profile.name()},
+          {"transport", std::string(hil::transport::to_string(options.transport))},
+          {"quantum_ns", scenario.quantum_ns},
+          {"random",
+           {{"generator", "xoshiro256** seeded through splitmix64 from (seed, stream); normals by a 256-layer ziggurat"},
+            {"seed", scenario.seed},
+            {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m; sensor errors: 0x53454E5300000000 + m; "
+                        "chain tolerances: 0x454C454300000000 + m; ADC errors: 0x4144434500000000; aperture jitter: "
+                        "0x4A49545400000000"}}}};
+}
+
+// The error values this trial drew (the device's Ready), so that it can be replayed and analysed.
+void report_drawn_errors(const hil::v1::Ready& ready, nlohmann::json& summary) {
+  nlohmann::json drawn = nlohmann::json::array();
+  for (const auto& e : ready.sensor_errors()) {
+    drawn.push_back({{"name", e.name()},
+                     {"offset_unit", e.offset_unit()},
+                     {"sensitivity_error", e.sensitivity_error()},
+                     {"misalignment_rad", e.misalignment_rad()},
+                     {"sensitive_axis", std::vector<double>(e.sensitive_axis().begin(), e.sensitive_axis().end())},
+                     {"thermal_offset_unit_per_c", e.thermal_offset_unit_per_c()},
+                     {"cross_axis", std::vector<double>(e.cross_axis().begin(), e.cross_axis().end())},
+                     {"position_m", std::vector<double>(e.position_m().begin(), e.position_m().end())},
+                     {"rng_stream", e.rng_stream()}});
+  }
+  summary["sensor_errors"] = drawn;
+  nlohmann::json chains = nlohmann::json::array();
+  for (const auto& e : ready.chain_errors()) {
+    chains.push_back({{"name", e.name()},
+                      {"amplifier_offset_v", e.amplifier_offset_v()},
+                      {"amplifier_gain_error", e.amplifier_gain_error()},
+                      {"filter_cutoff_hz", e.filter_cutoff_hz()},
+                      {"filter_q", e.filter_q()},
+                      {"rng_stream", e.rng_stream()}});
+  }
+  summary["chain_errors"] = chains;
+  const auto& adc = ready.adc_errors();
+  summary["adc_errors"] = {{"offset_lsb", adc.offset_lsb()},
+                           {"gain_error", adc.gain_error()},
+                           {"reference_error", adc.reference_error()},
+                           {"inl_bow_lsb", adc.inl_bow_lsb()},
+                           {"max_abs_inl_lsb", adc.max_abs_inl_lsb()},
+                           {"max_abs_dnl_lsb", adc.max_abs_dnl_lsb()},
+                           {"rng_stream", adc.rng_stream()}};
+}
+
+// "device": the device's counters at the end of the run.
+nlohmann::json device_json(const hil::v1::DeviceCounters& c) {
+  return {{"adc_scans", c.adc_scans()},
+          {"adc_overruns", c.adc_overruns()},
+          {"adc_clock_cycles", c.adc_clock_cycles()},
+          {"analog_steps", c.analog_steps()},
+          {"saturated_samples", c.saturated_samples()},
+          {"unit_temperature_c", c.unit_temperature_c()},
+          {"saturated_by_channel", std::vector<uint64_t>(c.saturated_by_channel().begin(), c.saturated_by_channel().end())},
+          {"dac_writes", c.dac_writes()},
+          {"modem_uart_bytes_in", c.uart_bytes_in()},
+          {"modem_radio_bytes_out", c.radio_bytes_out()},
+          {"modem_overflow_bytes", c.modem_overflow_bytes()},
+          {"modem_bytes_queued", c.modem_bytes_queued()},
+          {"downlink_bytes_in", c.downlink_bytes_in()},
+          {"downlink_bytes_out", c.downlink_bytes_out()}};
+}
+
+// Everything a run records while it steps: the PC side, the truth and the firmware's output.
+struct RunRecord {
+  RunRecord(const Scenario& scenario, const RunFolder& folder)
+      : receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path()),
+        truth(folder),
+        rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path()),
+        uart(folder),
+        downlink(scenario.firmware.commands, scenario.profile) {}
+  Receiver receiver;
+  TruthRecorder truth;
+  RigOutputs rig_outputs;
+  UartRecord uart;
+  Downlink downlink;
+  hil::v1::DeviceOutput last_device;  // its counters are the device's at the end
+  hil::v1::FirmwareOutput firmware_out;  // the firmware's output of the last quantum, for the device's next
+  int64_t t_ns = 0;                   // virtual time reached by every node
+};
+
+// Configures the three nodes (the device first: it binds the endpoint on which the rig then sends it the
+// sensor inputs) and records what the device drew and what the firmware did while booting.
+void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOptions& options, const RunFolder& folder,
+                     const NvmFile& nvm_file, RunRecord& record, nlohmann::json& summary) {
+  std::map<std::string, std::vector<hil::v1::NodeFault>> faults;
+  for (const auto& f : options.faults) faults[f.node].push_back(f.fault);
+  auto configure = [&](Node& node, hil::v1::Frame frame) {
+    for (const auto& f : faults[node.name]) *frame.mutable_configure()->add_faults() = f;
+    run.send(node, frame);
+  };
+  hil::v1::Frame device;
+  *device.mutable_configure()->mutable_device()->mutable_profile() = scenario.profile;
+  device.mutable_configure()->mutable_device()->set_seed(scenario.seed);
+  device.mutable_configure()->mutable_device()->set_input_bind_endpoint(run.fresh_endpoint("device-input"));
+  configure(run.device(), device);
+  const hil::v1::Frame device_ready = run.await(run.device(), hil::v1::Frame::kReady);
+  report_drawn_errors(device_ready.ready(), summary);
+
+  hil::v1::Frame rig;
+  auto* rig_config = rig.mutable_configure()->mutable_rig();
+  *rig_config = scenario.rig;
+  rig_config->set_device_input_endpoint(device_ready.ready().input_endpoint());
+  rig_config->set_duration_ns(static_cast<int64_t>(std::llround(scenario.duration_s * 1e9)));
+  rig_config->set_trajectory_cache_dir(options.rig_cache_dir.string());
+  if (scenario.record_rig_frames && folder.enabled()) {
+    rig_config->set_record_frames_file(std::filesystem::absolute(folder.file("rig_frames.bin")).string());
+  }
+  configure(run.rig(), rig);
+
+  hil::v1::Frame firmware;
+  auto* firmware_config = firmware.mutable_configure()->mutable_firmware();
+  firmware_config->set_uart_baud(scenario.profile.uart_baud());
+  firmware_config->set_adc_channels(7);
+  configure_firmware_extras(*firmware_config, scenario, nvm_file);
+  configure(run.firmware(), firmware);
+
+  run.await(run.rig(), hil::v1::Frame::kReady);
+  hil::v1::Frame firmware_ready = run.await(run.firmware(), hil::v1::Frame::kReady);
+  record.firmware_out = std::move(*firmware_ready.mutable_ready()->mutable_boot());
+  record.uart.record(record.firmware_out);
+}
+
+// One quantum [record.t_ns, t_next) after the rig's answer: the device, then the firmware.
+void step_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& record) {
+  hil::v1::Frame device_frame;
+  auto* step = device_frame.mutable_device_step();
+  step->set_t_begin_ns(record.t_ns);
+  step->set_t_end_ns(t_next);
+  step->mutable_firmware()->Swap(&record.firmware_out);
+  record.downlink.fill(record.t_ns, t_next, *step->mutable_downlink());
+  run.send(run.device(), device_frame);
+  hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
+  run.device().t_reached_ns = t_next;
+  auto* device_out = device_reply.mutable_device_output();
+  for (const auto& chunk : device_out->radio()) record.receiver.on_radio(chunk);
+  forward_acks(record.receiver, record.downlink);
+
+  hil::v1::Frame firmware_frame;
+  auto* fstep = firmware_frame.mutable_firmware_step();
+  fstep->set_t_begin_ns(record.t_ns);
+  fstep->set_t_end_ns(t_next);
+  fstep->mutable_scans()->Swap(device_out->mutable_scans());
+  fstep->mutable_uart_rx()->Swap(device_out->mutable_uart_rx());
+  record.last_device.Swap(device_out);
+  run.send(run.firmware(), firmware_frame);
+  hil::v1::Frame firmware_reply = run.await(run.firmware(), hil::v1::Frame::kFirmwareOutput);
+  run.firmware().t_reached_ns = t_next;
+  record.firmware_out.Swap(firmware_reply.mutable_firmware_output());
+  record.uart.record(record.firmware_out);
+  record.t_ns = t_next;
+}
+
+// The lockstep loop to the end of the run (or a stop request). The rig needs nothing from the others:
+// its next quantum is computed while the device and the firmware work on this one.
+void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& record) {
+  const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
+  const int64_t quantum_ns = scenario.quantum_ns;
+  auto rig_step = [&](int64_t begin, int64_t end) {
+    hil::v1::Frame f;
+    f.mutable_rig_step()->set_t_begin_ns(begin);
+    f.mutable_rig_step()->set_t_end_ns(end);
+    run.send(run.rig(), f);
+  };
+  bool rig_pending = false;  // a RigStep whose answer has not been read yet
+  if (record.t_ns < end_ns) {
+    rig_step(0, std::min(quantum_ns, end_ns));
+    rig_pending = true;
+  }
+  while (record.t_ns < end_ns && !stop_requested) {
+    const int64_t t_next = std::min(record.t_ns + quantum_ns, end_ns);
+    hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
+    rig_pending = false;
+    run.rig().t_reached_ns = t_next;
+    if (t_next < end_ns) {
+      rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
+      rig_pending = true;
+    }
+    // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
+    record.truth.record(rig_frame.rig_state(), record.receiver);
+    record.rig_outputs.record(rig_frame.rig_state());
+    step_device_and_firmware(run, t_next, record);
+  }
+  if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
+}
+
+// The firmware's last bytes still have to cross the modem and the air.
+void drain_the_modem(Coordinator& run, RunRecord& record) {
+  hil::v1::Frame drain;
+  drain.mutable_drain()->set_t_ns(record.t_ns);
+  drain.mutable_drain()->mutable_firmware()->Swap(&record.firmware_out);
+  run.send(run.device(), drain);
+  hil::v1::Frame drained = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
+  for (const auto& chunk : drained.device_output().radio()) record.receiver.on_radio(chunk);
+  forward_acks(record.receiver, record.downlink);
+  record.last_device.mutable_counters()->CopyFrom(drained.device_output().counters());
+}
+
+// Starts the nodes and runs them to the end; a node that fails is returned, not thrown, so that
+// everything up to it is still reported.
+std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOptions& options, const RunFolder& folder,
+                                         const NvmFile& nvm_file, RunRecord& record, nlohmann::json& summary) {
+  std::optional<NodeFailure> failure;
+  Coordinator run(scenario, options);
+  try {
+    run.start();
+    configure_nodes(run, scenario, options, folder, nvm_file, record, summary);
+    step_to_the_end(run, scenario, record);
+    drain_the_modem(run, record);
+    run.stop_all();
+  } catch (const NodeFailure& e) {
+    failure.emplace(e);
+  }
+  summary["links"] = run.link_report();
+  return failure;
+}
+
 }  // namespace
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   RunFolder folder(options.out_dir, options.force);
   const auto wall_start = Clock::now();
-  const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
-  const int64_t quantum_ns = scenario.quantum_ns;
-
-  Receiver receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path());
-  TruthRecorder truth(folder);
-  RigOutputs rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path());
-  std::ofstream radio_bin;
-  if (folder.enabled()) radio_bin.open(folder.file("radio.bin"), std::ios::binary);
-  Sha256 radio_sha;
-  RadioDecoder uart_decoder;  // what the firmware sent, to count packets at the source
-  uint64_t uart_bytes = 0, uart_rejected = 0, uart_rx_overruns = 0, uart_lost_at_reset = 0;
-  nlohmann::json firmware_resets = nlohmann::json::array();
-  Downlink downlink(scenario.firmware.commands, scenario.profile);
-  auto record_firmware = [&](const hil::v1::FirmwareOutput& out) {
-    for (const auto& reset : out.resets()) firmware_resets.push_back(reset_json(reset));
-    uart_rx_overruns += out.uart_rx_overrun_bytes();
-    uart_lost_at_reset += out.uart_bytes_lost_at_reset();
-    for (const auto& chunk : out.uart()) {
-      if (radio_bin.is_open()) {
-        radio_bin.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
-        // Fail at the first lost byte, not after simulating the rest of the run.
-        if (!radio_bin) throw std::runtime_error("writing " + folder.file("radio.bin").string() + " failed (disk full?)");
-      }
-      radio_sha.update(chunk.data());
-      uart_decoder.feed(std::span(reinterpret_cast<const uint8_t*>(chunk.data().data()), chunk.data().size()));
-      uart_bytes += chunk.data().size();
-    }
-    uart_rejected += out.uart_bytes_rejected();
-  };
-
+  RunRecord record(scenario, folder);
   nlohmann::json summary;
   const NvmFile nvm_file(scenario, folder, summary);
-  summary["scenario"] = scenario.name;
-  summary["scenario_file"] = options.scenario_file_label.empty() ? scenario.file.string() : options.scenario_file_label;
-  summary["seed"] = scenario.seed;
-  summary["device_profile"] = scenario.profile.name();
-  summary["transport"] = std::string(hil::transport::to_string(options.transport));
-  summary["quantum_ns"] = quantum_ns;
-  summary["random"] = {
-      {"generator", "xoshiro256** seeded through splitmix64 from (seed, stream); normals by a 256-layer ziggurat"},
-      {"seed", scenario.seed},
-      {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m; sensor errors: 0x53454E5300000000 + m; "
-                  "chain tolerances: 0x454C454300000000 + m; ADC errors: 0x4144434500000000; aperture jitter: "
-                  "0x4A49545400000000"}};
+  summary.update(summary_head(scenario, options));
+  const std::optional<NodeFailure> failure = run_the_nodes(scenario, options, folder, nvm_file, record, summary);
 
-  hil::v1::DeviceOutput last_device;
-  int64_t t_ns = 0;
-  std::optional<NodeFailure> failure;
-  {
-    Coordinator run(scenario, options);
-    try {
-      run.start();
-      // Configure the three nodes; the firmware answers with what it did while booting.
-      std::map<std::string, std::vector<hil::v1::NodeFault>> faults;
-      for (const auto& f : options.faults) faults[f.node].push_back(f.fault);
-      auto configure = [&](Node& node, hil::v1::Frame frame) {
-        for (const auto& f : faults[node.name]) *frame.mutable_configure()->add_faults() = f;
-        run.send(node, frame);
-      };
-      // The device first: it binds the endpoint on which the rig then sends it the sensor inputs.
-      {
-        hil::v1::Frame f;
-        auto* device = f.mutable_configure()->mutable_device();
-        *device->mutable_profile() = scenario.profile;
-        device->set_seed(scenario.seed);
-        device->set_input_bind_endpoint(run.fresh_endpoint("device-input"));
-        configure(run.device(), f);
-      }
-      const hil::v1::Frame device_ready = run.await(run.device(), hil::v1::Frame::kReady);
-      // The error values this trial drew, so that it can be replayed and analysed.
-      nlohmann::json drawn = nlohmann::json::array();
-      for (const auto& e : device_ready.ready().sensor_errors()) {
-        drawn.push_back({{"name", e.name()},
-                         {"offset_unit", e.offset_unit()},
-                         {"sensitivity_error", e.sensitivity_error()},
-                         {"misalignment_rad", e.misalignment_rad()},
-                         {"sensitive_axis", std::vector<double>(e.sensitive_axis().begin(), e.sensitive_axis().end())},
-                         {"thermal_offset_unit_per_c", e.thermal_offset_unit_per_c()},
-                         {"cross_axis", std::vector<double>(e.cross_axis().begin(), e.cross_axis().end())},
-                         {"position_m", std::vector<double>(e.position_m().begin(), e.position_m().end())},
-                         {"rng_stream", e.rng_stream()}});
-      }
-      summary["sensor_errors"] = drawn;
-      nlohmann::json chains = nlohmann::json::array();
-      for (const auto& e : device_ready.ready().chain_errors()) {
-        chains.push_back({{"name", e.name()},
-                          {"amplifier_offset_v", e.amplifier_offset_v()},
-                          {"amplifier_gain_error", e.amplifier_gain_error()},
-                          {"filter_cutoff_hz", e.filter_cutoff_hz()},
-                          {"filter_q", e.filter_q()},
-                          {"rng_stream", e.rng_stream()}});
-      }
-      summary["chain_errors"] = chains;
-      const auto& adc = device_ready.ready().adc_errors();
-      summary["adc_errors"] = {{"offset_lsb", adc.offset_lsb()},
-                               {"gain_error", adc.gain_error()},
-                               {"reference_error", adc.reference_error()},
-                               {"inl_bow_lsb", adc.inl_bow_lsb()},
-                               {"max_abs_inl_lsb", adc.max_abs_inl_lsb()},
-                               {"max_abs_dnl_lsb", adc.max_abs_dnl_lsb()},
-                               {"rng_stream", adc.rng_stream()}};
-      {
-        hil::v1::Frame f;
-        *f.mutable_configure()->mutable_rig() = scenario.rig;
-        f.mutable_configure()->mutable_rig()->set_device_input_endpoint(device_ready.ready().input_endpoint());
-        f.mutable_configure()->mutable_rig()->set_duration_ns(end_ns);
-        f.mutable_configure()->mutable_rig()->set_trajectory_cache_dir(options.rig_cache_dir.string());
-        if (scenario.record_rig_frames && folder.enabled()) {
-          const auto capture = std::filesystem::absolute(folder.file("rig_frames.bin"));
-          f.mutable_configure()->mutable_rig()->set_record_frames_file(capture.string());
-        }
-        configure(run.rig(), f);
-      }
-      {
-        hil::v1::Frame f;
-        auto* firmware = f.mutable_configure()->mutable_firmware();
-        firmware->set_uart_baud(scenario.profile.uart_baud());
-        firmware->set_adc_channels(7);
-        configure_firmware_extras(*firmware, scenario, nvm_file);
-        configure(run.firmware(), f);
-      }
-      run.await(run.rig(), hil::v1::Frame::kReady);
-      hil::v1::Frame firmware_ready = run.await(run.firmware(), hil::v1::Frame::kReady);
-      hil::v1::FirmwareOutput firmware_out = std::move(*firmware_ready.mutable_ready()->mutable_boot());
-      record_firmware(firmware_out);
-
-      auto rig_step = [&](int64_t begin, int64_t end) {
-        hil::v1::Frame f;
-        f.mutable_rig_step()->set_t_begin_ns(begin);
-        f.mutable_rig_step()->set_t_end_ns(end);
-        run.send(run.rig(), f);
-      };
-      // The rig needs nothing from the others: its next quantum is computed while the device and the
-      // firmware work on this one.
-      bool rig_pending = false;  // a RigStep whose answer has not been read yet
-      if (t_ns < end_ns) {
-        rig_step(0, std::min(quantum_ns, end_ns));
-        rig_pending = true;
-      }
-      while (t_ns < end_ns && !stop_requested) {
-        const int64_t t_next = std::min(t_ns + quantum_ns, end_ns);
-        hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
-        rig_pending = false;
-        run.rig().t_reached_ns = t_next;
-        if (t_next < end_ns) {
-          rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
-          rig_pending = true;
-        }
-        // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
-        truth.record(rig_frame.rig_state(), receiver);
-        rig_outputs.record(rig_frame.rig_state());
-
-        hil::v1::Frame device_frame;
-        auto* step = device_frame.mutable_device_step();
-        step->set_t_begin_ns(t_ns);
-        step->set_t_end_ns(t_next);
-        step->mutable_firmware()->Swap(&firmware_out);
-        downlink.fill(t_ns, t_next, *step->mutable_downlink());
-        run.send(run.device(), device_frame);
-        hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
-        run.device().t_reached_ns = t_next;
-        auto* device_out = device_reply.mutable_device_output();
-        for (const auto& chunk : device_out->radio()) receiver.on_radio(chunk);
-        forward_acks(receiver, downlink);
-
-        hil::v1::Frame firmware_frame;
-        auto* fstep = firmware_frame.mutable_firmware_step();
-        fstep->set_t_begin_ns(t_ns);
-        fstep->set_t_end_ns(t_next);
-        fstep->mutable_scans()->Swap(device_out->mutable_scans());
-        fstep->mutable_uart_rx()->Swap(device_out->mutable_uart_rx());
-        last_device.Swap(device_out);
-        run.send(run.firmware(), firmware_frame);
-        hil::v1::Frame firmware_reply = run.await(run.firmware(), hil::v1::Frame::kFirmwareOutput);
-        run.firmware().t_reached_ns = t_next;
-        firmware_out.Swap(firmware_reply.mutable_firmware_output());
-        record_firmware(firmware_out);
-        t_ns = t_next;
-      }
-      if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
-      // The firmware's last bytes still have to cross the modem and the air.
-      hil::v1::Frame drain;
-      drain.mutable_drain()->set_t_ns(t_ns);
-      drain.mutable_drain()->mutable_firmware()->Swap(&firmware_out);
-      run.send(run.device(), drain);
-      hil::v1::Frame drained = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
-      for (const auto& chunk : drained.device_output().radio()) receiver.on_radio(chunk);
-      forward_acks(receiver, downlink);
-      last_device.mutable_counters()->CopyFrom(drained.device_output().counters());
-      run.stop_all();
-    } catch (const NodeFailure& e) {
-      failure.emplace(e);
-    }
-    summary["links"] = run.link_report();
-  }
-
-  receiver.finish();
-  forward_acks(receiver, downlink);
-  uart_decoder.finish();
-  truth.close();
-  rig_outputs.close();
-  if (radio_bin.is_open()) {
-    radio_bin.close();
-    if (!radio_bin) throw std::runtime_error("writing " + folder.file("radio.bin").string() + " failed (disk full?)");
-  }
+  record.receiver.finish();
+  forward_acks(record.receiver, record.downlink);
+  record.uart.close();
+  record.truth.close();
+  record.rig_outputs.close();
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   const bool interrupted = stop_requested != 0 && !failure;
@@ -728,57 +828,18 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
                         {"what", failure->what()}};
   }
-  summary["device_time_s"] = static_cast<double>(t_ns) * 1e-9;
+  summary["device_time_s"] = static_cast<double>(record.t_ns) * 1e-9;
   summary["wall_time_s"] = wall_s;
-  summary["realtime_factor"] = wall_s > 0 ? static_cast<double>(t_ns) * 1e-9 / wall_s : 0.0;
-
-  const RadioCounters& sent = uart_decoder.counters();
-  const RadioCounters& got = receiver.counters();
-  const uint64_t packets_sent = sent.packets_ok;
-  // Sequence numbers missing at the source are packets the firmware dropped (its TX queue was full);
-  // the ones missing only at the receiver were lost on the link (modem overflow, CRC rejects).
-  const uint64_t dropped_in_firmware = sent.sequence_gaps;
-  const uint64_t lost_on_link = got.sequence_gaps >= sent.sequence_gaps ? got.sequence_gaps - sent.sequence_gaps : 0;
-  summary["radio"] = {
-      {"packets_sent", packets_sent},
-      {"packets_received", got.packets_ok},
-      {"packets_lost", lost_on_link},
-      {"packets_dropped_in_firmware", dropped_in_firmware},
-      {"crc_rejected", got.crc_rejected},
-      {"header_rejected", got.header_rejected},
-      {"sequence_gaps", got.sequence_gaps},
-      {"duplicates", got.duplicates},
-      {"bytes_sent", uart_bytes},
-      {"bytes_received", got.bytes_in},
-      {"bytes_skipped", got.bytes_skipped},
-      {"uart_bytes_rejected", uart_rejected},
-      {"radio_bin_sha256", radio_sha.hex()},
-      // sent = delivered + counted lost, at this hop.
-      {"accounted", packets_sent == got.packets_ok + lost_on_link}};
-  const auto& c = last_device.counters();
-  summary["device"] = {{"adc_scans", c.adc_scans()},
-                       {"adc_overruns", c.adc_overruns()},
-                       {"adc_clock_cycles", c.adc_clock_cycles()},
-                       {"analog_steps", c.analog_steps()},
-                       {"saturated_samples", c.saturated_samples()},
-                       {"unit_temperature_c", c.unit_temperature_c()},
-                       {"saturated_by_channel", std::vector<uint64_t>(c.saturated_by_channel().begin(), c.saturated_by_channel().end())},
-                       {"dac_writes", c.dac_writes()},
-                       {"modem_uart_bytes_in", c.uart_bytes_in()},
-                       {"modem_radio_bytes_out", c.radio_bytes_out()},
-                       {"modem_overflow_bytes", c.modem_overflow_bytes()},
-                       {"modem_bytes_queued", c.modem_bytes_queued()},
-                       {"downlink_bytes_in", c.downlink_bytes_in()},
-                       {"downlink_bytes_out", c.downlink_bytes_out()}};
-  receiver.report(summary);
+  summary["realtime_factor"] = wall_s > 0 ? static_cast<double>(record.t_ns) * 1e-9 / wall_s : 0.0;
+  record.uart.report(record.receiver.counters(), summary);
+  summary["device"] = device_json(record.last_device.counters());
+  record.receiver.report(summary);
   RunResult result;
-  result.decoded = receiver.decoded_imu();
-  report_pose(scenario, receiver, result.decoded, truth, rig_outputs.vicon_poses(), folder, summary);
-  rig_outputs.report(summary);
-  downlink.report(summary);
-  summary["firmware_resets"] = firmware_resets;
-  summary["radio"]["uart_rx_overrun_bytes"] = uart_rx_overruns;
-  summary["radio"]["uart_bytes_lost_at_reset"] = uart_lost_at_reset;
+  result.decoded = record.receiver.decoded_imu();
+  report_pose(scenario, record.receiver, result.decoded, record.truth, record.rig_outputs.vicon_poses(), folder, summary);
+  record.rig_outputs.report(summary);
+  record.downlink.report(summary);
+  record.uart.report_resets(summary);
 
   result.interrupted = interrupted;
   result.summary = summary;
@@ -786,8 +847,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (folder.enabled()) {
     write_file(folder.file("summary.json"), summary.dump(2) + "\n");
     write_file(folder.file("summary.txt"), result.table);
-    receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
-                                                        ": decoded channels against the truth");
+    record.receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
+                                                               ": decoded channels against the truth");
     folder.commit();
   }
   if (failure) throw *failure;
