@@ -170,7 +170,7 @@ inline void check_keys(const YAML::Node& node, const std::string& path, const st
   if (!node.IsMap()) return;
   std::map<std::string, int> first_line;
   for (auto it = node.begin(); it != node.end(); ++it) {
-    const YAML::Node& key = it->first;
+    const YAML::Node key = it->first;  // a copy: the iterator's value is a temporary
     if (!key.IsScalar()) throw ConfigError(file, line_of(key), "(key)", "must be a text, not a list, mapping or null");
     const std::string field = path.empty() ? key.Scalar() : path + "." + key.Scalar();
     const auto [seen, fresh] = first_line.emplace(key.Scalar(), line_of(key));
