@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -78,6 +79,19 @@ inline std::string sha256_of(const std::filesystem::path& file) {
 inline size_t line_count(const std::filesystem::path& file) {
   const std::string text = read_file(file);
   return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+// Writes `text` as a scenario file and runs it: it must be refused with exit 2, the message naming the
+// file and then `expected` ("line: field: message"), and nothing written.
+inline void expect_scenario_refused(const std::string& name, const std::string& text, const std::string& expected) {
+  const auto dir = scratch("bad-" + name);
+  const auto file = dir.string() + ".yaml";
+  std::ofstream(file) << text;
+  const auto out = dir / "out";
+  const auto r = hil_command("run " + file + " --out " + out.string(), dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(file + ":" + expected), std::string::npos) << "stderr: " << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out)) << "nothing is written for bad input";
 }
 
 // A 4-MB tmpfs mounted on `dir` for the test's life (root only: mounted() says whether it worked), to

@@ -37,6 +37,17 @@ std::string xml_escape(const std::string& text) {
   return out;
 }
 
+namespace {
+
+// The document's head: size, white background, the title at the top left.
+void open_svg(std::ostringstream& svg, double width, double height, double left, const std::string& title) {
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << width << "' height='" << height
+      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
+      << "<text x='" << left << "' y='22' font-size='15'>" << xml_escape(title) << "</text>\n";
+}
+
+}  // namespace
+
 std::string svg_number(double x) {
   std::ostringstream s;
   s << std::setprecision(4) << x;
@@ -57,9 +68,7 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
   const double plot_w = kWidth - kLeft - kRight;
   const double height = kTop + static_cast<double>(panels.size()) * (kPanelHeight + kGap);
   std::ostringstream svg;
-  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
-      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='22' font-size='15'>" << xml_escape(title) << "</text>\n";
+  open_svg(svg, kWidth, height, kLeft, title);
   for (size_t p = 0; p < panels.size(); ++p) {
     const auto& panel = panels[p];
     const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;
@@ -115,9 +124,7 @@ void write_xy_svg(const std::filesystem::path& file, const std::string& title, c
   const double plot_w = kWidth - kLeft - kRight;
   const double height = kTop + static_cast<double>(panels.size()) * (kPanelHeight + kGap);
   std::ostringstream svg;
-  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << height
-      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n"
-      << "<text x='" << kLeft << "' y='22' font-size='15'>" << xml_escape(title) << "</text>\n";
+  open_svg(svg, kWidth, height, kLeft, title);
   for (size_t p = 0; p < panels.size(); ++p) {
     const auto& panel = panels[p];
     const double y_top = kTop + static_cast<double>(p) * (kPanelHeight + kGap) + 15;

@@ -209,15 +209,9 @@ class BadFirmwareInputTest : public ::testing::TestWithParam<BadFirmwareInput> {
 
 TEST_P(BadFirmwareInputTest, IsRejectedWithFileLineAndField) {
   const auto& p = GetParam();
-  const auto dir = scratch(std::string("bad-fw-") + p.name);
-  std::filesystem::create_directories(dir.parent_path());
-  const auto file = dir.string() + ".yaml";
-  std::ofstream(file) << "name: x\nduration_s: 2\nseed: 1\nmotion:\n  kind: static\ndevice:\n  profile: paper\n" << p.text;
-  const auto out = dir / "out";
-  const auto r = hil(file + " --out " + out.string(), dir);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find(file + ":" + p.expected), std::string::npos) << "stderr: " << r.err;
-  EXPECT_FALSE(std::filesystem::exists(out)) << "nothing is written for bad input";
+  hil::test::expect_scenario_refused(std::string("fw-") + p.name,
+                                     std::string("name: x\nduration_s: 2\nseed: 1\nmotion:\n  kind: static\ndevice:\n  profile: paper\n") + p.text,
+                                     p.expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(

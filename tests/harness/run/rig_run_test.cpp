@@ -87,15 +87,7 @@ class BadRigTest : public ::testing::TestWithParam<BadRig> {};
 
 TEST_P(BadRigTest, IsRejectedWithFileLineAndField) {
   const auto& p = GetParam();
-  const auto dir = scratch(std::string("bad-rig-") + p.name);
-  std::filesystem::create_directories(dir.parent_path());
-  const auto file = dir.string() + ".yaml";
-  std::ofstream(file) << p.text;
-  const auto out = dir / "out";
-  const auto r = hil(file + " --out " + out.string(), dir);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find(file + ":" + p.expected), std::string::npos) << "stderr: " << r.err;
-  EXPECT_FALSE(std::filesystem::exists(out));
+  hil::test::expect_scenario_refused(std::string("rig-") + p.name, p.text, p.expected);
 }
 
 INSTANTIATE_TEST_SUITE_P(

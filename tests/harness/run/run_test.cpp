@@ -123,15 +123,7 @@ class BadScenarioTest : public ::testing::TestWithParam<BadScenario> {};
 
 TEST_P(BadScenarioTest, IsRejectedWithFileLineAndField) {
   const auto& p = GetParam();
-  const auto dir = scratch(std::string("bad-") + p.name);
-  std::filesystem::create_directories(dir.parent_path());
-  const auto file = dir.string() + ".yaml";
-  std::ofstream(file) << p.text;
-  const auto out = dir / "out";
-  const auto r = hil(file + " --out " + out.string(), dir);
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find(file + ":" + p.expected), std::string::npos) << "stderr: " << r.err;
-  EXPECT_FALSE(std::filesystem::exists(out)) << "nothing is written for bad input";
+  hil::test::expect_scenario_refused(p.name, p.text, p.expected);
 }
 
 constexpr const char* kTail = "environment:\n  temperature_c: 25\ndevice:\n  profile: paper\n";
