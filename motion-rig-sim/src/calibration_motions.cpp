@@ -216,7 +216,7 @@ Kinematics CalibrationSchedule::at(double t_s) const {
   // About a device-fixed axis: ω and α in the device frame lie along it.
   k.angular_velocity_rad_s = rate * s.axis_device;
   k.angular_acceleration_rad_s2 = accel * s.axis_device;
-  k.specific_force_m_s2 = k.orientation.conjugate() * (k.acceleration_m_s2 - gravity_m_s2_);
+  k.specific_force_m_s2 = specific_force(k.orientation, k.acceleration_m_s2, gravity_m_s2_);
   return k;
 }
 

@@ -106,7 +106,7 @@ Kinematics MotionLawModel::at(double t_s) const {
       k.acceleration_m_s2 = a * f * f * s.d2 * direction_world;
     }
   }
-  k.specific_force_m_s2 = k.orientation.conjugate() * (k.acceleration_m_s2 - gravity_m_s2_);
+  k.specific_force_m_s2 = specific_force(k.orientation, k.acceleration_m_s2, gravity_m_s2_);
   return k;
 }
 

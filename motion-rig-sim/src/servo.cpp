@@ -457,7 +457,7 @@ Kinematics rig_kinematics(const RigPlacement& placement, const AxisSample* rotat
     k.acceleration_m_s2 = translation->acceleration * d;
   }
   const Eigen::Vector3d gravity(0.0, 0.0, -placement.gravity_m_s2);
-  k.specific_force_m_s2 = k.orientation.conjugate() * (k.acceleration_m_s2 - gravity);
+  k.specific_force_m_s2 = specific_force(k.orientation, k.acceleration_m_s2, gravity);
   return k;
 }
 

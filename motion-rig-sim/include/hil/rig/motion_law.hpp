@@ -19,6 +19,12 @@ struct Kinematics {
   Eigen::Vector3d specific_force_m_s2;           // device frame: R^T (a - g)
 };
 
+// What an ideal accelerometer triad measures, R^T (a - g), in the device frame: every truth source's.
+inline Eigen::Vector3d specific_force(const Eigen::Quaterniond& device_to_world, const Eigen::Vector3d& acceleration,
+                                      const Eigen::Vector3d& gravity) {
+  return device_to_world.conjugate() * (acceleration - gravity);
+}
+
 // Normalised rest-to-rest shape over one period u in [0, 1]: value, d/du, d²/du².
 struct ShapeSample {
   double value = 0, d1 = 0, d2 = 0;
