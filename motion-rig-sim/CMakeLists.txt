@@ -10,7 +10,8 @@ add_library(hil_rig STATIC
   src/locomotion.cpp
   src/vicon.cpp
   src/servo_trajectory.cpp
-  src/truth_source.cpp)
+  src/truth_source.cpp
+  src/recorded_motion.cpp)
 target_include_directories(hil_rig PUBLIC include)
 target_link_libraries(hil_rig PUBLIC hil_proto hil_transport hil_analog Eigen3::Eigen
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared

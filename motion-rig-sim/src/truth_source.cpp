@@ -8,6 +8,7 @@
 
 #include "hil/rig/calibration_motions.hpp"
 #include "hil/rig/locomotion.hpp"
+#include "hil/rig/recorded_motion.hpp"
 
 namespace hil::rig {
 
@@ -46,6 +47,15 @@ class LocomotionSource final : public TruthSource {
 
  private:
   LocomotionTrajectory trajectory_;
+};
+
+class RecordedSource final : public TruthSource {
+ public:
+  explicit RecordedSource(const hil::v1::RigConfig& c) : motion_(c.law(), c.gravity_m_s2()) {}
+  Kinematics at(std::int64_t t_ns) const override { return motion_.at(static_cast<double>(t_ns) * 1e-9); }
+
+ private:
+  RecordedMotion motion_;
 };
 
 // A combined law in closed form: the table (rotation about `axis`) rides on the carriage (translation
@@ -188,9 +198,15 @@ std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& c) 
   const auto& law = c.law();
   const bool calibration = law.kind() == hil::v1::MOTION_KIND_CALIBRATION_FACES ||
                            law.kind() == hil::v1::MOTION_KIND_CALIBRATION_RATES;
-  if (calibration && (law.initial_roll_rad() != 0 || law.initial_pitch_rad() != 0 || law.initial_yaw_rad() != 0)) {
+  const bool sets_pose = calibration || law.kind() == hil::v1::MOTION_KIND_RECORDED;
+  if (sets_pose && (law.initial_roll_rad() != 0 || law.initial_pitch_rad() != 0 || law.initial_yaw_rad() != 0)) {
     // The schedule's faces are the orientations; a start attitude would silently be ignored.
-    throw std::invalid_argument("motion.initial_pose: calibration motions set the orientation themselves (position only)");
+    throw std::invalid_argument(calibration ? "motion.initial_pose: calibration motions set the orientation themselves (position only)"
+                                            : "motion.initial_pose: a recorded motion's file sets the pose");
+  }
+  if (law.kind() == hil::v1::MOTION_KIND_RECORDED &&
+      (law.initial_position_x_m() != 0 || law.initial_position_y_m() != 0 || law.initial_position_z_m() != 0)) {
+    throw std::invalid_argument("motion.initial_pose: a recorded motion's file sets the pose");
   }
   switch (law.kind()) {
     case hil::v1::MOTION_KIND_CALIBRATION_FACES:
@@ -212,6 +228,7 @@ std::unique_ptr<TruthSource> make_commanded_source(const hil::v1::RigConfig& c) 
       rig_placement_for(c);  // both axes named
       return std::make_unique<CombinedLawSource>(c);
     }
+    case hil::v1::MOTION_KIND_RECORDED: return std::make_unique<RecordedSource>(c);
     default: return std::make_unique<LawSource>(c);
   }
 }
