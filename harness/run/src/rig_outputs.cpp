@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "hil/rig/recorded_motion.hpp"
 #include "hil/rig/servo_trajectory.hpp"
 
 namespace hil::harness {
@@ -26,8 +27,28 @@ const char* motion_kind_name(hil::v1::MotionKind kind) {
     case hil::v1::MOTION_KIND_CALIBRATION_RATES: return "calibration_rates";
     case hil::v1::MOTION_KIND_LOCOMOTION: return "locomotion";
     case hil::v1::MOTION_KIND_COMBINED: return "combined";
+    case hil::v1::MOTION_KIND_RECORDED: return "recorded";
     default: return "unknown";
   }
+}
+
+// A recorded motion: its samples, the smoother and the smoother's noise amplification (docs/motion-rig.md).
+nlohmann::json recorded_report(const hil::v1::MotionLaw& law) {
+  const hil::rig::RecordedMotion motion(law, 0.0);
+  const auto& t = motion.spline().times();
+  const auto gains = hil::rig::noise_gains(motion.spline());
+  return {{"samples", t.size()},
+          {"span_s", t.back() - t.front()},
+          {"mean_rate_hz", static_cast<double>(t.size() - 1) / (t.back() - t.front())},
+          {"smoothing_hz", law.recorded_smoothing_hz()},
+          {"smoother", "cubic smoothing spline, knots at every sample, natural ends; orientation: the quaternion's components, renormalised"},
+          {"lambda", motion.spline().lambda()},
+          {"noise_gain", {{"acceleration_m_s2_per_m", gains.acceleration_per_m},
+                          {"velocity_m_s_per_m", gains.velocity_per_m},
+                          {"rate_rad_s_per_rad", gains.velocity_per_m},
+                          {"angular_acceleration_rad_s2_per_rad", gains.acceleration_per_m},
+                          {"meaning", "RMS of the estimate per unit standard deviation of white noise on the samples (position "
+                                      "in m; orientation in rad about each axis), at the middle sample"}}}};
 }
 
 }  // namespace
@@ -140,6 +161,10 @@ void RigOutputs::report(nlohmann::json& summary) const {
                        {"vertical_m", law.locomotion_vertical_m()},
                        {"vertical_onset_fraction", law.locomotion_vertical_onset_fraction()},
                        {"drawn_from", "hil::device::Rng::for_stream(seed, subject * 4 + task), docs/motion-rig.md"}};
+  }
+  if (law.kind() == hil::v1::MOTION_KIND_RECORDED) {
+    r["recorded"] = recorded_report(law);
+    r["recorded"]["file"] = scenario_.recorded_file.filename().string();
   }
   if (!scenario_.board_layout_file.empty()) r["board_layout"] = scenario_.board_layout_file.filename().string();
   summary["rig"] = r;

@@ -16,6 +16,7 @@
 #include "hil/run/yaml_fields.hpp"
 #include "hil/rig/motion_law.hpp"
 #include "hil/rig/locomotion.hpp"
+#include "hil/rig/recorded_motion.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/rig/servo_trajectory.hpp"
 #include "hil/rig/truth_source.hpp"
@@ -592,13 +593,29 @@ void read_periodic_law(Fields& m, const std::string& kind, hil::v1::MotionLaw& l
   law.set_periods(static_cast<uint32_t>(m.number("periods", 0, 1e6, 0.0)));
 }
 
+// motion.kind recorded: the file's samples (read here, recorded as an input so campaigns fingerprint it;
+// the rig gets the samples, never the file) and the smoothing.
+void read_recorded_motion(Fields& m, Scenario& s, hil::v1::MotionLaw& law) {
+  const YAML::Node at = m.has("file") ? m.raw("file") : YAML::Node();
+  s.recorded_file = m.file().parent_path() / m.required<std::string>("file");
+  require_file(m, at, m.name("file"), s.recorded_file, s.recorded_file.string() + " does not exist");
+  const double smoothing_hz = m.number("smoothing_hz", 1e-3, 1e4, hil::rig::kDefaultSmoothingHz);
+  try {
+    hil::rig::set_recording(hil::rig::read_recording_csv(input(s, "motion.file", s.recorded_file)), smoothing_hz, law);
+  } catch (const hil::rig::RecordingError& e) {
+    m.fail(at, m.name("file"), e.what());
+  }
+}
+
 // motion: the law or program, its start time (every kind) and the start pose. Returns its line.
 int read_motion_section(Fields& top, Scenario& s) {
   Fields m = top.child("motion");
   auto& law = *s.rig.mutable_law();
   const auto kind = m.choice("kind", {"static", "rotation", "translation", "combined", "calibration_faces",
-                                      "calibration_rates", "locomotion"});
-  if (kind.starts_with("calibration_") || kind == "locomotion") {
+                                      "calibration_rates", "locomotion", "recorded"});
+  if (kind == "recorded") {
+    read_recorded_motion(m, s, law);
+  } else if (kind.starts_with("calibration_") || kind == "locomotion") {
     read_motion_program(m, kind, s.seed, law);
   } else {
     read_periodic_law(m, kind, law);

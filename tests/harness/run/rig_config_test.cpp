@@ -119,3 +119,42 @@ TEST(RigConfig, ALocomotionSubjectIsDrawnFromTheSeed) {
 }
 
 }  // namespace
+
+namespace {
+
+// motion.kind recorded: the file is read by the loader and recorded as an input (so campaigns fingerprint
+// it), its samples travel in the law; a bad file names the recording's line and column at motion.file.
+TEST(RigConfig, ARecordedMotionIsReadAsAnInputAndBadFilesAreNamed) {
+  const auto file = std::filesystem::path(HIL_SOURCE_DIR) / "tests/harness/run/recorded/recorded_rotation.yaml";
+  const auto s = hil::harness::load_scenario(file, kProfiles);
+  EXPECT_EQ(s.rig.law().kind(), hil::v1::MOTION_KIND_RECORDED);
+  EXPECT_EQ(s.rig.law().recorded_t_s_size(), 251);
+  EXPECT_EQ(s.rig.law().recorded_smoothing_hz(), 10.0);
+  bool listed = false;
+  for (const auto& f : s.input_files) listed |= f.field == "motion.file" && f.path.filename() == "rotation_60deg_1hz.csv";
+  EXPECT_TRUE(listed);
+
+  const auto csv = write("bad-recording.csv", "t_s,x_m,y_m,z_m,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n0.01,0,0,zero,1,0,0,0\n");
+  const auto scenario = write("bad-recording.yaml", "name: x\nduration_s: 1\nseed: 1\nmotion:\n  kind: recorded\n  file: " +
+                                                        csv.filename().string() + "\ndevice:\n  profile: paper\n");
+  try {
+    hil::harness::load_scenario(scenario, kProfiles);
+    FAIL() << "accepted";
+  } catch (const hil::harness::ConfigError& e) {
+    EXPECT_EQ(e.field(), "motion.file") << e.what();
+    EXPECT_NE(std::string(e.what()).find(csv.string() + ":3:4: z_m: 'zero' is not a finite number"), std::string::npos) << e.what();
+  }
+  // A recording that is not at rest at its start is refused at motion.
+  const auto moving = write("moving-recording.csv", "t_s,x_m,y_m,z_m,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n0.01,0.01,0,0,1,0,0,0\n"
+                                                    "0.02,0.02,0,0,1,0,0,0\n0.03,0.03,0,0,1,0,0,0\n0.04,0.04,0,0,1,0,0,0\n");
+  const auto moving_scenario = write("moving-recording.yaml", "name: x\nduration_s: 1\nseed: 1\nmotion:\n  kind: recorded\n  file: " +
+                                                                  moving.filename().string() + "\ndevice:\n  profile: paper\n");
+  try {
+    hil::harness::load_scenario(moving_scenario, kProfiles);
+    FAIL() << "accepted";
+  } catch (const hil::harness::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not start at rest"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -134,4 +134,27 @@ INSTANTIATE_TEST_SUITE_P(
                "9: output.vicon: its 1000 Hz frames"}),
     [](const auto& info) { return std::string(info.param.name); });
 
+// A recorded motion through `hil run`: the decoded gyro follows the recording's rate (peak π·A·f =
+// 188.5 deg/s, as the analytic law), and the rig report states the smoother's noise gains.
+TEST(RigRun, ARecordedRotationIsFollowedByTheDecodedGyro) {
+  const auto dir = scratch("recorded-rotation");
+  const auto r = hil("tests/harness/run/recorded/recorded_rotation.yaml --quiet --out " + dir.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = summary(dir);
+  EXPECT_EQ(s["rig"]["motion_kind"], "recorded");
+  const auto& rec = s["rig"]["recorded"];
+  EXPECT_EQ(rec["samples"].get<int>(), 251);
+  EXPECT_GT(rec["noise_gain"]["acceleration_m_s2_per_m"].get<double>(), 0.0);
+  EXPECT_GT(rec["noise_gain"]["rate_rad_s_per_rad"].get<double>(), 0.0);
+  bool found = false;
+  for (const auto& c : s["channels"]) {
+    if (c["name"] != "gyro_z") continue;
+    found = true;
+    EXPECT_NEAR(c["max"].get<double>(), 188.5, 3.0);
+    EXPECT_LT(c["rms_error"].get<double>(), 1.0);
+    EXPECT_LT(c["max_error"].get<double>(), 3.0);
+  }
+  EXPECT_TRUE(found);
+}
+
 }  // namespace

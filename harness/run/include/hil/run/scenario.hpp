@@ -59,6 +59,7 @@ struct Scenario {
   std::filesystem::path calibration_file;
   std::string interpolation = "cubic_spline";
   std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
+  std::filesystem::path recorded_file;         // motion.file of a recorded motion, its samples in rig.law
   std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
   bool record_rig_frames = false;              // output.rig_frames: the rig's frames in rig_frames.bin
   FirmwareScenario firmware;
