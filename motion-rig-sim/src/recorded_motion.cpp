@@ -255,7 +255,10 @@ RecordedMotion::RecordedMotion(const hil::v1::MotionLaw& law, double gravity_m_s
     Eigen::Quaterniond q = r.orientation[i];
     if (q.dot(previous) < 0) q.coeffs() = -q.coeffs();
     previous = q;
-    channels[3][i] = q.w(), channels[4][i] = q.x(), channels[5][i] = q.y(), channels[6][i] = q.z();
+    channels[3][i] = q.w();
+    channels[4][i] = q.x();
+    channels[5][i] = q.y();
+    channels[6][i] = q.z();
   }
   for (std::size_t c = 0; c < channels.size(); ++c) spline_.fit(c, channels[c]);
   require_rest(t0_, "start");
