@@ -22,7 +22,7 @@ done
 if [[ $(id -u) -ne 0 ]]; then echo "slurm-smoke: skipped: the private cluster's daemons need root"; exit 77; fi
 [[ -x $hil ]] || { echo "slurm-smoke: $hil not built (scripts/bootstrap.sh)" >&2; exit 1; }
 
-work=$(mktemp -d /tmp/hil-slurm-XXXXXX)
+work=$(mktemp -d "${TMPDIR:-/tmp}/hil-slurm-XXXXXX")
 pids=()
 teardown() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
