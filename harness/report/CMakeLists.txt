@@ -1,6 +1,7 @@
 # hil_report: what every job writes with: whole files written atomically, CSV, SVG/PNG plots, digests.
 add_library(hil_report STATIC
   src/child_process.cpp
+  src/file_io.cpp
   src/junit.cpp
   src/output_folder.cpp
   src/plot.cpp

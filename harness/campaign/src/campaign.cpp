@@ -341,7 +341,7 @@ std::unique_ptr<FolderLock> open_campaign_folder(const std::filesystem::path& di
   auto lock = std::make_unique<FolderLock>(dir);
   if (options.force) clear_folder(dir);
   if (holds_nothing_but_the_lock(dir)) {
-    write_durably(dir / "campaign.json", identity.dump(2) + "\n");
+    write_file_atomically(dir / "campaign.json", identity.dump(2) + "\n");
     return lock;
   }
   if (!std::filesystem::exists(dir / "campaign.json")) {
@@ -689,7 +689,7 @@ class InterruptGuard {
 std::vector<nlohmann::json> recorded_results(const std::filesystem::path& results_file, size_t& duplicates) {
   std::vector<nlohmann::json> results = read_results(results_file, true);
   duplicates = keep_first_of_each_trial(results);
-  if (duplicates > 0) write_durably(results_file, result_lines(results));
+  if (duplicates > 0) write_file_atomically(results_file, result_lines(results));
   report_duplicates(duplicates);
   return results;
 }
@@ -807,10 +807,10 @@ CampaignOutcome merge_campaigns(const CampaignSpec& spec, const std::vector<std:
   fs::create_directories(out_dir);
   const FolderLock lock(out_dir);
   clear_folder(out_dir);
-  write_durably(out_dir / "campaign.json", campaign_identity(spec, Shard{}).dump(2) + "\n");
+  write_file_atomically(out_dir / "campaign.json", campaign_identity(spec, Shard{}).dump(2) + "\n");
   std::vector<nlohmann::json> results;
   for (const auto& [k, r] : by_trial) results.push_back(r);
-  write_durably(out_dir / "results.jsonl", result_lines(results));
+  write_file_atomically(out_dir / "results.jsonl", result_lines(results));
   std::vector<size_t> all(spec.total_trials());
   for (size_t k = 0; k < all.size(); ++k) all[k] = k;
   CampaignOutcome outcome;

@@ -1,12 +1,10 @@
-// The campaign folder on disk (docs/campaigns.md): an advisory lock held for the campaign's life, and
-// writes checked at every step (write, fdatasync, close, rename) that never leave a torn file under its
-// final name. Private to hil_campaign.
+// The campaign folder's advisory lock, held for the campaign's life (docs/campaigns.md); its files are
+// written with hil/report/file_io.hpp. Private to hil_campaign.
 #pragma once
 
 #include <sys/types.h>
 
 #include <filesystem>
-#include <functional>
 #include <optional>
 #include <string>
 
@@ -32,15 +30,5 @@ class FolderLock {
  private:
   int fd_ = -1;
 };
-
-// Writes `bytes` as `file`: staged beside it, fdatasync'd, renamed; throws std::runtime_error naming `file`.
-void write_durably(const std::filesystem::path& file, const std::string& bytes);
-
-// Runs `write` on a staging path beside `file`, then syncs and renames it to `file`; on any failure removes
-// the staging file and throws std::runtime_error naming `file`.
-void write_staged(const std::filesystem::path& file, const std::function<void(const std::filesystem::path&)>& write);
-
-// Removes what a killed campaign left staged in `dir` (the names write_staged uses).
-void remove_staging_files(const std::filesystem::path& dir);
 
 }  // namespace hil::harness

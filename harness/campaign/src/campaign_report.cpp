@@ -244,7 +244,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       suite.cases.push_back({"campaign." + spec.name + "." + c.row, c.statistic + " below " + format(c.below), std::nullopt});
       if (!ok) suite.cases.back().failure = c.statistic + " = " + format(value, 6);
     }
-    write_durably(dir / "junit.xml", junit_xml(suite));
+    write_file_atomically(dir / "junit.xml", junit_xml(suite));
     md << "## Pass criteria\n\n| row | statistic | below | ours | |\n|---|---|---|---|---|\n";
     for (const auto& c : criteria) {
       md << "| " << c["row"].get<std::string>() << " | " << c["statistic"].get<std::string>() << " | "
@@ -283,8 +283,8 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                          {"device_s_per_wall_s_per_job", device_s / timing.wall_s / std::max(1, timing.jobs)},
                          {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
   }
-  write_durably(dir / "summary.json", summary.dump(2) + "\n");
-  write_durably(dir / "report.md", md.str());
+  write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
+  write_file_atomically(dir / "report.md", md.str());
   return passed;
 }
 

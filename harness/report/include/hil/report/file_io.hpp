@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -28,17 +29,16 @@ inline void write_file(const std::filesystem::path& file, const std::string& byt
   if (!out) throw std::runtime_error("writing " + file.string() + " failed (disk full?)");
 }
 
-// Written beside, then renamed: a reader never sees half a file under its name.
-inline void write_file_atomically(const std::filesystem::path& file, const std::string& bytes) {
-  const auto partial = std::filesystem::path(file.string() + ".partial");
-  try {
-    write_file(partial, bytes);
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
-    throw;
-  }
-  std::filesystem::rename(partial, file);
-}
+// Writes `bytes` as `file`: staged beside it (name.partial.ext), fdatasync'd, renamed, and the folder
+// synced, so that neither a reader nor a crash ever finds half a file under its name; throws
+// std::runtime_error naming `file` at the first failed step, leaving no staging file.
+void write_file_atomically(const std::filesystem::path& file, const std::string& bytes);
+
+// Runs `write` on a staging path beside `file`, then syncs and renames it to `file`, as above: for a file
+// another tool writes (rsvg-convert) or a writer of its own (CsvWriter).
+void write_staged(const std::filesystem::path& file, const std::function<void(const std::filesystem::path&)>& write);
+
+// Removes what a killed writer left staged in `dir` (the names write_staged uses).
+void remove_staging_files(const std::filesystem::path& dir);
 
 }  // namespace hil::harness
