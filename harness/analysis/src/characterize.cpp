@@ -658,6 +658,26 @@ struct StaticRecord {
   std::vector<double> y, qerr;
 };
 
+// One channel's noise figures from its static record, computed once for the noise and Allan summaries.
+struct NoiseFigures {
+  double e_r = 0, lsb = 0, q_rms = 0;  // configured noise, one code, the quantisation's RMS (SI input unit)
+  bool dithered = false;               // noise enough to make the quantisation error uniform
+  double noise_std = 0, qerr_std = 0;  // measured: the record's and its quantisation error's SD
+  double expected_std = kNaN;          // hypot(e_r, q_rms) when dithered
+};
+
+NoiseFigures noise_figures(const Channel& c, const StaticRecord& r) {
+  NoiseFigures f;
+  f.e_r = c.spec->noise_rms_unit();
+  f.lsb = c.lsb_unit;
+  f.q_rms = f.lsb / std::sqrt(12.0);
+  f.dithered = f.e_r >= kDitherMinLsb * f.lsb;
+  f.noise_std = sample_sd_of(r.y);
+  f.qerr_std = sample_sd_of(r.qerr);
+  if (f.dithered) f.expected_std = std::hypot(f.e_r, f.q_rms);
+  return f;
+}
+
 // The paper's resolution for a channel's kind (III.A), SI input unit and as the paper writes it; NaN: none.
 std::pair<double, std::string> paper_resolution_of(const Channel& c) {
   if (c.spec->kind() == hil::v1::CHANNEL_KIND_GYROSCOPE) return {kPaperGyroResolutionDegS / kRadToDeg, "0.04 deg/s"};
@@ -685,10 +705,11 @@ struct AllanLevels {
   std::vector<double> qadev;
   json points = json::array();
 };
-AllanLevels allan_curve(Study& s, size_t i, const StaticRecord& r, double tau0_s, double tau_lo_s, double tau_hi_s) {
+AllanLevels allan_curve(Study& s, size_t i, const StaticRecord& r, const NoiseFigures& f, double tau0_s, double tau_lo_s,
+                        double tau_hi_s) {
   const auto& c = s.all[i];
-  const double e_r = c.spec->noise_rms_unit(), q_rms = c.lsb_unit / std::sqrt(12.0);
-  const bool dithered = e_r >= kDitherMinLsb * c.lsb_unit;
+  const double e_r = f.e_r, q_rms = f.q_rms;
+  const bool dithered = f.dithered;
   const auto adev = overlapping_allan_deviation(r.y, s.m_list);
   AllanLevels out;
   out.qadev = overlapping_allan_deviation(r.qerr, s.m_list);
@@ -720,13 +741,11 @@ AllanLevels allan_curve(Study& s, size_t i, const StaticRecord& r, double tau0_s
 }
 
 // One channel's noise and resolution summary, the paper's figure beside it where it states one.
-json noise_channel_json(const Study& s, size_t i, const StaticRecord& r, double tau0_s) {
+json noise_channel_json(const Study& s, size_t i, const StaticRecord& r, const NoiseFigures& f, double tau0_s) {
   const auto& c = s.all[i];
-  const double e_r = c.spec->noise_rms_unit();
-  const double lsb = c.lsb_unit, q_rms = lsb / std::sqrt(12.0);
-  const bool dithered = e_r >= kDitherMinLsb * lsb;
-  const double noise_std = sample_sd_of(r.y), qerr_std = sample_sd_of(r.qerr);
-  const double expected_std = dithered ? std::hypot(e_r, q_rms) : kNaN;
+  const double e_r = f.e_r, lsb = f.lsb, q_rms = f.q_rms, noise_std = f.noise_std, qerr_std = f.qerr_std;
+  const double expected_std = f.expected_std;
+  const bool dithered = f.dithered;
   // Resolution: the smallest change the record distinguishes in one sample, the larger of one code and
   // the RMS noise (a change below one LSB is lost in one sample; below the noise, it is lost in it).
   const double resolution = std::max(lsb, noise_std);
@@ -787,11 +806,10 @@ void measure_noise_and_allan(Study& s, json& result) {
       r.qerr.push_back(r.y.back() - c.conversion->adc_v_to_unit(sample.held_v[i]));
     }
     s.paper_resolution[i] = paper_resolution_of(c).first;
-    const double e_r = c.spec->noise_rms_unit(), q_rms = c.lsb_unit / std::sqrt(12.0);
-    const AllanLevels levels = allan_curve(s, i, r, tau0_s, tau_lo_s, tau_hi_s);
-    const json n = noise_channel_json(s, i, r, tau0_s);
-    noise_json[c.name] = n;
-    const double qerr_std = sample_sd_of(r.qerr), scale = c.display_scale;
+    const NoiseFigures f = noise_figures(c, r);
+    const double e_r = f.e_r, q_rms = f.q_rms, qerr_std = f.qerr_std, scale = c.display_scale;
+    const AllanLevels levels = allan_curve(s, i, r, f, tau0_s, tau_lo_s, tau_hi_s);
+    noise_json[c.name] = noise_channel_json(s, i, r, f, tau0_s);
     allan_json[c.name] = {{"unit", c.unit},
                           {"tau0_s", tau0_s},
                           {"record_s", s.options.allan_duration_s},
@@ -807,10 +825,9 @@ void measure_noise_and_allan(Study& s, json& result) {
     if (e_r > 0 && std::isfinite(levels.white_ratio)) {
       s.checks.push_back(check("allan_white_noise_recovered", c.name, levels.white_ratio, 1.0, 0.10, "relative", "1"));
     }
-    if (n["dithered"].get<bool>()) {
-      const double noise_std = sample_sd_of(r.y), expected_std = std::hypot(e_r, q_rms);
+    if (f.dithered) {
       s.checks.push_back(check("quantization_floor_12bit_rms", c.name, qerr_std, q_rms, 0.10, "relative", c.unit_tag));
-      s.checks.push_back(check("noise_rms_vs_expected", c.name, noise_std, expected_std, 0.10, "relative", c.unit_tag));
+      s.checks.push_back(check("noise_rms_vs_expected", c.name, f.noise_std, f.expected_std, 0.10, "relative", c.unit_tag));
     }
   }
   result["noise"] = noise_json;

@@ -336,13 +336,11 @@ class Coordinator {
   std::array<Node, 3> nodes_;
 };
 
-// The run's folder appears whole or not at all.
-using RunFolder = OutputFolder;
 
 // Truth rows of truth.csv, decimated from the rig's analog grid.
 class TruthRecorder {
  public:
-  explicit TruthRecorder(const RunFolder& folder) {
+  explicit TruthRecorder(const OutputFolder& folder) {
     if (!folder.enabled()) return;
     csv_ = CsvWriter(folder.file("truth.csv"),
                      {"t_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz", "roll_deg", "pitch_deg", "yaw_deg",
@@ -399,7 +397,7 @@ class TruthRecorder {
 using hil::reconstruction::Interpolation;
 
 void report_pose(const Scenario& scenario, const Receiver& receiver, const DecodedImu& imu, const TruthRecorder& truth,
-                 const std::vector<TruthPose>& vicon, const RunFolder& folder, nlohmann::json& summary) {
+                 const std::vector<TruthPose>& vicon, const OutputFolder& folder, nlohmann::json& summary) {
   // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
   // with its stereophotogrammetry (II.D); otherwise the rig's truth.
   const std::vector<TruthPose>& reference = vicon.empty() ? truth.poses() : vicon;
@@ -448,7 +446,7 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
 // NVM then reads erased.
 class NvmFile {
  public:
-  NvmFile(const Scenario& scenario, const RunFolder& folder, nlohmann::json& summary) {
+  NvmFile(const Scenario& scenario, const OutputFolder& folder, nlohmann::json& summary) {
     if (folder.enabled()) {
       path_ = folder.file("nvm.bin");
     } else {
@@ -514,7 +512,7 @@ nlohmann::json reset_json(const hil::v1::FirmwareReset& reset) {
 // decoded at the source.
 class UartRecord {
  public:
-  explicit UartRecord(const RunFolder& folder) {
+  explicit UartRecord(const OutputFolder& folder) {
     if (!folder.enabled()) return;
     file_ = folder.file("radio.bin");
     radio_bin_.open(file_, std::ios::binary);
@@ -652,7 +650,7 @@ nlohmann::json device_json(const hil::v1::DeviceCounters& c) {
 
 // Everything a run records while it steps: the PC side, the truth and the firmware's output.
 struct RunRecord {
-  RunRecord(const Scenario& scenario, const RunFolder& folder)
+  RunRecord(const Scenario& scenario, const OutputFolder& folder)
       : receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path()),
         truth(folder),
         rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path()),
@@ -670,7 +668,7 @@ struct RunRecord {
 
 // Configures the three nodes (the device first: it binds the endpoint on which the rig then sends it the
 // sensor inputs) and records what the device drew and what the firmware did while booting.
-void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOptions& options, const RunFolder& folder,
+void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOptions& options, const OutputFolder& folder,
                      const NvmFile& nvm_file, RunRecord& record, nlohmann::json& summary) {
   std::map<std::string, std::vector<hil::v1::NodeFault>> faults;
   for (const auto& f : options.faults) faults[f.node].push_back(f.fault);
@@ -787,7 +785,7 @@ void drain_the_modem(Coordinator& run, RunRecord& record) {
 
 // Starts the nodes and runs them to the end; a node that fails is returned, not thrown, so that
 // everything up to it is still reported.
-std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOptions& options, const RunFolder& folder,
+std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOptions& options, const OutputFolder& folder,
                                          const NvmFile& nvm_file, RunRecord& record, nlohmann::json& summary) {
   std::optional<NodeFailure> failure;
   Coordinator run(scenario, options);
@@ -807,7 +805,7 @@ std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOpti
 }  // namespace
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
-  RunFolder folder(options.out_dir, options.force);
+  OutputFolder folder(options.out_dir, options.force);
   const auto wall_start = Clock::now();
   RunRecord record(scenario, folder);
   nlohmann::json summary;
