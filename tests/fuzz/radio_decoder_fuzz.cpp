@@ -60,6 +60,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const RadioCounters& c = whole.counters;
   HIL_FUZZ_CHECK(c.bytes_in == stream.size(), "bytes_in is not the number of bytes fed");
   HIL_FUZZ_CHECK(c.packets_ok == whole.packets.size(), "packets_ok is not the number of packets delivered");
+  // A decoder that reports everything (hil radio decode) counts exactly as a plain one.
+  RadioDecoder reporting(/*report_all=*/true);
+  reporting.feed(stream);
+  reporting.finish();
+  HIL_FUZZ_CHECK(reporting.counters() == c, "reporting everything changed the counters");
+  HIL_FUZZ_CHECK(reporting.take_packets().size() == c.packets_ok + c.duplicates + c.crc_rejected,
+                 "a reporting decoder lists each delivered, duplicate, old and CRC-rejected packet once");
 
   std::uint64_t accepted_bytes = 0;
   std::uint64_t previous_end = 0;

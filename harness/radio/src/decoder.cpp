@@ -87,7 +87,31 @@ std::uint32_t radio_crc32_update(std::uint32_t state, std::span<const std::uint8
   return state;
 }
 
-RadioDecoder::RadioDecoder() { buffer_.reserve(4 * kRadioMaxPacketBytes); }
+const char* packet_verdict_name(PacketVerdict verdict) {
+  switch (verdict) {
+    case PacketVerdict::first: return "first";
+    case PacketVerdict::next: return "next";
+    case PacketVerdict::gap: return "gap";
+    case PacketVerdict::duplicate: return "duplicate";
+    case PacketVerdict::old: return "old";
+    case PacketVerdict::reboot: return "reboot";
+    case PacketVerdict::crc_rejected: return "crc_rejected";
+  }
+  return "unknown";
+}
+
+RadioDecoder::RadioDecoder(bool report_all) : report_all_(report_all) { buffer_.reserve(4 * kRadioMaxPacketBytes); }
+
+void RadioDecoder::count_missing_at_end(std::uint16_t last_sequence_sent) {
+  if (!have_previous_) return;
+  const auto step = static_cast<std::uint16_t>(last_sequence_sent - previous_sequence_);
+  counters_.missing_at_end = step <= kMaxForwardSequenceStep ? step : 0;
+}
+
+std::optional<std::uint16_t> RadioDecoder::last_sequence() const {
+  if (!have_previous_) return std::nullopt;
+  return previous_sequence_;
+}
 
 void RadioDecoder::feed(std::span<const std::uint8_t> bytes) {
   counters_.bytes_in += bytes.size();
@@ -172,6 +196,7 @@ RadioDecoder::Step RadioDecoder::decode_at_read_position(bool end_of_stream) {
       radio_crc16(std::span<const std::uint8_t>(bytes + 2, kRadioHeaderBytes - 2 + payload_bytes));
   if (computed_crc != get_u16_le(bytes + kRadioHeaderBytes + payload_bytes)) {
     ++counters_.crc_rejected;
+    if (report_all_) report_crc_rejected(packet_bytes, computed_crc);
     skip_bytes(1);
     return Step::consumed;
   }
@@ -179,36 +204,82 @@ RadioDecoder::Step RadioDecoder::decode_at_read_position(bool end_of_stream) {
   return Step::consumed;
 }
 
+// A candidate's fields as they arrived, for a decoder that reports everything: the header and the
+// payload may be the corrupted ones.
+void RadioDecoder::report_crc_rejected(std::size_t packet_bytes, std::uint16_t computed_crc) {
+  const std::uint8_t* bytes = buffer_.data() + read_index_;
+  DecodedPacket& packet = packets_.emplace_back();
+  packet.type = static_cast<RadioPacketType>(bytes[2] & 0x0F);
+  packet.sequence = get_u16_le(bytes + 4);
+  packet.device_time_us = get_u32_le(bytes + 6);
+  packet.payload.assign(bytes + kRadioHeaderBytes, bytes + packet_bytes - kRadioCrcBytes);
+  packet.stream_offset = buffer_stream_offset_ + read_index_;
+  packet.verdict = PacketVerdict::crc_rejected;
+  packet.skipped_before = counters_.bytes_skipped - skipped_at_previous_accept_;
+  packet.crc_received = get_u16_le(bytes + packet_bytes - kRadioCrcBytes);
+  packet.crc_computed = computed_crc;
+}
+
+// A status packet that carries the boot marker, or whose reset count or uptime shows that the firmware
+// booted since the previous status packet (the marker itself was lost).
+bool RadioDecoder::starts_a_boot(const std::uint8_t* packet) const {
+  if ((packet[2] & 0x0F) != static_cast<unsigned>(RadioPacketType::status)) return false;
+  const std::uint8_t* payload = packet + kRadioHeaderBytes;
+  if ((payload[35] & kRadioStatusStateBoot) != 0) return true;
+  return have_status_ && (get_u16_le(payload + 32) != previous_resets_ || get_u32_le(payload + 18) < previous_uptime_ms_);
+}
+
 void RadioDecoder::accept(std::size_t packet_bytes) {
   const std::uint8_t* bytes = buffer_.data() + read_index_;
-  const std::uint16_t sequence = get_u16_le(bytes + 4);
+  DecodedPacket packet;
+  packet.type = static_cast<RadioPacketType>(bytes[2] & 0x0F);
+  packet.sequence = get_u16_le(bytes + 4);
   const std::uint32_t time_raw_us = get_u32_le(bytes + 6);
-  const std::uint64_t stream_offset = buffer_stream_offset_ + read_index_;
+  packet.stream_offset = buffer_stream_offset_ + read_index_;
+  packet.payload.assign(bytes + kRadioHeaderBytes, bytes + packet_bytes - kRadioCrcBytes);
+  packet.skipped_before = counters_.bytes_skipped - skipped_at_previous_accept_;
+  packet.crc_received = packet.crc_computed = get_u16_le(bytes + packet_bytes - kRadioCrcBytes);
+  const bool boot = starts_a_boot(bytes);
   read_index_ += packet_bytes;
+  skipped_at_previous_accept_ = counters_.bytes_skipped;
 
   std::int64_t time_us = time_raw_us;
   if (have_previous_) {
-    const auto step = static_cast<std::uint16_t>(sequence - previous_sequence_);
-    if (step == 0 || step > kMaxForwardSequenceStep) {
+    const auto step = static_cast<std::uint16_t>(packet.sequence - previous_sequence_);
+    const bool forward = step != 0 && step <= kMaxForwardSequenceStep;
+    // A repeat of the last packet stays a duplicate even if it is a boot marker.
+    if (step == 0 || (!forward && !boot)) {
       ++counters_.duplicates;
+      if (report_all_) {
+        packet.verdict = step == 0 ? PacketVerdict::duplicate : PacketVerdict::old;
+        packet.device_time_us = previous_time_us_ + static_cast<std::int32_t>(time_raw_us - previous_time_raw_us_);
+        packets_.push_back(std::move(packet));
+      }
       return;
     }
-    counters_.sequence_gaps += step - 1u;
-    // The signed 32-bit difference unwraps the device time, and allows the small backward steps
-    // between a status packet ("now") and the next sample packet (time of its first, older scan).
-    time_us = previous_time_us_ + static_cast<std::int32_t>(time_raw_us - previous_time_raw_us_);
+    if (forward) {
+      // A warm reset keeps the numbering (retained RAM): numbers skipped across it are still missing.
+      packet.missing_before = step - 1u;
+      counters_.sequence_gaps += step - 1u;
+      // The signed 32-bit difference unwraps the device time, and allows the small backward steps
+      // between a status packet ("now") and the next sample packet (time of its first, older scan).
+      time_us = previous_time_us_ + static_cast<std::int32_t>(time_raw_us - previous_time_raw_us_);
+    }
+    // Not forward: a power-up restarted the numbering and the clock; the boot marker anchors both again.
+    packet.verdict = boot ? PacketVerdict::reboot : step == 1 ? PacketVerdict::next : PacketVerdict::gap;
+    if (boot) ++counters_.reboots;
+  }
+  if (boot || packet.type == RadioPacketType::status) {
+    have_status_ = true;
+    previous_resets_ = get_u16_le(packet.payload.data() + 32);
+    previous_uptime_ms_ = get_u32_le(packet.payload.data() + 18);
   }
   have_previous_ = true;
-  previous_sequence_ = sequence;
+  previous_sequence_ = packet.sequence;
   previous_time_raw_us_ = time_raw_us;
   previous_time_us_ = time_us;
-
-  DecodedPacket& packet = packets_.emplace_back();
-  packet.type = static_cast<RadioPacketType>(bytes[2] & 0x0F);
-  packet.sequence = sequence;
   packet.device_time_us = time_us;
-  packet.payload.assign(bytes + kRadioHeaderBytes, bytes + packet_bytes - kRadioCrcBytes);
-  packet.stream_offset = stream_offset;
+  packets_.push_back(std::move(packet));
   ++counters_.packets_ok;
 }
 
@@ -221,6 +292,8 @@ std::optional<SamplePayload> parse_samples(const DecodedPacket& packet) {
   if (scan_count == 0 || kScanCountBySampleLength[payload.size()] != scan_count) {
     return std::nullopt;
   }
+  // An odd last code's high nibble is padding and must be 0: otherwise the encoder is broken.
+  if ((scan_count * kRadioChannels) % 2 == 1 && (payload.back() & 0xF0) != 0) return std::nullopt;
   SamplePayload samples;
   samples.scan_count = scan_count;
   samples.scan_period_us = get_u16_le(payload.data() + 1);

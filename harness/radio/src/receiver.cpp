@@ -120,7 +120,8 @@ std::vector<std::pair<AckPayload, int64_t>> Receiver::take_acks() {
 // reboot in it cannot be checked (a packet is missing, or the firmware's sum restarted); it is counted.
 void Receiver::on_status(const DecodedPacket& packet, const StatusPayload& status) {
   ++status_packets_;
-  const bool rebooted = !last_status_ || status.resets != last_status_->resets;
+  const bool rebooted =
+      !last_status_ || status.resets != last_status_->resets || packet.verdict == PacketVerdict::reboot;
   if (rebooted && (last_status_ || status.resets != 0)) reboots_.emplace_back(packet.device_time_us, status);
   const bool gap = decoder_.counters().sequence_gaps != gaps_at_previous_status_;
   if (e2e_clean_ && !gap && !rebooted) {
@@ -146,14 +147,22 @@ void Receiver::on_packets() {
     }
     if (packet.type == RadioPacketType::ack) {
       ++ack_packets_;
-      if (auto ack = parse_ack(packet)) acks_.emplace_back(std::move(*ack), packet.device_time_us);
+      if (auto ack = parse_ack(packet)) {
+        acks_.emplace_back(std::move(*ack), packet.device_time_us);
+      } else {
+        ++payload_rejected_;
+      }
       continue;
     }
-    const auto samples = parse_samples(packet);
-    if (!samples) continue;
-    ++sample_packets_;
+    // The firmware's end-to-end sum covers every sample payload it enqueued, a malformed one too.
     e2e_crc_state_ = radio_crc32_update(e2e_crc_state_, packet.payload);
     ++e2e_packets_;
+    const auto samples = parse_samples(packet);
+    if (!samples) {
+      ++payload_rejected_;  // CRC-good but inconsistent: an encoder's fault, not the channel's
+      continue;
+    }
+    ++sample_packets_;
     for (size_t s = 0; s < samples->scans.size(); ++s) {
       const double t_s = static_cast<double>(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us) * 1e-6;
       decoded_t_s_.push_back(t_s);
@@ -216,6 +225,7 @@ void Receiver::report(nlohmann::json& summary) const {
   summary["radio"]["sample_packets"] = sample_packets_;
   summary["radio"]["status_packets"] = status_packets_;
   summary["radio"]["ack_packets"] = ack_packets_;
+  summary["radio"]["payload_rejected"] = payload_rejected_;
   summary["radio"]["end_to_end"] = {{"intervals_checked", e2e_checked_},
                                     {"intervals_failed", e2e_failed_},
                                     {"intervals_unverifiable", e2e_unverifiable_}};

@@ -523,5 +523,132 @@ TEST(RadioCrc32, MatchesTheFirmwares) {
   EXPECT_EQ(~radio_crc32_update(kRadioCrc32Init, data), fw_crc32(data.data(), data.size()));
 }
 
+// ---- Per-packet verdicts, reboots and the packets lost at the end (docs/radio-protocol.md). ----
+
+Bytes boot_marker(std::uint16_t sequence, std::uint32_t time_us, std::uint16_t resets) {
+  fw_status_report_t report = status_report(0);
+  report.state = FW_STATUS_STATE_TRANSMITTING | FW_STATUS_STATE_BOOT;
+  report.uptime_ms = 0;
+  report.resets = resets;
+  report.sample_packets = 0;
+  Bytes packet(FW_PACKET_MAX_BYTES);
+  packet.resize(static_cast<std::size_t>(fw_packet_build_status(packet.data(), packet.size(), sequence, time_us, &report)));
+  return packet;
+}
+
+Decoded decode_reporting_all(const Bytes& stream) {
+  RadioDecoder decoder(/*report_all=*/true);
+  decoder.feed(stream);
+  decoder.finish();
+  return {decoder.take_packets(), decoder.counters()};
+}
+
+TEST(RadioVerdicts, EachPacketSaysWhatItsSequenceNumberMeant) {
+  Bytes corrupt = sample_packet(13, 80'000);
+  corrupt[20] ^= 0x04;
+  const Bytes garbage{0x00, 0xEB, 0x11, 0x22, 0x33};
+  const Decoded d = decode_reporting_all(concat({sample_packet(10, 0), sample_packet(11, 20'000), sample_packet(11, 20'000),
+                                                 sample_packet(5, 30'000), sample_packet(14, 60'000), garbage, corrupt,
+                                                 sample_packet(15, 100'000)}));
+  ASSERT_EQ(d.packets.size(), 7u);
+  const std::vector<PacketVerdict> expected = {PacketVerdict::first, PacketVerdict::next, PacketVerdict::duplicate,
+                                               PacketVerdict::old, PacketVerdict::gap, PacketVerdict::crc_rejected,
+                                               PacketVerdict::next};
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(packet_verdict_name(d.packets[i].verdict), std::string(packet_verdict_name(expected[i]))) << i;
+  }
+  EXPECT_EQ(d.packets[4].missing_before, 2u) << "12 and 13 are missing";
+  EXPECT_EQ(d.packets[5].sequence, 13);
+  EXPECT_NE(d.packets[5].crc_received, d.packets[5].crc_computed);
+  EXPECT_EQ(d.packets[5].skipped_before, garbage.size());
+  EXPECT_EQ(d.packets[6].skipped_before, garbage.size() + corrupt.size()) << "resync after the garbage and the reject";
+  // The counters are a plain decoder's.
+  RadioDecoder plain;
+  plain.feed(concat({sample_packet(10, 0), sample_packet(11, 20'000), sample_packet(11, 20'000), sample_packet(5, 30'000),
+                     sample_packet(14, 60'000), garbage, corrupt, sample_packet(15, 100'000)}));
+  plain.finish();
+  EXPECT_EQ(plain.counters(), d.counters);
+  EXPECT_EQ(plain.take_packets().size(), 4u);
+  EXPECT_EQ(d.counters.sequence_gaps, 2u) << "12 and 13 before 14; the rejected 13 after it changes nothing";
+}
+
+TEST(RadioVerdicts, APowerUpRestartIsRecognisedByItsBootMarkerAndCountsGoOn) {
+  // 200 packets, then the device powers up again: numbering and clock restart.
+  std::vector<Bytes> stream = {boot_marker(0, 1000, 0)};
+  for (std::uint16_t i = 1; i < 200; ++i) stream.push_back(sample_packet(i, 5000u + i * 20'000u));
+  stream.push_back(boot_marker(0, 900, 0));
+  for (std::uint16_t i = 1; i < 20; ++i) stream.push_back(sample_packet(i, 5000u + i * 20'000u));
+  const Decoded d = decode_whole(concat(stream));
+  EXPECT_EQ(d.counters.packets_ok, 220u) << "nothing after the restart is old";
+  EXPECT_EQ(d.counters.duplicates, 0u);
+  EXPECT_EQ(d.counters.sequence_gaps, 0u);
+  EXPECT_EQ(d.counters.reboots, 1u);
+  ASSERT_EQ(d.packets.size(), 220u);
+  EXPECT_EQ(d.packets[0].verdict, PacketVerdict::first);
+  EXPECT_EQ(d.packets[200].verdict, PacketVerdict::reboot);
+  EXPECT_EQ(d.packets[200].device_time_us, 900) << "the clock restarted: re-anchored, not unwrapped";
+  EXPECT_EQ(d.packets[201].verdict, PacketVerdict::next);
+}
+
+TEST(RadioVerdicts, AWarmResetKeepsTheNumberingAndItsLostPacketsAreAGap) {
+  std::vector<Bytes> stream;
+  for (std::uint16_t i = 0; i < 10; ++i) stream.push_back(sample_packet(i, i * 20'000u));
+  stream.push_back(boot_marker(13, 400'000, 1));  // 10, 11, 12 died in the transmit queue at the reset
+  stream.push_back(sample_packet(14, 405'000));
+  const Decoded d = decode_whole(concat(stream));
+  EXPECT_EQ(d.counters.reboots, 1u);
+  EXPECT_EQ(d.counters.sequence_gaps, 3u);
+  ASSERT_EQ(d.packets.size(), 12u);
+  EXPECT_EQ(d.packets[10].verdict, PacketVerdict::reboot);
+  EXPECT_EQ(d.packets[10].missing_before, 3u);
+}
+
+TEST(RadioVerdicts, ALostBootMarkerIsMadeUpForByTheNextStatusPacketsResetCount) {
+  const Decoded d = decode_whole(concat({status_packet(0, 1000, 0), sample_packet(1, 20'000),
+                                         [] {
+                                           fw_status_report_t r = status_report(0);
+                                           r.resets = 4;  // the previous one said 3
+                                           Bytes p(FW_PACKET_MAX_BYTES);
+                                           p.resize(static_cast<std::size_t>(fw_packet_build_status(p.data(), p.size(), 7, 900'000, &r)));
+                                           return p;
+                                         }()}));
+  EXPECT_EQ(d.counters.reboots, 1u);
+  ASSERT_EQ(d.packets.size(), 3u);
+  EXPECT_EQ(d.packets[2].verdict, PacketVerdict::reboot);
+  EXPECT_EQ(d.packets[2].missing_before, 5u);
+}
+
+TEST(RadioVerdicts, ARepeatedBootMarkerIsADuplicateNotASecondBoot) {
+  const Bytes marker = boot_marker(40, 1000, 2);
+  const Decoded d = decode_whole(concat({sample_packet(39, 0), marker, marker}));
+  EXPECT_EQ(d.counters.reboots, 1u);
+  EXPECT_EQ(d.counters.duplicates, 1u);
+}
+
+TEST(RadioDecoder, PacketsSentAfterTheLastOneReceivedAreCountedWhenTheSenderSaysHowMany) {
+  std::vector<Bytes> packets = one_second();
+  packets.resize(21);  // the rest of the second never arrived
+  RadioDecoder decoder;
+  decoder.feed(concat(packets));
+  decoder.finish();
+  EXPECT_EQ(decoder.counters().sequence_gaps, 0u);
+  EXPECT_EQ(decoder.last_sequence(), std::optional<std::uint16_t>(20));
+  decoder.count_missing_at_end(50);
+  EXPECT_EQ(decoder.counters().missing_at_end, 30u);
+  decoder.count_missing_at_end(20);
+  EXPECT_EQ(decoder.counters().missing_at_end, 0u) << "a later call replaces the count";
+  RadioDecoder empty;
+  empty.count_missing_at_end(7);
+  EXPECT_EQ(empty.counters().missing_at_end, 0u) << "nothing accepted: the caller knows better";
+}
+
+TEST(RadioParse, ANonZeroPaddingNibbleIsAMalformedPayload) {
+  Bytes packet = sample_packet(1, 0, 1);  // 7 codes: the last byte is the odd code's high nibble + padding
+  DecodedPacket decoded = decode_whole(packet).packets.at(0);
+  ASSERT_TRUE(parse_samples(decoded));
+  decoded.payload.back() |= 0x10;
+  EXPECT_FALSE(parse_samples(decoded));
+}
+
 }  // namespace
 }  // namespace hil::harness

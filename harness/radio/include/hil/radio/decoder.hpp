@@ -42,12 +42,33 @@ std::uint16_t radio_crc16(std::span<const std::uint8_t> bytes, std::uint16_t crc
 inline constexpr std::uint32_t kRadioCrc32Init = 0xFFFFFFFFu;
 std::uint32_t radio_crc32_update(std::uint32_t state, std::span<const std::uint8_t> bytes);
 
+// What the decoder made of a packet's sequence number (docs/radio-protocol.md, "Sequence numbers").
+enum class PacketVerdict : std::uint8_t {
+  first,         // the first accepted packet: it anchors the sequence
+  next,          // the number after the previous accepted one
+  gap,           // missing_before numbers were skipped
+  duplicate,     // the same number as the previous accepted packet: not delivered unless reported
+  old,           // behind the previous accepted packet: not delivered unless reported
+  reboot,        // a boot marker (or a status packet showing a new boot): a new boot starts here
+  crc_rejected,  // a candidate whose CRC did not match (reported only by a decoder that reports all)
+};
+const char* packet_verdict_name(PacketVerdict verdict);
+
+// Status packet state bit 1: the boot marker, set only on the status packet a boot sends first.
+inline constexpr std::uint8_t kRadioStatusStateTransmitting = 0x01;
+inline constexpr std::uint8_t kRadioStatusStateBoot = 0x02;
+
 struct DecodedPacket {
   RadioPacketType type = RadioPacketType::samples;
   std::uint16_t sequence = 0;
   std::int64_t device_time_us = 0;   // unwrapped: continues past 2^32 us instead of wrapping
   std::vector<std::uint8_t> payload;  // the N payload bytes
   std::uint64_t stream_offset = 0;    // offset of the packet's first sync byte in the fed stream
+  PacketVerdict verdict = PacketVerdict::first;
+  std::uint32_t missing_before = 0;   // gap or reboot: sequence numbers missing before this packet
+  std::uint64_t skipped_before = 0;   // bytes skipped since the previous accepted packet (a resync)
+  std::uint16_t crc_received = 0;     // the packet's CRC field
+  std::uint16_t crc_computed = 0;     // equal to crc_received unless the verdict is crc_rejected
 
   bool operator==(const DecodedPacket&) const = default;
 };
@@ -61,6 +82,8 @@ struct RadioCounters {
   std::uint64_t sequence_gaps = 0;    // sequence numbers missing between accepted packets
   std::uint64_t duplicates = 0;       // CRC-valid packets repeating or older than the last accepted
   std::uint64_t bytes_skipped = 0;    // bytes not part of a CRC-valid packet (sync hunting, finish())
+  std::uint64_t reboots = 0;          // boots recognised in the stream (boot markers, status packets)
+  std::uint64_t missing_at_end = 0;   // sent after the last accepted packet (count_missing_at_end)
 
   bool operator==(const RadioCounters&) const = default;
 };
@@ -69,7 +92,9 @@ struct RadioCounters {
 // feed() is O(bytes) and allocates only when its buffer or the packet list grows, and once per packet.
 class RadioDecoder {
  public:
-  RadioDecoder();
+  // report_all: take_packets() also returns duplicates, old packets and CRC-rejected candidates (with
+  // their verdicts), for tools that list a capture; the counters are the same either way.
+  explicit RadioDecoder(bool report_all = false);
 
   // Takes the next bytes of the stream; every complete packet in it is decoded now.
   void feed(std::span<const std::uint8_t> bytes);
@@ -83,11 +108,21 @@ class RadioDecoder {
 
   const RadioCounters& counters() const { return counters_; }
 
+  // The sender's last sequence number, known only to whoever saw the sender's side (the firmware's own
+  // output, its last status packet): the numbers after the last accepted packet up to it are counted in
+  // missing_at_end (replacing any earlier call's count). Nothing accepted yet: last_sequence + 1 missing.
+  void count_missing_at_end(std::uint16_t last_sequence_sent);
+
+  // The sequence number of the last accepted packet, if any.
+  std::optional<std::uint16_t> last_sequence() const;
+
  private:
   enum class Step { consumed, need_more_bytes };
   Step decode_at_read_position(bool end_of_stream);
   void skip_bytes(std::size_t count);
   void accept(std::size_t packet_bytes);
+  void report_crc_rejected(std::size_t packet_bytes, std::uint16_t computed_crc);
+  bool starts_a_boot(const std::uint8_t* packet) const;
   void decode_buffered(bool end_of_stream);
 
   std::vector<std::uint8_t> buffer_;  // bytes not yet decided on start at read_index_
@@ -100,6 +135,11 @@ class RadioDecoder {
   std::uint16_t previous_sequence_ = 0;
   std::uint32_t previous_time_raw_us_ = 0;
   std::int64_t previous_time_us_ = 0;
+  bool report_all_ = false;
+  std::uint64_t skipped_at_previous_accept_ = 0;  // bytes_skipped when the last packet was accepted
+  bool have_status_ = false;  // the last accepted status packet's boot identity, for reboot recognition
+  std::uint32_t previous_uptime_ms_ = 0;
+  std::uint16_t previous_resets_ = 0;
 };
 
 struct SamplePayload {

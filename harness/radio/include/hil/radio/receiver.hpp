@@ -27,6 +27,8 @@ class Receiver {
   void finish();
 
   const RadioCounters& counters() const { return decoder_.counters(); }
+  // The sender's last sequence number: the packets after the last one received are counted as missing.
+  void count_missing_at_end(std::uint16_t last_sequence_sent) { decoder_.count_missing_at_end(last_sequence_sent); }
   // Adds "channels" (decoded statistics and error against truth) and "firmware_status" to the summary.
   void report(nlohmann::json& summary) const;
 
@@ -66,6 +68,7 @@ class Receiver {
   void on_status(const DecodedPacket& packet, const StatusPayload& status);
   std::vector<std::pair<AckPayload, int64_t>> acks_;
   uint64_t ack_packets_ = 0;
+  uint64_t payload_rejected_ = 0;  // CRC-good packets whose payload disagrees with itself
   // The status stream over the run: every fault bit seen, resets seen, the end-to-end check.
   uint16_t fault_flags_seen_ = 0;
   uint64_t status_with_faults_ = 0;
