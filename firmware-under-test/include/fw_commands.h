@@ -51,7 +51,7 @@ extern "C" {
 #define FW_CMD_WATCHDOG_TEST 0xEu
 #define FW_CMD_WATCHDOG_TEST_KEY 0x5Au
 #define FW_CMD_MIN_SCAN_PERIOD_US 1000u  /* 1 kHz: ten 98 us conversion sequences fit */
-#define FW_CMD_MAX_SCAN_PERIOD_US 50000u /* 20 Hz */
+#define FW_CMD_MAX_SCAN_PERIOD_US 25000u /* 40 Hz: the 100 ms watchdog timeout must cover 4 scan periods */
 #define FW_CMD_NVM_BLOCK_MAX 64u
 #define FW_CMD_NVM_AREA_BYTES FW_NVM_IMAGE_BYTES /* offsets address the NVM image, 0 .. 367 */
 

@@ -62,6 +62,7 @@ typedef struct {
 
 /* Status state bits. */
 #define FW_STATUS_STATE_TRANSMITTING 0x01u /* sample packets are being sent (start / stop commands) */
+#define FW_STATUS_STATE_BOOT 0x02u         /* the boot marker: the first packet of this boot (a status packet) */
 
 /* Fields of the status payload, in payload order. */
 typedef struct {

@@ -56,7 +56,12 @@ typedef struct {
     uint32_t magic;
     uint16_t next_sequence;
     uint16_t resets;
-    uint32_t check; /* ~(magic ^ next_sequence ^ (resets << 16)) */
+    /* The last command executed, so that a retransmission of it (same sequence and type: its answer was
+     * lost) is answered again and not executed twice, even across the reset it asked for. */
+    uint16_t last_command_sequence;
+    uint8_t last_command_type;   /* 0: none since power-up */
+    uint8_t last_command_status;
+    uint32_t check; /* ~(magic ^ next_sequence ^ (resets << 16) ^ the last command's fields) */
 } fw_retained_t;
 
 /* ---- Main-loop state. ---- */
@@ -68,6 +73,9 @@ static uint16_t last_temperature_code;
 static bool have_temperature;
 static uint16_t next_sequence; /* shared by all packet types, wraps 65535 -> 0; kept across warm resets */
 static uint16_t resets;
+static uint16_t last_command_sequence;
+static uint8_t last_command_type;
+static uint8_t last_command_status;
 static hal_reset_cause_t reset_cause;
 static uint64_t boot_time_ns;
 static uint32_t scans_accepted;
@@ -120,6 +128,9 @@ static void reset_state(void)
     have_temperature = false;
     next_sequence = 0;
     resets = 0;
+    last_command_sequence = 0;
+    last_command_type = 0;
+    last_command_status = 0;
     reset_cause = HAL_RESET_POWER_ON;
     boot_time_ns = 0;
     scans_accepted = 0;
@@ -155,7 +166,9 @@ static void reset_state(void)
 /* ---- Retained RAM: byte copies, so that the HAL's area needs no particular alignment. ---- */
 static uint32_t retained_check(const fw_retained_t *r)
 {
-    return ~(r->magic ^ (uint32_t)r->next_sequence ^ ((uint32_t)r->resets << 16));
+    return ~(r->magic ^ (uint32_t)r->next_sequence ^ ((uint32_t)r->resets << 16) ^
+             ((uint32_t)r->last_command_sequence << 8) ^ ((uint32_t)r->last_command_type << 24) ^
+             (uint32_t)r->last_command_status);
 }
 
 static void retained_copy(void *to, const void *from, size_t bytes)
@@ -174,7 +187,8 @@ static void retained_save(void)
     if (area == NULL || bytes < sizeof(fw_retained_t)) {
         return;
     }
-    fw_retained_t r = {FW_RETAINED_MAGIC, next_sequence, resets, 0u};
+    fw_retained_t r = {FW_RETAINED_MAGIC, next_sequence, resets, last_command_sequence, last_command_type,
+                       last_command_status, 0u};
     r.check = retained_check(&r);
     retained_copy(area, &r, sizeof r);
 }
@@ -194,6 +208,9 @@ static void retained_restore(void)
         return;
     }
     next_sequence = r.next_sequence;
+    last_command_sequence = r.last_command_sequence;
+    last_command_type = r.last_command_type;
+    last_command_status = r.last_command_status;
     resets = r.resets == UINT16_MAX ? r.resets : (uint16_t)(r.resets + 1u);
 }
 
@@ -265,7 +282,8 @@ static uint16_t fault_flags_now(void)
     return (uint16_t)(flags | fw_plaus_take_latched(&plausibility));
 }
 
-static void emit_status_packet(void)
+/* boot: the boot marker (FW_STATUS_STATE_BOOT), sent once as the first packet of every boot. */
+static void emit_status_packet(bool boot)
 {
     uint16_t battery_mv = 0;
     if (hal_battery_mv(&battery_mv) != HAL_OK) {
@@ -287,7 +305,7 @@ static void emit_status_packet(void)
         .commands_rejected = fw_cmd_commands_rejected(commands),
         .resets = resets,
         .reset_cause = (uint8_t)reset_cause,
-        .state = transmitting ? FW_STATUS_STATE_TRANSMITTING : 0u,
+        .state = (uint8_t)((transmitting ? FW_STATUS_STATE_TRANSMITTING : 0u) | (boot ? FW_STATUS_STATE_BOOT : 0u)),
         .scan_period_us = scan_period_us,
         .dac_codes = {dac_codes[0], dac_codes[1], dac_codes[2]},
         .sample_packets = sample_packets_since_status,
@@ -364,7 +382,7 @@ static void accept_scan(fw_scan_t *scan)
     if (++scans_since_status >= status_period_scans) {
         scans_since_status = 0;
         update_thermal_zeroing();
-        emit_status_packet();
+        emit_status_packet(false);
     }
 }
 
@@ -415,6 +433,10 @@ static void send_ack(const fw_command_t *command, uint8_t status, uint16_t nvm_o
                      const uint8_t *data)
 {
     fw_ack_t ack = {command->sequence, command->type, status, nvm_offset, data_length, data};
+    /* Remembered before the packet is enqueued: enqueue_packet saves the retained RAM. */
+    last_command_sequence = command->sequence;
+    last_command_type = command->type;
+    last_command_status = status;
     enqueue_packet(fw_ack_build(packet_buffer, sizeof packet_buffer, next_sequence,
                                 (uint32_t)(hal_time_ns() / 1000u), &ack));
 }
@@ -449,6 +471,17 @@ static hal_status_t hang_for_watchdog_test(void)
  * the watchdog test is reported through *hang. */
 static void execute_command(const fw_command_t *command, bool *hang)
 {
+    if (last_command_type != 0u && command->sequence == last_command_sequence && command->type == last_command_type) {
+        /* A retransmission (docs/radio-protocol.md, "Acknowledgement"): its answer was lost. Answered
+         * again with the first answer's status and nothing executed; a read answers with the data again
+         * (reading changes nothing). */
+        if (command->type == FW_CMD_READ_NVM && last_command_status == FW_ACK_OK) {
+            send_ack(command, FW_ACK_OK, command->nvm_offset, command->nvm_length, &nvm_image[command->nvm_offset]);
+        } else {
+            send_ack(command, last_command_status, 0u, 0u, NULL);
+        }
+        return;
+    }
     if (command->status != FW_ACK_OK) {
         send_ack(command, command->status, 0u, 0u, NULL);
         return;
@@ -591,6 +624,9 @@ int fw_main(void)
     if (status != HAL_OK) {
         return error_from_hal(status);
     }
+    /* The boot marker: receivers recognise the new boot from it and count on across it. */
+    emit_status_packet(true);
+    pump_tx();
     /* A backend without a watchdog runs without one; the status packets then never show its reset. */
     watchdog_running = hal_watchdog_start(FW_WATCHDOG_TIMEOUT_US) == HAL_OK;
     while ((status = hal_wait_for_event()) == HAL_OK) {

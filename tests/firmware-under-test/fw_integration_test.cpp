@@ -30,7 +30,8 @@ using hil::harness::RadioPacketType;
 struct Decoded {
   std::vector<DecodedPacket> packets;
   hil::harness::RadioCounters counters;
-  std::vector<hil::harness::StatusPayload> statuses;
+  std::vector<hil::harness::StatusPayload> statuses;      // the periodic ones
+  std::vector<hil::harness::StatusPayload> boot_markers;  // the first packet of each boot
   std::vector<hil::harness::AckPayload> acks;
 };
 
@@ -42,7 +43,9 @@ Decoded decode(const std::vector<std::uint8_t>& bytes) {
   d.packets = decoder.take_packets();
   d.counters = decoder.counters();
   for (const auto& p : d.packets) {
-    if (auto s = hil::harness::parse_status(p)) d.statuses.push_back(*s);
+    if (auto s = hil::harness::parse_status(p)) {
+      ((s->state & hil::harness::kRadioStatusStateBoot) != 0 ? d.boot_markers : d.statuses).push_back(*s);
+    }
     if (auto a = hil::harness::parse_ack(p)) d.acks.push_back(*a);
   }
   return d;
@@ -133,7 +136,7 @@ TEST_F(FwIntegration, ThermalZeroingNullsEachGyroWithTheDacAndSubtractsTheRemain
   std::size_t checked = 0;
   for (const auto& p : d.packets) {
     if (p.type == RadioPacketType::status) {
-      before = false;
+      before = before && p.sequence == 0;  // the boot marker (sequence 0) comes before any zeroing
       continue;
     }
     const auto samples = hil::harness::parse_samples(p);
@@ -224,6 +227,10 @@ TEST_F(FwIntegration, AHangStopsTheKicksTheWatchdogResetsAndTheNextBootReportsIt
   fake_hal::warm_reset(HAL_RESET_WATCHDOG).events_before_stop = 200;
   ASSERT_EQ(fw_main(), FW_OK);
   const Decoded second = decode(dev().uart_bytes);
+  ASSERT_EQ(second.boot_markers.size(), 1u);
+  EXPECT_EQ(second.packets.front().type, RadioPacketType::status) << "the boot marker comes first";
+  EXPECT_EQ(second.boot_markers[0].resets, 1u) << "and already says why the unit booted";
+  EXPECT_EQ(second.boot_markers[0].reset_cause, HAL_RESET_WATCHDOG);
   ASSERT_EQ(second.statuses.size(), 1u);
   EXPECT_EQ(second.statuses[0].fault_flags & FW_FAULT_WATCHDOG_RESET, FW_FAULT_WATCHDOG_RESET);
   EXPECT_EQ(second.statuses[0].reset_cause, HAL_RESET_WATCHDOG);

@@ -64,6 +64,20 @@ Stream split_packets(const std::vector<std::uint8_t>& bytes) {
 constexpr std::uint8_t kSamples = (FW_PACKET_FORMAT_VERSION << 4) | FW_PACKET_TYPE_SAMPLES;
 constexpr std::uint8_t kStatus = (FW_PACKET_FORMAT_VERSION << 4) | FW_PACKET_TYPE_STATUS;
 
+// The boot marker every boot sends first (docs/radio-protocol.md, "Boot marker"): checked, then removed
+// so that the tests below see the packets that follow it.
+void expect_and_drop_boot_marker(Stream& stream) {
+  ASSERT_FALSE(stream.packets.empty());
+  const Packet& marker = stream.packets.front();
+  EXPECT_EQ(marker.type, kStatus);
+  EXPECT_EQ(marker.sequence, 0u);
+  ASSERT_EQ(marker.payload.size(), FW_STATUS_PAYLOAD_BYTES);
+  EXPECT_EQ(marker.payload[35], FW_STATUS_STATE_TRANSMITTING | FW_STATUS_STATE_BOOT);
+  EXPECT_EQ(u32_le(marker.payload.data() + 18), 0u) << "uptime";
+  EXPECT_EQ(u16_le(marker.payload.data() + 41), 0u) << "no sample packets yet";
+  stream.packets.erase(stream.packets.begin());
+}
+
 fw_counters_t read_counters() {
   fw_counters_t counters{};
   fw_read_counters(&counters);
@@ -98,20 +112,23 @@ TEST_F(FwMain, WritesDacMidCodesThenStartsTheScanTimer) {
   }
   EXPECT_EQ(dev().scan_period_us, FW_SCAN_PERIOD_US);
   EXPECT_NE(dev().isr, nullptr);
-  EXPECT_TRUE(dev().uart_bytes.empty());
+  Stream stream = split_packets(dev().uart_bytes);
+  EXPECT_EQ(stream.packets.size(), 1u) << "only the boot marker, before any scan";
+  expect_and_drop_boot_marker(stream);
 }
 
 TEST_F(FwMain, OneSamplePacketPerFourScansWithIncrementingSequence) {
   dev().events_before_stop = 40;  // one scan per event
   ASSERT_EQ(fw_main(), FW_OK);
-  const Stream stream = split_packets(dev().uart_bytes);
+  Stream stream = split_packets(dev().uart_bytes);
   EXPECT_EQ(stream.trailing_bytes, 0u);
+  expect_and_drop_boot_marker(stream);
   ASSERT_EQ(stream.packets.size(), 10u);
-  EXPECT_EQ(dev().uart_bytes.size(), 10u * 57u);
+  EXPECT_EQ(dev().uart_bytes.size(), 59u + 10u * 57u);
   for (std::size_t i = 0; i < stream.packets.size(); ++i) {
     const Packet& packet = stream.packets[i];
     EXPECT_EQ(packet.type, kSamples);
-    EXPECT_EQ(packet.sequence, i);
+    EXPECT_EQ(packet.sequence, i + 1) << "after the boot marker's 0";
     EXPECT_EQ(packet.payload.size(), 45u);
     EXPECT_EQ(packet.payload[0], FW_SCANS_PER_PACKET);
     EXPECT_EQ(u16_le(&packet.payload[1]), FW_SCAN_PERIOD_US);
@@ -123,23 +140,24 @@ TEST_F(FwMain, OneSamplePacketPerFourScansWithIncrementingSequence) {
   }
   const fw_counters_t counters = read_counters();
   EXPECT_EQ(counters.scans_accepted, 40u);
-  EXPECT_EQ(counters.packets_sent, 10u);
-  EXPECT_EQ(counters.tx_bytes_written, 570u);
+  EXPECT_EQ(counters.packets_sent, 11u);
+  EXPECT_EQ(counters.tx_bytes_written, 59u + 570u);
 }
 
 TEST_F(FwMain, OneStatusPacketPerTwoHundredScans) {
   dev().events_before_stop = 400;
   ASSERT_EQ(fw_main(), FW_OK);
-  const Stream stream = split_packets(dev().uart_bytes);
+  Stream stream = split_packets(dev().uart_bytes);
+  expect_and_drop_boot_marker(stream);
   ASSERT_EQ(stream.packets.size(), 102u);
   for (std::size_t i = 0; i < stream.packets.size(); ++i) {
-    EXPECT_EQ(stream.packets[i].sequence, i) << "one counter for both types";
+    EXPECT_EQ(stream.packets[i].sequence, i + 1) << "one counter for all types";
     EXPECT_EQ(stream.packets[i].type, (i == 50 || i == 101) ? kStatus : kSamples) << i;
   }
   const Packet& first_status = stream.packets[50];
   ASSERT_EQ(first_status.payload.size(), FW_STATUS_PAYLOAD_BYTES);
   const std::uint8_t* s = first_status.payload.data();
-  EXPECT_EQ(u32_le(s + 0), 50u) << "packets enqueued before this one";
+  EXPECT_EQ(u32_le(s + 0), 51u) << "packets enqueued before this one: the boot marker and 50 sample packets";
   EXPECT_EQ(u32_le(s + 4), 0u);
   EXPECT_EQ(u32_le(s + 8), 0u);
   EXPECT_EQ(u16_le(s + 12) & FW_FAULT_NVM_INVALID, FW_FAULT_NVM_INVALID) << "the fake's NVM is erased";
@@ -163,7 +181,7 @@ TEST_F(FwMain, OneStatusPacketPerTwoHundredScans) {
   }
   EXPECT_EQ(u32_le(s + 43), fw_crc32_final(crc)) << "end-to-end check over the sample payloads";
   EXPECT_EQ(first_status.device_time_us, dev().scan_times_ns[199] / 1000u) << "now, at the 200th scan";
-  EXPECT_EQ(u32_le(stream.packets[101].payload.data()), 101u);
+  EXPECT_EQ(u32_le(stream.packets[101].payload.data()), 102u);
 }
 
 TEST_F(FwMain, FullTransmitQueueDropsWholePacketsAndCountsThem) {
@@ -183,7 +201,7 @@ TEST_F(FwMain, FullTransmitQueueDropsWholePacketsAndCountsThem) {
   const Stream stream = split_packets(dev().uart_bytes);
   EXPECT_EQ(stream.trailing_bytes, 0u) << "everything was drained";
   EXPECT_GT(counters.tx_overflows, 0u);
-  EXPECT_EQ(counters.packets_built, 400u / 4u + 2u);
+  EXPECT_EQ(counters.packets_built, 1u + 400u / 4u + 2u) << "the boot marker, samples, two status packets";
   EXPECT_EQ(counters.packets_sent + counters.tx_overflows, counters.packets_built);
   EXPECT_EQ(stream.packets.size(), counters.packets_sent);
   EXPECT_EQ(counters.tx_bytes_written, dev().uart_bytes.size());
@@ -196,10 +214,11 @@ TEST_F(FwMain, FullTransmitQueueDropsWholePacketsAndCountsThem) {
   missing += counters.packets_built - 1u - stream.packets.back().sequence;
   EXPECT_EQ(missing, counters.tx_overflows);
 
-  // The queue held 1024 / 57 = 17 packets and the FIFO 64 bytes: about 18 got through the stall.
+  // The queue held 1024 / 57 = 17 packets and the FIFO 64 bytes: about 18 got through the stall (the
+  // boot marker left before it began; the stall's packets are sequence 1 .. 76).
   std::size_t sent_during_stall = 0;
   for (const Packet& packet : stream.packets) {
-    sent_during_stall += packet.sequence < 300 / 4 + 1 ? 1 : 0;
+    sent_during_stall += packet.type == kSamples && packet.sequence < 300 / 4 + 2 ? 1 : 0;
   }
   EXPECT_EQ(sent_during_stall, (FW_TX_QUEUE_BYTES + 64u) / 57u);
 
@@ -222,7 +241,7 @@ TEST_F(FwMain, SlowUartWritesPiecesButKeepsPacketsWhole) {
   ASSERT_EQ(fw_main(), FW_OK);
   const Stream stream = split_packets(dev().uart_bytes);
   EXPECT_EQ(stream.trailing_bytes, 0u);
-  EXPECT_EQ(stream.packets.size(), 102u);
+  EXPECT_EQ(stream.packets.size(), 1u + 102u) << "the boot marker, 100 sample and 2 status packets";
   EXPECT_EQ(read_counters().tx_overflows, 0u);
 }
 
@@ -237,7 +256,8 @@ TEST_F(FwMain, FullScanRingLosesAndCountsScans) {
   const fw_counters_t counters = read_counters();
   EXPECT_EQ(counters.adc_overruns, 40u - FW_SCAN_RING);
   EXPECT_EQ(counters.scans_accepted, 40u + 200u - (40u - FW_SCAN_RING));
-  const Stream stream = split_packets(dev().uart_bytes);
+  Stream stream = split_packets(dev().uart_bytes);
+  expect_and_drop_boot_marker(stream);
   // The kept scans are the first 32, in order.
   ASSERT_GE(stream.packets.size(), 9u);
   EXPECT_EQ(scans_of(stream.packets[7])[3], fake_hal::pattern_scan(31));
@@ -272,7 +292,8 @@ TEST_F(FwMain, ScanOffThePeriodGridClosesThePacketEarly) {
     d.deliver_scan();
   };
   ASSERT_EQ(fw_main(), FW_OK);
-  const Stream stream = split_packets(dev().uart_bytes);
+  Stream stream = split_packets(dev().uart_bytes);
+  expect_and_drop_boot_marker(stream);
   ASSERT_EQ(stream.packets.size(), 3u);
   EXPECT_EQ(stream.packets[0].payload[0], 4u);
   EXPECT_EQ(stream.packets[1].payload[0], 2u);
@@ -280,7 +301,7 @@ TEST_F(FwMain, ScanOffThePeriodGridClosesThePacketEarly) {
   EXPECT_EQ(stream.packets[1].device_time_us, dev().scan_times_ns[4] / 1000u);
   EXPECT_EQ(stream.packets[2].payload[0], 4u);
   EXPECT_EQ(stream.packets[2].device_time_us, dev().scan_times_ns[6] / 1000u);
-  EXPECT_EQ(stream.packets[2].sequence, 2u);
+  EXPECT_EQ(stream.packets[2].sequence, 3u);
 }
 
 TEST_F(FwMain, SecondRunStartsFromScratchAndRepeatsTheFirst) {
@@ -300,7 +321,7 @@ TEST_F(FwMain, SequenceNumberWrapsAfter65535) {
     d.uart_bytes.clear();  // keep memory flat: only the last packets matter here
   };
   ASSERT_EQ(fw_main(), FW_OK);
-  EXPECT_EQ(read_counters().packets_built, 65540u + 65540u * 4u / 200u);
+  EXPECT_EQ(read_counters().packets_built, 1u + 65540u + 65540u * 4u / 200u) << "with the boot marker";
 }
 
 TEST_F(FwMain, HalErrorsAreReturned) {

@@ -17,7 +17,7 @@ const std::string kDefault = "scenarios/rotation_60deg_1hz.yaml";
 
 // The firmware regression: SHA-256 of radio.bin for the default scenario and seed 1. A change here is a
 // change of what the firmware transmits: review it, then update this value (docs/testing.md).
-const std::string kGoldenRadioSha256 = "3bc4c17fdf6d9f7c6d55dec357228a295fc4ff15fe1dbf66328e07ed3797fb82";
+const std::string kGoldenRadioSha256 = "1a51833a9b255677c9af3913e30f351b45aa25338424b0e75ccff1078146681e";
 
 TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   const auto dir = scratch("e2e");
@@ -31,10 +31,10 @@ TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   EXPECT_DOUBLE_EQ(s["device_time_s"].get<double>(), 4.0);
   EXPECT_GT(s["realtime_factor"].get<double>(), 0.0);
   const auto& radio = s["radio"];
-  // 200 Hz scans, 4 per sample packet, one status packet per second: 4 s give 199 + 4 packets
-  // (the first scan completes at 5 ms, the 800th at 4.000 s falls after the last quantum).
-  EXPECT_GE(radio["packets_sent"].get<int>(), 200);
-  EXPECT_LE(radio["packets_sent"].get<int>(), 204);
+  // The boot marker, then 200 Hz scans, 4 per sample packet, one status packet per second: 4 s give
+  // 1 + 199 + 4 packets (the first scan completes at 5 ms, the 800th at 4.000 s falls after the last quantum).
+  EXPECT_GE(radio["packets_sent"].get<int>(), 201);
+  EXPECT_LE(radio["packets_sent"].get<int>(), 205);
   EXPECT_EQ(radio["packets_received"], radio["packets_sent"]);
   EXPECT_EQ(radio["crc_rejected"], 0);
   EXPECT_EQ(radio["sequence_gaps"], 0);
