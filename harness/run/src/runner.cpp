@@ -534,6 +534,8 @@ class UartRecord {
     }
     rejected_ += out.uart_bytes_rejected();
   }
+  // The last sequence number the firmware put on the UART, if it sent anything.
+  std::optional<uint16_t> last_sequence_sent() const { return decoder_.last_sequence(); }
   void close() {
     decoder_.finish();
     if (!radio_bin_.is_open()) return;
@@ -546,11 +548,17 @@ class UartRecord {
     const RadioCounters& sent = decoder_.counters();
     // Sequence numbers missing at the source are packets the firmware dropped (its TX queue was full);
     // the ones missing only at the receiver were lost on the link (modem overflow, CRC rejects).
-    const uint64_t lost_on_link = got.sequence_gaps >= sent.sequence_gaps ? got.sequence_gaps - sent.sequence_gaps : 0;
+    // Those sent after the last packet received count too (missing_at_end); nothing received: all lost.
+    const uint64_t missing = got.sequence_gaps + got.missing_at_end;
+    const uint64_t lost_on_link = got.packets_ok == 0 ? sent.packets_ok
+                                  : missing >= sent.sequence_gaps ? missing - sent.sequence_gaps : 0;
     summary["radio"] = {
         {"packets_sent", sent.packets_ok},
         {"packets_received", got.packets_ok},
         {"packets_lost", lost_on_link},
+        {"packets_lost_after_last_received", got.packets_ok == 0 ? sent.packets_ok : got.missing_at_end},
+        {"link_status", lost_on_link + got.crc_rejected + got.header_rejected == 0 ? "clean" : "lossy"},
+        {"reboots_seen", got.reboots},
         {"packets_dropped_in_firmware", sent.sequence_gaps},
         {"crc_rejected", got.crc_rejected},
         {"header_rejected", got.header_rejected},
@@ -563,6 +571,11 @@ class UartRecord {
         {"radio_bin_sha256", sha_.hex()},
         // sent = delivered + counted lost, at this hop.
         {"accounted", sent.packets_ok == got.packets_ok + lost_on_link}};
+    if (lost_on_link > 0) {
+      summary["warnings"].push_back("radio: " + std::to_string(lost_on_link) + " of " + std::to_string(sent.packets_ok) +
+                                    " packets lost on the link (" + std::to_string(summary["radio"]["packets_lost_after_last_received"].get<uint64_t>()) +
+                                    " after the last one received)");
+    }
   }
   void report_resets(nlohmann::json& summary) const {
     summary["firmware_resets"] = resets_;
@@ -655,7 +668,7 @@ struct RunRecord {
         truth(folder),
         rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path()),
         uart(folder),
-        downlink(scenario.firmware.commands, scenario.profile) {}
+        downlink(scenario.firmware.commands, scenario.profile, scenario.firmware.retransmission) {}
   Receiver receiver;
   TruthRecorder truth;
   RigOutputs rig_outputs;
@@ -816,6 +829,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   record.receiver.finish();
   forward_acks(record.receiver, record.downlink);
   record.uart.close();
+  if (const auto last = record.uart.last_sequence_sent()) record.receiver.count_missing_at_end(*last);
   record.truth.close();
   record.rig_outputs.close();
 

@@ -352,6 +352,12 @@ void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
     fw.battery_v = f.number("battery_v", 0, 20, 0.0);
     f.finish();
   }
+  if (top.has("downlink")) {
+    Fields d = top.child("downlink");
+    fw.retransmission.ack_timeout_s = d.number("ack_timeout_s", 0.001, 60, fw.retransmission.ack_timeout_s);
+    fw.retransmission.retries = static_cast<unsigned>(d.number("retries", 0, 10, fw.retransmission.retries));
+    d.finish();
+  }
   if (!top.has("commands")) return;
   const YAML::Node list = top.raw("commands");
   if (!list.IsSequence()) top.fail(list, "commands", "must be a list of {at_s, command, ...}");

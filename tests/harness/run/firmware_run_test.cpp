@@ -179,6 +179,69 @@ TEST(FirmwareRun, AHangIsEndedByTheWatchdogAndTheStatusStreamShowsTheReset) {
   EXPECT_EQ(s["radio"]["duplicates"], 0);
   EXPECT_EQ(s["radio"]["accounted"], true);
   EXPECT_EQ(s["radio"]["uart_bytes_lost_at_reset"], 0);
+  // Both reboots recognised from their boot markers, the counts going on across them, and the
+  // end-to-end check resumed after each (the interval across a reboot is unverifiable, not failed).
+  EXPECT_EQ(s["radio"]["reboots_seen"], 2);
+  EXPECT_EQ(s["radio"]["packets_received"], s["radio"]["packets_sent"]);
+  EXPECT_EQ(s["radio"]["end_to_end"]["intervals_failed"], 0);
+  EXPECT_GE(s["radio"]["end_to_end"]["intervals_unverifiable"].get<int>(), 2);
+  EXPECT_GT(s["radio"]["end_to_end"]["intervals_checked"].get<int>(), 0);
+}
+
+TEST(FirmwareRun, AnOverloadedLinkCountsThePacketsLostAfterTheLastOneReceived) {
+  const auto dir = scratch("overload");
+  const auto r = hil(kDir + "overload.yaml --transport inproc --out " + dir.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = summary(dir);
+  const auto& radio = s["radio"];
+  const auto sent = radio["packets_sent"].get<uint64_t>(), received = radio["packets_received"].get<uint64_t>();
+  EXPECT_GT(sent, 200u) << "400 Hz from 0.8 s: 100 sample packets a second";
+  EXPECT_LT(received, sent / 2) << "the air carries 3840 of the 5759 B/s";
+  EXPECT_EQ(radio["packets_dropped_in_firmware"], 0) << "the UART carries the traffic: the loss is the air's";
+  EXPECT_GT(radio["packets_lost_after_last_received"].get<uint64_t>(), 0u);
+  EXPECT_EQ(sent, received + radio["packets_lost"].get<uint64_t>());
+  EXPECT_EQ(radio["accounted"], true);
+  EXPECT_EQ(radio["link_status"], "lossy");
+  EXPECT_GT(s["device"]["modem_overflow_bytes"].get<uint64_t>(), 0u);
+  ASSERT_TRUE(s.contains("warnings"));
+  EXPECT_NE(s["warnings"].dump().find("packets lost on the link"), std::string::npos) << s["warnings"].dump();
+}
+
+TEST(FirmwareRun, ALostCommandIsRetransmittedAndThenAcknowledged) {
+  const auto dir = scratch("retransmit-lost");
+  const auto r = hil(kDir + "retransmit_lost.yaml --out " + dir.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = summary(dir);
+  const auto& c = s["commands"];
+  ASSERT_EQ(c["list"].size(), 2u);
+  EXPECT_EQ(c["list"][0]["attempts"], 1) << "the self-test's acknowledgement leaves before the hang";
+  EXPECT_EQ(c["list"][1]["command"], "stop");
+  EXPECT_EQ(c["list"][1]["attempts"], 2) << "lost in the hang, sent again after the timeout";
+  EXPECT_EQ(c["list"][1]["status"], "ok");
+  EXPECT_EQ(c["retransmissions"], 1);
+  EXPECT_EQ(c["unanswered"], 0);
+  EXPECT_EQ(s["firmware_status"]["transmitting"], false) << "the retransmitted stop was executed";
+  EXPECT_EQ(s["firmware_resets"].size(), 1u);
+}
+
+TEST(FirmwareRun, ARetransmittedCommandIsAnsweredButNotExecutedTwice) {
+  const auto dir = scratch("retransmit-duplicate");
+  const auto r = hil(kDir + "retransmit_duplicate.yaml --out " + dir.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = summary(dir);
+  const auto& c = s["commands"];
+  ASSERT_EQ(c["list"].size(), 2u);
+  for (const auto& command : c["list"]) {
+    EXPECT_EQ(command["attempts"], 2) << command.dump();
+    EXPECT_EQ(command["status"], "ok") << command.dump();
+    EXPECT_EQ(command["duplicate_acks"], 1) << "the copy is answered too: " << command.dump();
+  }
+  // One software reset and one watchdog reset: neither copy was executed again.
+  ASSERT_EQ(s["firmware_resets"].size(), 2u) << s["firmware_resets"].dump();
+  EXPECT_EQ(s["firmware_resets"][0]["cause"], "software");
+  EXPECT_EQ(s["firmware_resets"][1]["cause"], "watchdog");
+  EXPECT_EQ(s["radio"]["reboots_seen"], 2);
+  EXPECT_EQ(s["radio"]["accounted"], true);
 }
 
 TEST(FirmwareRun, SequenceNumbersWrapTwiceWithoutFalseGaps) {

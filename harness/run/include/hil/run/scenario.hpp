@@ -36,6 +36,7 @@ struct FirmwareScenario {
   bool thermal_zeroing = false;
   double battery_v = 0;               // 0: the board reports no battery measurement
   std::vector<ScheduledCommand> commands;  // in time order
+  RetransmissionPolicy retransmission;     // the `downlink:` section
 };
 
 // A file a scenario reads, with the field that named it ("scenario", "device.profile", ...).
