@@ -18,6 +18,7 @@ CHANNELS = 7
 MAX_SCANS = 24
 STATUS_PAYLOAD_BYTES = 47
 ACK_BASE_BYTES, ACK_MAX_BYTES = 4, 70
+STATE_TRANSMITTING, STATE_BOOT = 0x01, 0x02  # status packet state bits; STATE_BOOT: the boot marker
 FAULT_FLAG_NAMES = ["nvm_invalid", "watchdog_reset", "zeroing_saturated", "plausibility", "stuck", "at_rail",
                     "out_of_range", "too_noisy"]
 
@@ -74,17 +75,21 @@ class Packet:
     device_time_us: int  # unwrapped to 64 bits
     payload: bytes
     offset: int        # of the sync word in the stream
+    verdict: str = "first"   # first, next, gap, reboot (delivered); duplicate, old (only with report_all)
+    missing_before: int = 0  # sequence numbers missing before this packet (gap, reboot)
+    skipped_before: int = 0  # bytes skipped since the previous accepted packet
 
 
 @dataclass
 class Counters:
     bytes_in: int = 0
-    packets_ok: int = 0
+    packets_ok: int = 0        # accepted and delivered (not duplicates or old)
     crc_rejected: int = 0
     header_rejected: int = 0
     sequence_gaps: int = 0
-    duplicates: int = 0
-    bytes_skipped: int = 0
+    duplicates: int = 0        # accepted, but repeating or behind the last delivered packet
+    bytes_skipped: int = 0     # not part of an accepted packet: bytes_in = accepted bytes + bytes_skipped
+    reboots: int = 0           # boots recognised (boot marker, or a status packet's reset count / uptime)
 
 
 @dataclass
@@ -93,9 +98,21 @@ class Decoded:
     counters: Counters = field(default_factory=Counters)
 
 
-def decode(stream: bytes) -> Decoded:
+def _starts_a_boot(kind: int, payload: bytes, last_status) -> bool:
+    """A status packet with the boot marker, or whose reset count or uptime shows a boot since the last
+    accepted status packet (docs/radio-protocol.md, "Reboots")."""
+    if kind != STATUS:
+        return False
+    if payload[35] & STATE_BOOT:
+        return True
+    uptime_ms, = struct.unpack_from("<I", payload, 18)
+    resets, = struct.unpack_from("<H", payload, 32)
+    return last_status is not None and (resets != last_status[0] or uptime_ms < last_status[1])
+
+
+def decode(stream: bytes, report_all: bool = False) -> Decoded:
     """Every accepted packet of a whole stream, with the receiver's counters (docs/radio-protocol.md,
-    "Receiver rules")."""
+    "Receiver rules"). report_all: duplicates and old packets are listed too (with their verdict)."""
     out = Decoded()
     c = out.counters
     c.bytes_in = len(stream)
@@ -103,6 +120,7 @@ def decode(stream: bytes) -> Decoded:
     accepted_end = 0  # bytes before this are accounted for (accepted or skipped)
     last_sequence = None
     last_raw_time = None
+    last_status = None  # (resets, uptime_ms) of the last accepted status packet
     time_us = 0
     n = len(stream)
     while True:
@@ -124,23 +142,39 @@ def decode(stream: bytes) -> Decoded:
             i = j + 1
             continue
         sequence, raw_time = struct.unpack_from("<HI", stream, j + 4)
-        c.bytes_skipped += j - accepted_end
+        kind, payload = version_type & 0x0F, bytes(stream[j + 10:end - 2])
+        skipped = j - accepted_end
+        c.bytes_skipped += skipped
         accepted_end = end
         i = end
+        boot = _starts_a_boot(kind, payload, last_status)
+        verdict, missing, anchor = "first", 0, last_raw_time is None
         if last_sequence is not None:
             d = (sequence - last_sequence) % 65536
-            if d == 0 or d > 32768:
+            forward = 1 <= d <= 32768
+            if d == 0 or (not forward and not boot):
                 c.duplicates += 1
+                if report_all:
+                    out.packets.append(Packet(kind, sequence, time_us, payload, j,
+                                              "duplicate" if d == 0 else "old", 0, skipped))
                 continue
-            c.sequence_gaps += d - 1
-        if last_raw_time is None:
+            if forward:
+                missing = d - 1
+                c.sequence_gaps += missing
+            else:
+                anchor = True  # a power-up restarted the numbering and the clock
+            verdict = "reboot" if boot else "next" if d == 1 else "gap"
+            c.reboots += boot
+        if anchor:
             time_us = raw_time
         else:
             delta = (raw_time - last_raw_time) & 0xFFFFFFFF
             time_us += delta - (1 << 32) if delta >= (1 << 31) else delta
+        if kind == STATUS:
+            last_status = (struct.unpack_from("<H", payload, 32)[0], struct.unpack_from("<I", payload, 18)[0])
         last_sequence, last_raw_time = sequence, raw_time
         c.packets_ok += 1
-        out.packets.append(Packet(version_type & 0x0F, sequence, time_us, bytes(stream[j + 10:end - 2]), j))
+        out.packets.append(Packet(kind, sequence, time_us, payload, j, verdict, missing, skipped))
     c.bytes_skipped += n - accepted_end
     return out
 
@@ -150,6 +184,8 @@ def parse_samples(payload: bytes):
     scans, period_us = payload[0], struct.unpack_from("<H", payload, 1)[0]
     if not 1 <= scans <= MAX_SCANS or sample_payload_bytes(scans) != len(payload):
         raise ValueError(f"sample payload of {len(payload)} bytes cannot hold {scans} scans")
+    if (scans * CHANNELS) % 2 == 1 and payload[-1] & 0xF0:
+        raise ValueError("the odd last code's padding nibble is not 0: a malformed payload")
     codes = unpack12(payload[3:], scans * CHANNELS)
     return period_us, np.array(codes, dtype=np.uint16).reshape(scans, CHANNELS)
 
@@ -167,7 +203,8 @@ def parse_status(payload: bytes) -> dict:
             "fault_flags": fault_flags, "last_temperature_code": temperature_code,
             "firmware_version": f"{major}.{minor}", "uptime_ms": uptime_ms, "battery_mv": battery_mv,
             "commands_received": commands_received, "commands_rejected": commands_rejected, "resets": resets,
-            "reset_cause": reset_cause, "transmitting": bool(state & 1), "scan_period_us": scan_period_us,
+            "reset_cause": reset_cause, "transmitting": bool(state & STATE_TRANSMITTING),
+            "boot_marker": bool(state & STATE_BOOT), "scan_period_us": scan_period_us,
             "dac_codes": trims, "sample_packets_in_interval": interval_packets, "sample_crc32": interval_crc32}
 
 
