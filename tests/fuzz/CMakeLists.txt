@@ -31,6 +31,7 @@ function(hil_add_fuzz name)
 endfunction()
 
 hil_add_fuzz(radio_decoder LIBS hil_radio)
+hil_add_fuzz(pcapng_reader LIBS hil_radio)
 hil_add_fuzz(fw_commands LIBS fw_core hil_radio)
 hil_add_fuzz(fw_nvm LIBS fw_core)
 hil_add_fuzz(scenario LIBS hil_run)

@@ -45,10 +45,12 @@ int main(int argc, char** argv) {
   CLI::App app{"hil: hardware-in-the-loop harness of the wearable inertial unit"};
   app.require_subcommand(1);
 
+  CLI::App* radio = hil::cli::add_radio_command(app);
   const std::vector<hil::cli::Command> commands = {
       hil::cli::add_run_command(app),      hil::cli::add_characterize_command(app),
       hil::cli::add_calibrate_command(app), hil::cli::add_campaign_command(app),
       hil::cli::add_merge_command(app),     hil::cli::add_campaign_worker_command(app),
+      hil::cli::add_radio_decode_command(*radio),
   };
   try {
     app.parse(argc, argv);
