@@ -1,2 +1,8 @@
 # Tests of the radio decoder.
 hil_add_test(radio_decoder_test SOURCES radio_decoder_test.cpp LIBS hil_radio fw_core fw_hal_null)
+hil_add_test(pcapng_reader_test SOURCES pcapng_reader_test.cpp LIBS hil_radio)
+# `hil radio decode` and the Wireshark dissector against each other (needs tshark: scripts/bootstrap.sh).
+find_program(HIL_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME radio.tools COMMAND ${HIL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_radio_tools.py -v)
+set_tests_properties(radio.tools PROPERTIES TIMEOUT 600
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/harness/python:${CMAKE_BINARY_DIR}/python;HIL=${CMAKE_BINARY_DIR}/bin/hil;HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
