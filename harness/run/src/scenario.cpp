@@ -355,7 +355,9 @@ void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
   if (top.has("downlink")) {
     Fields d = top.child("downlink");
     fw.retransmission.ack_timeout_s = d.number("ack_timeout_s", 0.001, 60, fw.retransmission.ack_timeout_s);
-    fw.retransmission.retries = static_cast<unsigned>(d.number("retries", 0, 10, fw.retransmission.retries));
+    const double retries = d.number("retries", 0, 10, fw.retransmission.retries);
+    if (retries != std::floor(retries)) d.fail(d.raw("retries"), "downlink.retries", "must be a whole number");
+    fw.retransmission.retries = static_cast<unsigned>(retries);
     d.finish();
   }
   if (!top.has("commands")) return;

@@ -290,7 +290,10 @@ INSTANTIATE_TEST_SUITE_P(
                          "9: firmware.nvm: must be profile, corrupt, missing or an image file"},
         BadFirmwareInput{"typo", "firmware:\n  thermal_zeroin: true\n", "9: firmware.thermal_zeroin: unknown field"},
         BadFirmwareInput{"rate_zero", "commands:\n  - {at_s: 1, command: set_rate, value: 0}\n",
-                         "9: commands[0].value: must be in [1, 1e+06], got 0"}),
+                         "9: commands[0].value: must be in [1, 1e+06], got 0"},
+        BadFirmwareInput{"retries_fraction", "downlink:\n  retries: 2.5\n", "9: downlink.retries: must be a whole number"},
+        BadFirmwareInput{"timeout_zero", "downlink:\n  ack_timeout_s: 0\n", "9: downlink.ack_timeout_s: must be in"},
+        BadFirmwareInput{"downlink_typo", "downlink:\n  retry: 2\n", "9: downlink.retry: unknown field"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
