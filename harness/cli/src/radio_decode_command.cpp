@@ -12,6 +12,7 @@
 #include "hil/radio/downlink.hpp"
 #include "hil/radio/pcapng_reader.hpp"
 #include "hil/radio/receiver.hpp"
+#include "hil/report/file_io.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/run/scenario.hpp"
 
@@ -131,20 +132,10 @@ hil::v1::DeviceProfile profile_named(const DecodeArgs& args) {
   return load_profile(file);
 }
 
-int decode(const DecodeArgs& args) {
-  std::ifstream in(args.file, std::ios::binary);
-  if (!in) throw UsageError(args.file + ": cannot be read");
-  char magic[4] = {};
-  in.read(magic, 4);
-  const bool is_pcapng = in.gcount() == 4 && std::uint32_t(std::uint8_t(magic[0]) | std::uint8_t(magic[1]) << 8 |
-                                                          std::uint8_t(magic[2]) << 16 | std::uint32_t(std::uint8_t(magic[3])) << 24) ==
-                                               kPcapngSectionHeader;
-  in.clear();
-  in.seekg(0);
-  std::unique_ptr<Receiver> receiver;  // --csv: the samples converted as the run's receiver converts them
-  if (!args.csv_file.empty()) receiver = std::make_unique<Receiver>(profile_named(args), args.csv_file);
-
-  RadioDecoder decoder(/*report_all=*/true);
+// Decodes the file into `decoder`, printing each packet, and feeds `receiver` (if any) the same bytes;
+// returns the capture's damage ("" for a whole file).
+std::string decode_stream(std::istream& in, bool is_pcapng, const DecodeArgs& args, RadioDecoder& decoder,
+                          Receiver* receiver) {
   PacketPrinter printer(args.json, is_pcapng);
   auto feed = [&](const std::uint8_t* bytes, std::size_t size) {
     decoder.feed(std::span(bytes, size));
@@ -193,7 +184,32 @@ int decode(const DecodeArgs& args) {
   }
   decoder.finish();
   for (const auto& packet : decoder.take_packets()) printer.print(packet);
-  if (receiver) receiver->finish();
+  return damage;
+}
+
+int decode(const DecodeArgs& args) {
+  std::ifstream in(args.file, std::ios::binary);
+  if (!in) throw UsageError(args.file + ": cannot be read");
+  char magic[4] = {};
+  in.read(magic, 4);
+  const bool is_pcapng = in.gcount() == 4 && std::uint32_t(std::uint8_t(magic[0]) | std::uint8_t(magic[1]) << 8 |
+                                                          std::uint8_t(magic[2]) << 16 | std::uint32_t(std::uint8_t(magic[3])) << 24) ==
+                                               kPcapngSectionHeader;
+  in.clear();
+  in.seekg(0);
+  // --csv: the samples converted as the run's receiver converts them, staged until the file is whole.
+  RadioDecoder decoder(/*report_all=*/true);
+  std::string damage;
+  if (args.csv_file.empty()) {
+    damage = decode_stream(in, is_pcapng, args, decoder, nullptr);
+  } else {
+    const hil::v1::DeviceProfile profile = profile_named(args);
+    write_staged(args.csv_file, [&](const std::filesystem::path& staged) {
+      Receiver receiver(profile, staged);
+      damage = decode_stream(in, is_pcapng, args, decoder, &receiver);
+      receiver.finish();
+    });
+  }
 
   const auto& c = decoder.counters();
   const nlohmann::json counters = {{"bytes_in", c.bytes_in},         {"packets_ok", c.packets_ok},
