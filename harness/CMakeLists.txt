@@ -6,4 +6,5 @@ add_subdirectory(analysis)   # hil_reconstruction, hil_analysis: reconstruction,
 add_subdirectory(run)        # hil_run: scenarios and the lockstep run with its outputs
 add_subdirectory(calibrate)  # hil_calibrate: a unit calibrated through the loop
 add_subdirectory(campaign)   # hil_campaign: campaigns and their reports
+add_subdirectory(regression) # hil_regression: expectations, suites, golden runs
 add_subdirectory(cli)        # hil, hil-bench

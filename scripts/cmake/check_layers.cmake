@@ -23,6 +23,7 @@ set(module_dirs
   "run=harness/run"
   "calibrate=harness/calibrate"
   "campaign=harness/campaign"
+  "regression=harness/regression"
   "cli=harness/cli")
 
 # Which module owns an include path "hil/<prefix>/...".
@@ -30,7 +31,7 @@ set(header_owner
   "v1=proto" "transport=proto"
   "rig=rig" "device=device" "firmware_host=firmware_host"
   "report=report" "radio=radio" "reconstruction=reconstruction" "analysis=analysis"
-  "run=run" "calibrate=calibrate" "campaign=campaign")
+  "run=run" "calibrate=calibrate" "campaign=campaign" "regression=regression")
 
 # What each module may include besides itself: the modules below it.
 set(allowed_proto "")
@@ -45,7 +46,8 @@ set(allowed_analysis "reconstruction;radio;report;rig;device;proto")
 set(allowed_run "analysis;reconstruction;radio;report;rig;device;firmware_host;proto")
 set(allowed_calibrate "run;analysis;reconstruction;radio;report;rig;device;proto")
 set(allowed_campaign "calibrate;run;analysis;reconstruction;radio;report;rig;device;proto")
-set(allowed_cli "campaign;calibrate;run;analysis;reconstruction;radio;report;rig;device;firmware_host;proto")
+set(allowed_regression "campaign;calibrate;run;analysis;reconstruction;radio;report;rig;device;proto")
+set(allowed_cli "regression;campaign;calibrate;run;analysis;reconstruction;radio;report;rig;device;firmware_host;proto")
 
 function(lookup list key out)
   set(value "")

@@ -1,7 +1,9 @@
 // `hil run SCENARIO`: one scenario through rig, device, firmware and receiver (README, docs/scenarios.md).
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
+#include <functional>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -12,6 +14,8 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "hil/regression/expectations.hpp"
+#include "hil/report/junit.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/run/scenario.hpp"
 
@@ -100,18 +104,41 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
   return options;
 }
 
+// Evaluates the expectations on the finished summary: "expectations" in summary.json, junit.xml in the
+// run's folder (one case per expectation), and the verdicts for the exit code.
+std::function<void(nlohmann::json&, const hil::harness::Receiver&, const std::filesystem::path&)> expectation_hook(
+    const hil::harness::Scenario& scenario, const std::vector<hil::harness::Expectation>& expectations,
+    std::vector<hil::harness::ExpectationResult>& verdicts) {
+  return [&scenario, &expectations, &verdicts](nlohmann::json& summary, const hil::harness::Receiver& receiver,
+                                               const std::filesystem::path& folder) {
+    verdicts = hil::harness::evaluate_expectations(expectations, summary, receiver);
+    summary["expectations"] = hil::harness::expectations_json(verdicts);
+    if (folder.empty()) return;
+    hil::harness::JunitSuite suite{scenario.name, hil::harness::expectation_cases(scenario.name, verdicts)};
+    hil::harness::write_junit(folder / "junit.xml", suite);
+  };
+}
+
 int run(const RunArgs& args) {
   const hil::harness::Scenario scenario =
       hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.overrides);
+  // A bad expectation is bad input, found before anything runs.
+  const auto expectations = hil::harness::load_expectations(scenario);
   if (!args.rig_cache_dir.empty()) check_rig_cache(args.rig_cache_dir);
-  const hil::harness::RunOptions options = run_options(args, scenario);
+  hil::harness::RunOptions options = run_options(args, scenario);
+  std::vector<hil::harness::ExpectationResult> verdicts;
+  if (!expectations.empty()) options.on_summary = expectation_hook(scenario, expectations, verdicts);
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
     const auto result = hil::harness::run_scenario(scenario, options);
     if (!args.quiet || result.interrupted) std::cout << result.table << "output: " << options.out_dir.string() << "\n";
-    return result.interrupted ? kExitInterrupted : 0;
+    if (result.interrupted) return kExitInterrupted;
+    const bool failed = std::any_of(verdicts.begin(), verdicts.end(), [](const auto& v) { return !v.passed; });
+    // A failed expectation is always printed: the run ended fine, its verdict did not.
+    if (!args.quiet || failed) std::cout << hil::harness::format_expectations(verdicts);
+    return failed ? kExitCriteriaFailed : 0;
   } catch (const hil::harness::NodeFailure& e) {
     std::cerr << "error: " << e.what() << "\n";
     std::cerr << "partial results: " << options.out_dir.string() << " (summary.json has status \"failed\")\n";

@@ -135,6 +135,10 @@ void Receiver::on_status(const DecodedPacket& packet, const StatusPayload& statu
   e2e_packets_ = 0;
   gaps_at_previous_status_ = decoder_.counters().sequence_gaps;
   fault_flags_seen_ |= status.fault_flags;
+  const uint16_t before = last_status_ ? last_status_->fault_flags : 0;
+  if (const uint16_t raised = status.fault_flags & ~before; raised != 0) {
+    fault_flags_raised_.emplace_back(packet.device_time_us, raised);
+  }
   if (status.fault_flags != 0) ++status_with_faults_;
   last_status_ = status;
 }
@@ -237,10 +241,22 @@ void Receiver::report(nlohmann::json& summary) const {
                        {"reset_cause", reset_cause_name(status.reset_cause)},
                        {"uptime_ms", status.uptime_ms}});
   }
+  // Each flag's rising edges: the first status packet that carries it after one that did not.
+  nlohmann::json raised = nlohmann::json::array();
+  for (const auto& [t_us, bits] : fault_flags_raised_) {
+    for (const auto& name : fault_flag_names(bits)) raised.push_back({{"flag", name}, {"t_s", static_cast<double>(t_us) * 1e-6}});
+  }
   summary["status_stream"] = {{"fault_flags_seen", fault_flags_seen_},
                               {"fault_flags_seen_names", fault_flag_names(fault_flags_seen_)},
+                              {"fault_flags_raised", raised},
                               {"status_packets_with_faults", status_with_faults_},
                               {"reboots", reboots}};
+}
+
+std::vector<Receiver::ChannelTrace> Receiver::channel_traces() const {
+  std::vector<ChannelTrace> traces;
+  for (const auto& c : channels_) traces.push_back({c.name, c.unit, &c.decoded, &c.truth});
+  return traces;
 }
 
 void Receiver::write_plot(const std::filesystem::path& file, const std::string& title) const {

@@ -853,6 +853,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   record.downlink.report(summary);
   record.uart.report_resets(summary);
 
+  if (options.on_summary) options.on_summary(summary, record.receiver, folder.enabled() ? folder.partial_dir() : std::filesystem::path());
+
   result.interrupted = interrupted;
   result.summary = summary;
   result.table = format_table(summary);

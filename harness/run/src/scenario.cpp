@@ -785,6 +785,8 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   read_firmware_sections(top, s.firmware);
   if (s.firmware.nvm == FirmwareScenario::Nvm::file) input(s, "firmware.nvm", s.firmware.nvm_file);
   const int output_line = read_output_section(top, s);
+  s.has_expectations = top.has("expect");
+  if (s.has_expectations) top.raw("expect");  // read by the regression layer (harness/regression)
   top.finish();
   check_across_sections(top, motion_line, rig_line, output_line, s);
   return s;

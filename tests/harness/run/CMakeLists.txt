@@ -20,3 +20,7 @@ add_test(NAME soak.short
                  ${PROJECT_SOURCE_DIR}/scenarios/bench_combined_60deg_0p5m_1hz.yaml --duration 20
                  --hil ${CMAKE_BINARY_DIR}/bin/hil --out ${CMAKE_CURRENT_BINARY_DIR}/soak-short --interval 0.2 --check)
 set_tests_properties(soak.short PROPERTIES TIMEOUT 300)
+
+# summary.json's schema held to real runs' summaries.
+hil_add_test(summary_schema_test SOURCES summary_schema_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(summary_schema_test hil)

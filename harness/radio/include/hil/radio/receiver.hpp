@@ -45,6 +45,17 @@ class Receiver {
   // The decoded accelerometer and gyro triads in the nominal conversion's SI units, for the reconstruction.
   DecodedImu decoded_imu() const;
 
+  // One channel as the summary's "channels" compares it: decoded values at decoded_t_s(), truth at
+  // truth_t_s(), both in the display unit; valid while the receiver lives.
+  struct ChannelTrace {
+    std::string name, unit;
+    const std::vector<double>* decoded;
+    const std::vector<double>* truth;
+  };
+  std::vector<ChannelTrace> channel_traces() const;
+  const std::vector<double>& decoded_t_s() const { return decoded_t_s_; }
+  const std::vector<double>& truth_t_s() const { return truth_t_s_; }
+
  private:
   struct Channel {
     std::string name, unit;
@@ -71,6 +82,7 @@ class Receiver {
   uint64_t payload_rejected_ = 0;  // CRC-good packets whose payload disagrees with itself
   // The status stream over the run: every fault bit seen, resets seen, the end-to-end check.
   uint16_t fault_flags_seen_ = 0;
+  std::vector<std::pair<int64_t, uint16_t>> fault_flags_raised_;  // status time (µs), bits set since the previous status
   uint64_t status_with_faults_ = 0;
   std::vector<std::pair<int64_t, StatusPayload>> reboots_;  // first status after each change of `resets`
   uint32_t e2e_crc_state_ = kRadioCrc32Init;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -14,6 +15,8 @@
 #include "hil/transport/link.hpp"
 
 namespace hil::harness {
+
+class Receiver;
 
 // A node died, stopped answering or reported an error. Names the node and the virtual time it reached.
 class NodeFailure : public std::runtime_error {
@@ -52,6 +55,10 @@ struct RunOptions {
   // A node's own command line instead of build/bin/hil-NAME (process transports): argv[0] and its
   // arguments, to which the node arguments (--connect ENDPOINT --name NAME --parent-pid PID) are appended.
   std::map<std::string, std::vector<std::string>> node_commands;
+  // Called with the finished summary before summary.json is written, also for a failed run: the
+  // regression layer adds its expectations' verdicts and writes junit.xml into `folder` (the run's
+  // staged folder; empty when the run writes none).
+  std::function<void(nlohmann::json& summary, const Receiver& receiver, const std::filesystem::path& folder)> on_summary;
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far

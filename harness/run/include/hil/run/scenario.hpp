@@ -64,6 +64,8 @@ struct Scenario {
   std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
   bool record_rig_frames = false;              // output.rig_frames: the rig's frames in rig_frames.bin
   FirmwareScenario firmware;
+  // An `expect:` block is present; the regression layer reads and checks it (load_expectations).
+  bool has_expectations = false;
   // Every file above that the loader or a run reads, in reading order: what a campaign fingerprints.
   // A new file field must be recorded here too (load_scenario's `input`).
   std::vector<InputFile> input_files;
