@@ -33,19 +33,28 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const ChildLimi
   for (auto& a : args) c_argv.push_back(a.data());
   c_argv.push_back(nullptr);
   const pid_t parent = ::getpid();
+  int output = -1;  // opened before fork, like everything else the child uses
+  if (!limits.output_file.empty()) {
+    output = ::open(limits.output_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (output < 0) throw ChildError("cannot start " + argv[0] + ": cannot write " + limits.output_file + ": " + std::strerror(errno));
+  }
   int report[2];  // the child writes errno here when exec fails; closed by a successful exec
   if (::pipe2(report, O_CLOEXEC) != 0) {
-    throw ChildError("cannot start " + argv[0] + ": pipe: " + std::strerror(errno));
+    const int e = errno;
+    if (output >= 0) ::close(output);
+    throw ChildError("cannot start " + argv[0] + ": pipe: " + std::strerror(e));
   }
   const pid_t pid = ::fork();
   if (pid < 0) {
     const int e = errno;
     ::close(report[0]);
     ::close(report[1]);
+    if (output >= 0) ::close(output);
     throw ChildError("cannot start " + argv[0] + ": fork: " + std::strerror(e));
   }
   if (pid == 0) {
     ::close(report[0]);
+    if (output >= 0 && (::dup2(output, STDOUT_FILENO) < 0 || ::dup2(output, STDERR_FILENO) < 0)) ::_exit(127);
     if (limits.address_space_bytes > 0) {
       const rlimit limit{limits.address_space_bytes, limits.address_space_bytes};
       ::setrlimit(RLIMIT_AS, &limit);
@@ -59,6 +68,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const ChildLimi
     ::_exit(127);
   }
   ::close(report[1]);
+  if (output >= 0) ::close(output);
   pid_ = pid;
   int child_errno = 0;
   ssize_t n = 0;

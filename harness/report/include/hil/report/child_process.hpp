@@ -16,6 +16,7 @@ namespace hil::harness {
 struct ChildLimits {
   std::chrono::milliseconds wall{0};  // run_tool kills the child after this; 0: the caller supervises it
   uint64_t address_space_bytes = 0;   // RLIMIT_AS of the child; 0: unlimited
+  std::string output_file;            // the child's stdout and stderr, created or truncated; empty: inherited
 };
 
 // A child that could not start, or a tool that ended badly (limit exceeded, signal, status != 0).
