@@ -32,6 +32,7 @@ Command add_campaign_worker_command(CLI::App& hil);  // hil campaign-worker SPEC
 CLI::App* add_radio_command(CLI::App& hil);          // hil radio: the group of radio tools
 Command add_radio_decode_command(CLI::App& radio);   // hil radio decode FILE
 Command add_test_command(CLI::App& hil);          // hil test SUITE...
+Command add_diff_command(CLI::App& hil);          // hil diff RUN_A RUN_B
 
 // The folder of named device profiles: `dir`, or the installed default when it is empty.
 std::filesystem::path profiles_or_default(const std::string& dir);

@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
       hil::cli::add_calibrate_command(app), hil::cli::add_campaign_command(app),
       hil::cli::add_merge_command(app),     hil::cli::add_campaign_worker_command(app),
       hil::cli::add_radio_decode_command(*radio),
-      hil::cli::add_test_command(app),
+      hil::cli::add_test_command(app),      hil::cli::add_diff_command(app),
   };
   try {
     app.parse(argc, argv);

@@ -15,6 +15,8 @@
 
 #include "commands.hpp"
 #include "hil/regression/expectations.hpp"
+#include "hil/regression/golden.hpp"
+#include "hil/report/file_io.hpp"
 #include "hil/report/junit.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/run/scenario.hpp"
@@ -23,7 +25,8 @@ namespace hil::cli {
 namespace {
 
 struct RunArgs {
-  std::string scenario_file, out_dir, transport = "ipc", profiles_dir, rig_cache_dir;
+  std::string scenario_file, out_dir, transport = "ipc", profiles_dir, rig_cache_dir, golden_dir;
+  bool bless = false;
   hil::harness::RunOverrides overrides;  // --seed, --duration, --quantum-ms as typed: checked by the loader
   double node_timeout_s = 10.0;
   bool force = false, quiet = false;
@@ -104,18 +107,52 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
   return options;
 }
 
-// Evaluates the expectations on the finished summary: "expectations" in summary.json, junit.xml in the
-// run's folder (one case per expectation), and the verdicts for the exit code.
-std::function<void(nlohmann::json&, const hil::harness::Receiver&, const std::filesystem::path&)> expectation_hook(
+// What a run is judged by after it ends: its expectations and its golden.
+struct Verdicts {
+  std::vector<hil::harness::ExpectationResult> expectations;
+  std::optional<nlohmann::json> golden;  // the comparison with the stored golden
+  std::string golden_report;             // what is printed about it
+};
+
+// --golden DIR: the golden must be there to compare with (or DIR must be a folder to bless into).
+std::filesystem::path checked_golden_file(const RunArgs& args, const hil::harness::Scenario& scenario) {
+  const std::filesystem::path dir = args.golden_dir;
+  if (!std::filesystem::is_directory(dir)) throw hil::harness::UsageError("--golden: " + dir.string() + " is not a folder");
+  const auto file = hil::harness::golden_file(dir, scenario.name);
+  if (!args.bless && !std::filesystem::exists(file)) {
+    throw hil::harness::UsageError("--golden: no golden of scenario '" + scenario.name + "' in " + dir.string() +
+                                   " (" + file.filename().string() + "); make it with --bless");
+  }
+  return file;
+}
+
+// Evaluates the expectations on the finished summary ("expectations" in summary.json, junit.xml in the
+// run's folder, one case per expectation) and compares the run's streams with the golden ("golden").
+std::function<void(nlohmann::json&, const hil::harness::Receiver&, const std::filesystem::path&)> verdict_hook(
     const hil::harness::Scenario& scenario, const std::vector<hil::harness::Expectation>& expectations,
-    std::vector<hil::harness::ExpectationResult>& verdicts) {
-  return [&scenario, &expectations, &verdicts](nlohmann::json& summary, const hil::harness::Receiver& receiver,
-                                               const std::filesystem::path& folder) {
-    verdicts = hil::harness::evaluate_expectations(expectations, summary, receiver);
-    summary["expectations"] = hil::harness::expectations_json(verdicts);
-    if (folder.empty()) return;
-    hil::harness::JunitSuite suite{scenario.name, hil::harness::expectation_cases(scenario.name, verdicts)};
-    hil::harness::write_junit(folder / "junit.xml", suite);
+    const std::optional<std::filesystem::path>& golden, bool bless, Verdicts& verdicts) {
+  return [&scenario, &expectations, golden, bless, &verdicts](nlohmann::json& summary, const hil::harness::Receiver& receiver,
+                                                              const std::filesystem::path& folder) {
+    if (!expectations.empty()) {
+      verdicts.expectations = hil::harness::evaluate_expectations(expectations, summary, receiver);
+      summary["expectations"] = hil::harness::expectations_json(verdicts.expectations);
+      if (!folder.empty()) {
+        hil::harness::JunitSuite suite{scenario.name, hil::harness::expectation_cases(scenario.name, verdicts.expectations)};
+        hil::harness::write_junit(folder / "junit.xml", suite);
+      }
+    }
+    if (!golden || folder.empty()) return;
+    const nlohmann::json mine = hil::harness::golden_of_run(folder, summary);
+    if (bless) {
+      hil::harness::write_file_atomically(*golden, mine.dump(1) + "\n");
+      verdicts.golden_report = "golden: written " + golden->string() + "\n";
+      return;
+    }
+    const auto comparison = hil::harness::compare_with_golden(nlohmann::json::parse(hil::harness::read_file(*golden)), mine);
+    summary["golden"] = comparison;
+    summary["golden"]["file"] = golden->string();
+    verdicts.golden = comparison;
+    verdicts.golden_report = hil::harness::format_golden_comparison(comparison, *golden);
   };
 }
 
@@ -125,9 +162,12 @@ int run(const RunArgs& args) {
   // A bad expectation is bad input, found before anything runs.
   const auto expectations = hil::harness::load_expectations(scenario);
   if (!args.rig_cache_dir.empty()) check_rig_cache(args.rig_cache_dir);
+  std::optional<std::filesystem::path> golden;
+  if (!args.golden_dir.empty()) golden = checked_golden_file(args, scenario);
+  if (args.bless && !golden) throw hil::harness::UsageError("--bless: needs --golden DIR");
   hil::harness::RunOptions options = run_options(args, scenario);
-  std::vector<hil::harness::ExpectationResult> verdicts;
-  if (!expectations.empty()) options.on_summary = expectation_hook(scenario, expectations, verdicts);
+  Verdicts verdicts;
+  if (!expectations.empty() || golden) options.on_summary = verdict_hook(scenario, expectations, golden, args.bless, verdicts);
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
     std::signal(SIGINT, on_interrupt);
@@ -135,10 +175,13 @@ int run(const RunArgs& args) {
     const auto result = hil::harness::run_scenario(scenario, options);
     if (!args.quiet || result.interrupted) std::cout << result.table << "output: " << options.out_dir.string() << "\n";
     if (result.interrupted) return kExitInterrupted;
-    const bool failed = std::any_of(verdicts.begin(), verdicts.end(), [](const auto& v) { return !v.passed; });
-    // A failed expectation is always printed: the run ended fine, its verdict did not.
-    if (!args.quiet || failed) std::cout << hil::harness::format_expectations(verdicts);
-    return failed ? kExitCriteriaFailed : 0;
+    const auto& e = verdicts.expectations;
+    const bool failed = std::any_of(e.begin(), e.end(), [](const auto& v) { return !v.passed; });
+    const bool golden_differs = verdicts.golden && !verdicts.golden->value("matches", false);
+    // A failed verdict is always printed: the run ended fine, its verdict did not.
+    if (!args.quiet || failed) std::cout << hil::harness::format_expectations(e);
+    if (!args.quiet || golden_differs) std::cout << verdicts.golden_report;
+    return failed || golden_differs ? kExitCriteriaFailed : 0;
   } catch (const hil::harness::NodeFailure& e) {
     std::cerr << "error: " << e.what() << "\n";
     std::cerr << "partial results: " << options.out_dir.string() << " (summary.json has status \"failed\")\n";
@@ -166,6 +209,8 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--node", args->node_commands,
                          "NAME=COMMAND: run node rig, device or firmware as COMMAND (split at spaces) instead of hil-NAME");
   run_parser->add_option("--rig-cache", args->rig_cache_dir, "folder where servo trajectories are kept and reused across runs");
+  run_parser->add_option("--golden", args->golden_dir, "compare the run's streams with DIR/<scenario>.json (exit 1 if they differ)");
+  run_parser->add_flag("--bless", args->bless, "with --golden: write the run's golden into DIR instead of comparing");
   run_parser->add_flag("--force", args->force, "replace the output folder if it exists");
   run_parser->add_flag("--quiet", args->quiet, "print nothing on success");
   return {run_parser, [args] { return run(*args); }};

@@ -14,3 +14,5 @@ add_test(NAME regression.suite_junit
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/junit_check.py
                  ${CMAKE_CURRENT_BINARY_DIR}/regression-suite/junit.xml)
 set_tests_properties(regression.suite_junit PROPERTIES DEPENDS regression.suite)
+hil_add_test(diff_test SOURCES diff_test.cpp LIBS hil_regression nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(diff_test hil)

@@ -15,9 +15,13 @@ using hil::test::summary;
 
 const std::string kDefault = "scenarios/rotation_60deg_1hz.yaml";
 
-// The firmware regression: SHA-256 of radio.bin for the default scenario and seed 1. A change here is a
-// change of what the firmware transmits: review it, then update this value (docs/testing.md).
-const std::string kGoldenRadioSha256 = "1a51833a9b255677c9af3913e30f351b45aa25338424b0e75ccff1078146681e";
+// The firmware regression: the default scenario's golden (tests/golden/, docs/testing.md "Golden runs"),
+// whose radio stream's SHA-256 is that of radio.bin for seed 1. A change here is a change of what the
+// firmware transmits: review it with hil diff, then bless the goldens (scripts/bless-goldens.sh).
+std::string golden_radio_sha256() {
+  const auto golden = nlohmann::json::parse(hil::test::read_file(std::filesystem::path(HIL_SOURCE_DIR) / "tests/golden/rotation_60deg_1hz.json"));
+  return golden["streams"]["radio"]["sha256"].get<std::string>();
+}
 
 TEST(Run, DefaultScenarioOverIpcDeliversEveryPacketAndTracksTheRate) {
   const auto dir = scratch("e2e");
@@ -106,9 +110,14 @@ TEST(Run, AnotherSeedChangesTheNoise) {
 TEST(Run, GoldenRadioHashOfTheDefaultScenario) {
   const auto dir = scratch("golden");
   ASSERT_EQ(hil(kDefault + " --transport inproc --out " + dir.string(), dir).exit_code, 0);
-  EXPECT_EQ(hil::test::sha256_of(dir / "radio.bin"), kGoldenRadioSha256)
-      << "the firmware's radio output changed: if the change is intended, review it and update "
-         "kGoldenRadioSha256 in tests/harness/run/run_test.cpp";
+  EXPECT_EQ(hil::test::sha256_of(dir / "radio.bin"), golden_radio_sha256())
+      << "the firmware's radio output changed: if the change is intended, review it (hil diff) and bless "
+         "the goldens (scripts/bless-goldens.sh)";
+  // The same run judged by the golden mechanism: every stream, every device second.
+  const auto golden_dir = scratch("golden-compare");
+  const auto r = hil(kDefault + " --transport inproc --golden tests/golden --out " + golden_dir.string(), golden_dir);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(summary(golden_dir)["golden"]["matches"], true);
 }
 
 // ---- bad input: a clear error with file, line and field, exit 2, no output folder ----

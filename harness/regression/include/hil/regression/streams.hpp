@@ -1,0 +1,62 @@
+// A run folder's outputs as streams of records in virtual time, and the comparison of two runs stream by
+// stream down to the first divergence (`hil diff`, docs/testing.md "Golden runs and the first divergence").
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace hil::harness {
+
+struct StreamRecord {
+  double t_s = 0;             // virtual time of the record
+  int64_t sequence = -1;      // the radio packet's sequence number; -1 for records not from a packet
+  std::vector<double> values; // one per field (radio: the packet's bytes)
+};
+
+struct Stream {
+  std::string name;
+  std::vector<std::string> fields;  // empty: the values are bytes, named "byte[i]"
+  std::vector<StreamRecord> records;
+  std::string field_name(size_t i) const { return i < fields.size() ? fields[i] : "byte[" + std::to_string(i) + "]"; }
+};
+
+// The streams of a run folder, in this order: radio (every CRC-valid packet's bytes, from radio.bin),
+// scans (the 7 codes of every scan of the sample packets), status (the status packets' fields), acks
+// (acknowledgements), truth (truth.csv), pose (pose.csv). A file the run did not write gives an empty
+// stream; a malformed one throws std::runtime_error naming the file and line.
+std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir);
+
+// Where two runs first differ in one stream, and how much they differ over all of it.
+struct StreamDiff {
+  std::string stream;
+  size_t records_a = 0, records_b = 0;
+  size_t records_differing = 0;              // records compared index by index, beyond tolerance
+  struct First {
+    size_t index = 0;
+    double t_s = 0;
+    int64_t sequence = -1;
+    std::string field;                       // "(missing)" when one run's stream ended
+    std::string value_a, value_b;
+  };
+  std::optional<First> first;
+  std::map<std::string, double> max_abs_difference;  // per field, over every record compared
+  bool differs() const { return first.has_value(); }
+};
+
+// Compares stream by stream (records by index; a value differs when |a − b| > the stream's tolerance,
+// 0 for any stream not in `tolerances`).
+std::vector<StreamDiff> diff_streams(const std::vector<Stream>& a, const std::vector<Stream>& b,
+                                     const std::map<std::string, double>& tolerances);
+
+// The report `hil diff` prints: the first divergence over all streams (earliest virtual time), then
+// one line per stream.
+std::string format_diff(const std::vector<StreamDiff>& diffs);
+nlohmann::json diff_json(const std::vector<StreamDiff>& diffs);
+
+}  // namespace hil::harness

@@ -1,0 +1,251 @@
+#include "hil/regression/streams.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <iomanip>
+#include <sstream>
+
+#include "hil/radio/decoder.hpp"
+#include "hil/report/file_io.hpp"
+
+namespace hil::harness {
+namespace {
+
+const std::vector<std::string> kCodeFields = {"acc_x_code", "acc_y_code", "acc_z_code", "gyro_x_code",
+                                              "gyro_y_code", "gyro_z_code", "temp_code"};
+
+void read_radio(const std::filesystem::path& file, Stream& radio, Stream& scans, Stream& status, Stream& acks) {
+  if (!std::filesystem::exists(file)) return;
+  const std::string bytes = read_file(file);
+  RadioDecoder decoder;
+  decoder.feed(std::span(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
+  decoder.finish();
+  for (const DecodedPacket& p : decoder.take_packets()) {
+    const double t_s = static_cast<double>(p.device_time_us) * 1e-6;
+    StreamRecord packet{t_s, p.sequence, {}};
+    const size_t size = kRadioHeaderBytes + p.payload.size() + kRadioCrcBytes;
+    for (size_t i = 0; i < size && p.stream_offset + i < bytes.size(); ++i) {
+      packet.values.push_back(static_cast<uint8_t>(bytes[p.stream_offset + i]));
+    }
+    radio.records.push_back(std::move(packet));
+    if (const auto s = parse_samples(p)) {
+      for (size_t k = 0; k < s->scans.size(); ++k) {
+        StreamRecord scan{static_cast<double>(p.device_time_us + static_cast<int64_t>(k) * s->scan_period_us) * 1e-6, p.sequence, {}};
+        for (uint16_t code : s->scans[k]) scan.values.push_back(code);
+        scans.records.push_back(std::move(scan));
+      }
+    } else if (const auto st = parse_status(p)) {
+      status.records.push_back({t_s, p.sequence,
+                                {double(st->packets_sent), double(st->tx_overflows), double(st->adc_overruns),
+                                 double(st->fault_flags), double(st->last_temperature_code),
+                                 double(st->firmware_version_major), double(st->firmware_version_minor),
+                                 double(st->uptime_ms), double(st->battery_mv), double(st->commands_received),
+                                 double(st->commands_rejected), double(st->resets), double(st->reset_cause),
+                                 double(st->state), double(st->scan_period_us), double(st->dac_codes[0]),
+                                 double(st->dac_codes[1]), double(st->dac_codes[2]), double(st->sample_packets),
+                                 double(st->sample_crc32)}});
+    } else if (const auto ack = parse_ack(p)) {
+      StreamRecord r{t_s, p.sequence, {double(ack->command_sequence), double(ack->command_type), double(ack->status),
+                                       double(ack->nvm_offset), double(ack->data.size())}};
+      acks.records.push_back(std::move(r));
+    }
+  }
+}
+
+// A CSV file the harness wrote (a header, then numbers; an empty field is a missing value): every
+// column a field, the first the virtual time.
+void read_csv(const std::filesystem::path& file, Stream& stream) {
+  if (!std::filesystem::exists(file)) return;
+  std::istringstream in(read_file(file));
+  std::string line;
+  if (!std::getline(in, line)) return;
+  std::istringstream header(line);
+  for (std::string field; std::getline(header, field, ',');) stream.fields.push_back(field);
+  if (stream.fields.empty()) throw std::runtime_error(file.string() + ":1: no header");
+  stream.fields.erase(stream.fields.begin());  // the time is the record's own
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    StreamRecord r;
+    std::istringstream cells(line);
+    std::string cell;
+    bool first = true;
+    while (std::getline(cells, cell, ',')) {
+      char* end = nullptr;
+      const double x = cell.empty() ? std::nan("") : std::strtod(cell.c_str(), &end);
+      if (!cell.empty() && *end != '\0') {
+        throw std::runtime_error(file.string() + ":" + std::to_string(line_number) + ": not a number: '" + cell + "'");
+      }
+      if (first) {
+        r.t_s = x;
+        first = false;
+      } else {
+        r.values.push_back(x);
+      }
+    }
+    if (r.values.size() != stream.fields.size()) {
+      throw std::runtime_error(file.string() + ":" + std::to_string(line_number) + ": " + std::to_string(r.values.size() + 1) +
+                               " columns, the header has " + std::to_string(stream.fields.size() + 1));
+    }
+    stream.records.push_back(std::move(r));
+  }
+}
+
+std::string value_text(double x) {
+  std::ostringstream s;
+  s << std::setprecision(17) << x;
+  return s.str();
+}
+
+bool same(double a, double b, double tolerance) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  return a == b || std::abs(a - b) <= tolerance;
+}
+
+}  // namespace
+
+std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir) {
+  Stream radio{"radio", {}, {}}, scans{"scans", kCodeFields, {}},
+      status{"status",
+             {"packets_sent", "tx_overflows", "adc_overruns", "fault_flags", "last_temperature_code",
+              "firmware_version_major", "firmware_version_minor", "uptime_ms", "battery_mv", "commands_received",
+              "commands_rejected", "resets", "reset_cause", "state", "scan_period_us", "dac_code_0", "dac_code_1",
+              "dac_code_2", "sample_packets", "sample_crc32"},
+             {}},
+      acks{"acks", {"command_sequence", "command_type", "status", "nvm_offset", "data_bytes"}, {}},
+      truth{"truth", {}, {}}, pose{"pose", {}, {}};
+  read_radio(run_dir / "radio.bin", radio, scans, status, acks);
+  read_csv(run_dir / "truth.csv", truth);
+  read_csv(run_dir / "pose.csv", pose);
+  return {radio, scans, status, acks, truth, pose};
+}
+
+std::vector<StreamDiff> diff_streams(const std::vector<Stream>& a, const std::vector<Stream>& b,
+                                     const std::map<std::string, double>& tolerances) {
+  std::vector<StreamDiff> diffs;
+  for (const Stream& sa : a) {
+    const auto it = std::find_if(b.begin(), b.end(), [&](const Stream& s) { return s.name == sa.name; });
+    if (it == b.end()) continue;
+    const Stream& sb = *it;
+    const auto tol = tolerances.find(sa.name);
+    const double tolerance = tol == tolerances.end() ? 0.0 : tol->second;
+    StreamDiff d;
+    d.stream = sa.name;
+    d.records_a = sa.records.size();
+    d.records_b = sb.records.size();
+    // Records by index; in the packet streams a packet that one run lacks (a lost or dropped packet) is
+    // one differing record, and the two streams are realigned on the next by device time.
+    size_t i = 0, j = 0;
+    auto note = [&](const StreamDiff::First& f) {
+      ++d.records_differing;
+      if (!d.first) d.first = f;
+    };
+    while (i < d.records_a && j < d.records_b) {
+      const StreamRecord &ra = sa.records[i], &rb = sb.records[j];
+      if (ra.sequence != rb.sequence && ra.t_s != rb.t_s) {
+        const bool a_only = ra.t_s < rb.t_s;
+        const StreamRecord& extra = a_only ? ra : rb;
+        note({a_only ? i : j, extra.t_s, extra.sequence, "(missing)", a_only ? "present" : "(missing)", a_only ? "(missing)" : "present"});
+        (a_only ? i : j) += 1;
+        continue;
+      }
+      std::optional<StreamDiff::First> first;
+      if (ra.sequence != rb.sequence) {
+        first = StreamDiff::First{i, ra.t_s, ra.sequence, "sequence", std::to_string(ra.sequence), std::to_string(rb.sequence)};
+      } else if (!same(ra.t_s, rb.t_s, tolerance)) {
+        first = StreamDiff::First{i, ra.t_s, ra.sequence, "t_s", value_text(ra.t_s), value_text(rb.t_s)};
+      }
+      const size_t m = std::max(ra.values.size(), rb.values.size());
+      for (size_t k = 0; k < m; ++k) {
+        if (k >= ra.values.size() || k >= rb.values.size()) {
+          if (!first) first = StreamDiff::First{i, ra.t_s, ra.sequence, "length", std::to_string(ra.values.size()),
+                                                std::to_string(rb.values.size())};
+          break;
+        }
+        const double x = ra.values[k], y = rb.values[k];
+        const std::string field = sa.field_name(k);
+        if (!std::isnan(x) && !std::isnan(y)) {
+          auto& worst = d.max_abs_difference[field];
+          worst = std::max(worst, std::abs(x - y));
+        }
+        if (!first && !same(x, y, tolerance)) first = StreamDiff::First{i, ra.t_s, ra.sequence, field, value_text(x), value_text(y)};
+      }
+      if (first) note(*first);
+      ++i;
+      ++j;
+    }
+    for (; i < d.records_a; ++i) note({i, sa.records[i].t_s, sa.records[i].sequence, "(missing)", "present", "(stream ended)"});
+    for (; j < d.records_b; ++j) note({j, sb.records[j].t_s, sb.records[j].sequence, "(missing)", "(stream ended)", "present"});
+    for (auto f = d.max_abs_difference.begin(); f != d.max_abs_difference.end();) {
+      f = f->second == 0 ? d.max_abs_difference.erase(f) : std::next(f);
+    }
+    diffs.push_back(std::move(d));
+  }
+  return diffs;
+}
+
+std::string format_diff(const std::vector<StreamDiff>& diffs) {
+  std::ostringstream out;
+  const StreamDiff* earliest = nullptr;
+  for (const auto& d : diffs) {
+    if (d.first && (!earliest || d.first->t_s < earliest->first->t_s)) earliest = &d;
+  }
+  // A packet's bytes differ where its decoded fields do: name the field (a channel's code, a status
+  // counter) rather than the byte.
+  for (const auto& d : diffs) {
+    if (earliest && earliest->stream == "radio" && &d != earliest && d.first && d.first->sequence >= 0 &&
+        d.first->sequence == earliest->first->sequence) {
+      earliest = &d;
+      break;
+    }
+  }
+  if (!earliest) {
+    out << "no divergence: every stream is the same";
+    size_t total = 0;
+    for (const auto& d : diffs) total += d.records_a;
+    out << " (" << total << " records)\n";
+    return out.str();
+  }
+  const auto& f = *earliest->first;
+  out << "first divergence: stream " << earliest->stream << ", record " << f.index << ", t = " << std::setprecision(9)
+      << f.t_s << " s";
+  if (f.sequence >= 0) out << ", packet sequence " << f.sequence;
+  out << ", " << f.field << ": " << f.value_a << " (A) vs " << f.value_b << " (B)\n";
+  for (const auto& d : diffs) {
+    out << "  " << std::left << std::setw(7) << d.stream << std::right << " ";
+    if (!d.differs()) {
+      out << "same (" << d.records_a << " records)\n";
+      continue;
+    }
+    out << d.records_differing << " of " << std::max(d.records_a, d.records_b) << " records differ (A " << d.records_a
+        << ", B " << d.records_b << "); first at t = " << std::setprecision(9) << d.first->t_s << " s";
+    if (d.first->sequence >= 0) out << ", sequence " << d.first->sequence;
+    out << ", " << d.first->field << ": " << d.first->value_a << " vs " << d.first->value_b;
+    if (!d.max_abs_difference.empty()) {
+      // The fields that moved most, at most four.
+      std::vector<std::pair<std::string, double>> worst(d.max_abs_difference.begin(), d.max_abs_difference.end());
+      std::sort(worst.begin(), worst.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+      out << "; largest differences:";
+      for (size_t i = 0; i < worst.size() && i < 4; ++i) out << " " << worst[i].first << " " << std::setprecision(6) << worst[i].second;
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+nlohmann::json diff_json(const std::vector<StreamDiff>& diffs) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& d : diffs) {
+    nlohmann::json s = {{"records_a", d.records_a}, {"records_b", d.records_b}, {"records_differing", d.records_differing},
+                        {"max_abs_difference", d.max_abs_difference}};
+    if (d.first) {
+      s["first"] = {{"record", d.first->index}, {"t_s", d.first->t_s}, {"sequence", d.first->sequence},
+                    {"field", d.first->field}, {"a", d.first->value_a}, {"b", d.first->value_b}};
+    }
+    out[d.stream] = s;
+  }
+  return out;
+}
+
+}  // namespace hil::harness
