@@ -11,7 +11,7 @@ add_executable(hil
   src/diff_command.cpp)
 target_link_libraries(hil PRIVATE hil_regression hil_campaign hil_calibrate hil_run hil_analysis CLI11::CLI11)
 # `hil run` starts the nodes from its own folder: build them with it.
-add_dependencies(hil hil-rig hil-device hil-firmware)
+add_dependencies(hil hil-rig hil-device hil-firmware hil-firmware-scan4ms)
 
 add_executable(hil-bench src/bench_main.cpp)
 target_link_libraries(hil-bench PRIVATE hil_run CLI11::CLI11)

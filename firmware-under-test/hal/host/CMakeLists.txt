@@ -8,3 +8,8 @@ target_link_libraries(fw_hal_host PUBLIC hil_transport)
 add_executable(hil-firmware main.cpp)
 # The backend first: its one object defines every hal_* and calls fw_main from the core.
 target_link_libraries(hil-firmware PRIVATE fw_hal_host fw_core)
+
+# build/bin/hil-firmware-scan4ms: the same with the core's one documented difference (a 4 ms default
+# scan period), the baseline of the A/B tests (tests/harness/regression/ab_test.cpp).
+add_executable(hil-firmware-scan4ms main.cpp)
+target_link_libraries(hil-firmware-scan4ms PRIVATE fw_hal_host fw_core_scan4ms)

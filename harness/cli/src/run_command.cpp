@@ -32,6 +32,7 @@ struct RunArgs {
   bool force = false, quiet = false;
   std::vector<std::string> faults;
   std::vector<std::string> node_commands;  // NAME=COMMAND
+  std::string firmware;                    // --firmware PATH: node_commands' firmware=PATH
 };
 
 void on_interrupt(int) { hil::harness::request_stop(); }
@@ -95,7 +96,9 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
   options.node_timeout_s = args.node_timeout_s;
   options.scenario_file_label = args.scenario_file;
   for (const auto& f : args.faults) options.faults.push_back(hil::harness::parse_node_fault(f));
-  options.node_commands = parse_node_commands(args.node_commands, options.transport);
+  std::vector<std::string> node_specs = args.node_commands;
+  if (!args.firmware.empty()) node_specs.push_back("firmware=" + args.firmware);
+  options.node_commands = parse_node_commands(node_specs, options.transport);
   if (options.transport == hil::transport::Kind::inproc) {
     for (const auto& f : options.faults) {
       if (f.fault.kind() == hil::v1::NodeFault::KIND_CRASH) {
@@ -208,6 +211,8 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--inject-node-fault", args->faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests");
   run_parser->add_option("--node", args->node_commands,
                          "NAME=COMMAND: run node rig, device or firmware as COMMAND (split at spaces) instead of hil-NAME");
+  run_parser->add_option("--firmware", args->firmware,
+                         "PATH: run this firmware executable (another release, a branch's build) instead of hil-firmware");
   run_parser->add_option("--rig-cache", args->rig_cache_dir, "folder where servo trajectories are kept and reused across runs");
   run_parser->add_option("--golden", args->golden_dir, "compare the run's streams with DIR/<scenario>.json (exit 1 if they differ)");
   run_parser->add_flag("--bless", args->bless, "with --golden: write the run's golden into DIR instead of comparing");

@@ -19,7 +19,7 @@ namespace {
 
 struct TestArgs {
   std::vector<std::string> inputs;
-  std::string out_dir = "runs/test", profiles_dir, transport;
+  std::string out_dir = "runs/test", profiles_dir, transport, firmware, baseline_firmware;
   unsigned jobs = 0;  // 0: the machine's cores
   double timeout_s = 600;
   bool force = false, quiet = false;
@@ -36,6 +36,13 @@ std::filesystem::path own_executable() {
 
 int test(const TestArgs& args) {
   std::vector<std::filesystem::path> inputs(args.inputs.begin(), args.inputs.end());
+  for (const auto& [option, file] : {std::pair{"--firmware", args.firmware}, std::pair{"--baseline-firmware", args.baseline_firmware}}) {
+    if (file.empty()) continue;
+    if (::access(file.c_str(), X_OK) != 0) throw hil::harness::UsageError(std::string(option) + ": " + file + " is not an executable");
+  }
+  if (!args.baseline_firmware.empty() && args.transport == "inproc") {
+    throw hil::harness::UsageError("--baseline-firmware: a firmware of its own runs as a process (--transport ipc or tcp)");
+  }
   const auto suite = hil::harness::load_suite(inputs, profiles_or_default(args.profiles_dir));
   hil::harness::SuiteOptions options;
   options.hil = own_executable();
@@ -47,6 +54,13 @@ int test(const TestArgs& args) {
   if (!args.profiles_dir.empty()) {
     options.run_arguments.push_back("--profiles");
     options.run_arguments.push_back(std::filesystem::absolute(args.profiles_dir).string());
+  }
+  options.baseline_run_arguments = options.run_arguments;
+  if (!args.firmware.empty()) options.run_arguments.insert(options.run_arguments.end(), {"--firmware", args.firmware});
+  if (!args.baseline_firmware.empty()) {
+    options.baseline_run_arguments.insert(options.baseline_run_arguments.end(), {"--firmware", args.baseline_firmware});
+  } else {
+    options.baseline_run_arguments.clear();
   }
   if (!args.quiet) {
     options.progress = [](const std::string& line) { std::cout << line << std::endl; };
@@ -74,6 +88,9 @@ Command add_test_command(CLI::App& hil) {
   parser->add_option("--transport", args->transport, "inproc | ipc | tcp, for every run")->check(CLI::IsMember({"inproc", "ipc", "tcp"}));
   parser->add_option("--timeout-s", args->timeout_s, "wall seconds one scenario may take before it is killed")->check(CLI::Range(1.0, 86400.0));
   parser->add_option("--profiles", args->profiles_dir, "folder of named device profiles");
+  parser->add_option("--firmware", args->firmware, "the firmware executable under test (default build/bin/hil-firmware)");
+  parser->add_option("--baseline-firmware", args->baseline_firmware,
+                     "run the suite again with this firmware and report per scenario where the two differ");
   parser->add_flag("--force", args->force, "replace the suite's folder if it exists");
   parser->add_flag("--quiet", args->quiet, "print only the final line");
   return {parser, [args] { return test(*args); }};

@@ -12,7 +12,7 @@
 namespace hil::harness {
 namespace {
 
-const std::vector<std::string> kCodeFields = {"acc_x_code", "acc_y_code", "acc_z_code", "gyro_x_code",
+const std::vector<std::string> kCodeFields = {"scan_period_us", "acc_x_code", "acc_y_code", "acc_z_code", "gyro_x_code",
                                               "gyro_y_code", "gyro_z_code", "temp_code"};
 
 void read_radio(const std::filesystem::path& file, Stream& radio, Stream& scans, Stream& status, Stream& acks) {
@@ -32,6 +32,7 @@ void read_radio(const std::filesystem::path& file, Stream& radio, Stream& scans,
     if (const auto s = parse_samples(p)) {
       for (size_t k = 0; k < s->scans.size(); ++k) {
         StreamRecord scan{static_cast<double>(p.device_time_us + static_cast<int64_t>(k) * s->scan_period_us) * 1e-6, p.sequence, {}};
+        scan.values.push_back(s->scan_period_us);
         for (uint16_t code : s->scans[k]) scan.values.push_back(code);
         scans.records.push_back(std::move(scan));
       }
@@ -150,12 +151,8 @@ std::vector<StreamDiff> diff_streams(const std::vector<Stream>& a, const std::ve
         (a_only ? i : j) += 1;
         continue;
       }
+      // The first field that differs, then the time, then the sequence: a field says more than a time.
       std::optional<StreamDiff::First> first;
-      if (ra.sequence != rb.sequence) {
-        first = StreamDiff::First{i, ra.t_s, ra.sequence, "sequence", std::to_string(ra.sequence), std::to_string(rb.sequence)};
-      } else if (!same(ra.t_s, rb.t_s, tolerance)) {
-        first = StreamDiff::First{i, ra.t_s, ra.sequence, "t_s", value_text(ra.t_s), value_text(rb.t_s)};
-      }
       const size_t m = std::max(ra.values.size(), rb.values.size());
       for (size_t k = 0; k < m; ++k) {
         if (k >= ra.values.size() || k >= rb.values.size()) {
@@ -170,6 +167,12 @@ std::vector<StreamDiff> diff_streams(const std::vector<Stream>& a, const std::ve
           worst = std::max(worst, std::abs(x - y));
         }
         if (!first && !same(x, y, tolerance)) first = StreamDiff::First{i, ra.t_s, ra.sequence, field, value_text(x), value_text(y)};
+      }
+      if (!first && !same(ra.t_s, rb.t_s, tolerance)) {
+        first = StreamDiff::First{i, ra.t_s, ra.sequence, "t_s", value_text(ra.t_s), value_text(rb.t_s)};
+      }
+      if (!first && ra.sequence != rb.sequence) {
+        first = StreamDiff::First{i, ra.t_s, ra.sequence, "sequence", std::to_string(ra.sequence), std::to_string(rb.sequence)};
       }
       if (first) note(*first);
       ++i;
@@ -188,8 +191,14 @@ std::vector<StreamDiff> diff_streams(const std::vector<Stream>& a, const std::ve
 std::string format_diff(const std::vector<StreamDiff>& diffs) {
   std::ostringstream out;
   const StreamDiff* earliest = nullptr;
-  for (const auto& d : diffs) {
-    if (d.first && (!earliest || d.first->t_s < earliest->first->t_s)) earliest = &d;
+  // The pose is computed from the radio stream: it names the first divergence only when nothing it is
+  // computed from differs.
+  for (const bool derived : {false, true}) {
+    for (const auto& d : diffs) {
+      if ((d.stream == "pose") != derived) continue;
+      if (d.first && (!earliest || d.first->t_s < earliest->first->t_s)) earliest = &d;
+    }
+    if (earliest) break;
   }
   // A packet's bytes differ where its decoded fields do: name the field (a channel's code, a status
   // counter) rather than the byte.
@@ -232,6 +241,11 @@ std::string format_diff(const std::vector<StreamDiff>& diffs) {
     out << "\n";
   }
   return out.str();
+}
+
+std::string first_divergence_text(const std::vector<StreamDiff>& diffs) {
+  const std::string report = format_diff(diffs);
+  return report.substr(0, report.find('\n'));
 }
 
 nlohmann::json diff_json(const std::vector<StreamDiff>& diffs) {

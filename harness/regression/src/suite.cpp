@@ -12,6 +12,7 @@
 
 #include <sys/wait.h>
 
+#include "hil/regression/streams.hpp"
 #include "hil/report/child_process.hpp"
 #include "hil/report/file_io.hpp"
 #include "hil/report/output_folder.hpp"
@@ -108,6 +109,35 @@ struct Running {
   ChildProcess process;
   Clock::time_point start;
 };
+
+// Firmware A/B: the suite again with the baseline's arguments into OUT/baseline/, then each scenario's
+// two runs diffed stream by stream.
+void compare_with_baseline(const Suite& suite, const SuiteOptions& options, const OutputFolder& folder, SuiteResult& result) {
+  SuiteOptions baseline = options;
+  baseline.out_dir = folder.file("baseline");
+  baseline.run_arguments = options.baseline_run_arguments;
+  baseline.baseline_run_arguments.clear();
+  if (options.progress) {
+    baseline.progress = [&options](const std::string& line) { options.progress("baseline " + line); };
+  }
+  const SuiteResult base = run_suite(suite, baseline);
+  for (size_t i = 0; i < result.outcomes.size(); ++i) {
+    auto& o = result.outcomes[i];
+    o.baseline_result = base.outcomes[i].result;
+    try {
+      const auto diffs = diff_streams(read_run_streams(folder.file(o.name)), read_run_streams(baseline.out_dir / o.name), {});
+      for (const auto& d : diffs) {
+        if (d.differs()) o.streams_differing.push_back(d.stream);
+      }
+      if (!o.streams_differing.empty()) o.baseline_divergence = first_divergence_text(diffs);
+    } catch (const std::exception& e) {
+      o.baseline_divergence = std::string("not compared: ") + e.what();
+    }
+    if (options.progress) {
+      options.progress("A/B " + o.name + ": " + (o.streams_differing.empty() ? "same as the baseline" : o.baseline_divergence));
+    }
+  }
+}
 
 }  // namespace
 
@@ -209,12 +239,17 @@ SuiteResult run_suite(const Suite& suite, const SuiteOptions& options) {
     o.message = "not started: the suite was interrupted";
   }
   for (const auto& o : result.outcomes) result.exit_code = std::max(result.exit_code, o.exit_code);
+  if (!options.baseline_run_arguments.empty() && !suite_stop) compare_with_baseline(suite, options, folder, result);
   write_junit(folder.file("junit.xml"), suite_junit(suite, result));
   write_file_atomically(folder.file("summary.md"), suite_markdown(suite, result));
   nlohmann::json json = {{"suite", suite.name}, {"exit_code", result.exit_code}, {"scenarios", nlohmann::json::array()}};
   for (const auto& o : result.outcomes) {
     json["scenarios"].push_back({{"name", o.name}, {"file", o.file.string()}, {"result", o.result}, {"exit_code", o.exit_code},
                                  {"wall_s", o.wall_s}, {"message", o.message}, {"expectations", expectations_json(o.expectations)}});
+    if (!options.baseline_run_arguments.empty()) {
+      json["scenarios"].back()["baseline"] = {{"result", o.baseline_result}, {"first_divergence", o.baseline_divergence},
+                                              {"streams_differing", o.streams_differing}};
+    }
   }
   write_file_atomically(folder.file("suite.json"), json.dump(2) + "\n");
   folder.commit();
@@ -248,6 +283,19 @@ std::string suite_markdown(const Suite& suite, const SuiteResult& result) {
     std::replace(message.begin(), message.end(), '\n', ' ');
     md << "| " << o.name << " | " << o.result << " | " << ok << " / " << o.expectations.size() << " | "
        << seconds(o.wall_s) << " | " << message << " |\n";
+  }
+  const bool ab = std::any_of(result.outcomes.begin(), result.outcomes.end(), [](const auto& o) { return !o.baseline_result.empty(); });
+  if (!ab) return md.str();
+  md << "\n## Against the baseline firmware\n\n"
+     << "| scenario | result | baseline's result | streams differing | first divergence (A: this run, B: the baseline's) |\n"
+     << "|---|---|---|---|---|\n";
+  for (const auto& o : result.outcomes) {
+    std::string streams;
+    for (const auto& s : o.streams_differing) streams += (streams.empty() ? "" : ", ") + s;
+    std::string first = o.baseline_divergence;
+    std::replace(first.begin(), first.end(), '|', '/');
+    md << "| " << o.name << " | " << o.result << " | " << o.baseline_result << " | " << (streams.empty() ? "none" : streams)
+       << " | " << (first.empty() ? "same" : first) << " |\n";
   }
   return md.str();
 }

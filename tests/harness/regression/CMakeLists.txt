@@ -16,3 +16,5 @@ add_test(NAME regression.suite_junit
 set_tests_properties(regression.suite_junit PROPERTIES DEPENDS regression.suite)
 hil_add_test(diff_test SOURCES diff_test.cpp LIBS hil_regression nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(diff_test hil)
+hil_add_test(ab_test SOURCES ab_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(ab_test hil)

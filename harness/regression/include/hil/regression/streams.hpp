@@ -27,7 +27,7 @@ struct Stream {
 };
 
 // The streams of a run folder, in this order: radio (every CRC-valid packet's bytes, from radio.bin),
-// scans (the 7 codes of every scan of the sample packets), status (the status packets' fields), acks
+// scans (the packet's scan period and the 7 codes of every scan of the sample packets), status (the status packets' fields), acks
 // (acknowledgements), truth (truth.csv), pose (pose.csv). A file the run did not write gives an empty
 // stream; a malformed one throws std::runtime_error naming the file and line.
 std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir);
@@ -53,6 +53,10 @@ struct StreamDiff {
 // 0 for any stream not in `tolerances`).
 std::vector<StreamDiff> diff_streams(const std::vector<Stream>& a, const std::vector<Stream>& b,
                                      const std::map<std::string, double>& tolerances);
+
+// The first divergence over all streams as one line ("first divergence: stream scans, ..."), or
+// "no divergence ...".
+std::string first_divergence_text(const std::vector<StreamDiff>& diffs);
 
 // The report `hil diff` prints: the first divergence over all streams (earliest virtual time), then
 // one line per stream.

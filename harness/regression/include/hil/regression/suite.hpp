@@ -36,7 +36,10 @@ struct SuiteOptions {
   bool force = false;
   unsigned jobs = 1;                         // scenarios run at once
   double timeout_s = 600;                    // wall time one scenario may take before it is killed
-  std::vector<std::string> run_arguments;    // added to every `hil run` (--transport, --node ...)
+  std::vector<std::string> run_arguments;    // added to every `hil run` (--transport, --firmware ...)
+  // Not empty: the suite runs again with these arguments instead (--firmware BASELINE) into OUT/baseline/,
+  // and each scenario's two runs are compared stream by stream (firmware A/B).
+  std::vector<std::string> baseline_run_arguments;
   std::function<void(const std::string&)> progress;  // one line per scenario started or finished
 };
 
@@ -48,6 +51,10 @@ struct ScenarioOutcome {
   std::string message;      // the first failure, or the run's error
   double wall_s = 0;
   std::vector<ExpectationResult> expectations;
+  // With a baseline: its result, the first divergence of this run from it (diff A = this run, B = the
+  // baseline's), and the streams that differ ("" and none when the two are the same).
+  std::string baseline_result, baseline_divergence;
+  std::vector<std::string> streams_differing;
 };
 
 struct SuiteResult {
