@@ -277,6 +277,15 @@ const std::vector<SummaryPath>& summary_schema() {
       {"vicon.trigger.offset_ns", SummaryValue::number},
       {"wall_time_s", SummaryValue::number},
       {"warnings", SummaryValue::list},
+      {"commands.ack_timeout_s", SummaryValue::number},
+      {"commands.list[].attempts", SummaryValue::number},
+      {"commands.list[].duplicate_acks", SummaryValue::number},
+      {"commands.retransmissions", SummaryValue::number},
+      {"commands.retries", SummaryValue::number},
+      {"radio.link_status", SummaryValue::text},
+      {"radio.packets_lost_after_last_received", SummaryValue::number},
+      {"radio.payload_rejected", SummaryValue::number},
+      {"radio.reboots_seen", SummaryValue::number},
   };
   return schema;
 }

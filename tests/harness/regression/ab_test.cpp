@@ -1,6 +1,6 @@
 // Firmware A/B: `hil test --baseline-firmware` against hil-firmware-scan4ms, the second build whose one
-// documented difference is a 4 ms default scan period, names that difference at its place (the first
-// sample packet's scan period, 5000 against 4000 us); against the same build it finds nothing.
+// documented difference is a 4 ms default scan period, names that difference at its place (the boot
+// status packet's scan period, 5000 against 4000 us, at t = 0); against the same build it finds nothing.
 #include <gtest/gtest.h>
 
 #include "../run_helpers.hpp"
@@ -14,12 +14,12 @@ using hil::test::scratch;
 
 const std::string kSampling = "scenarios/regression/sampling.yaml";
 
-TEST(FirmwareAB, TheSecondBuildsScanPeriodIsNamedAtTheFirstSamplePacket) {
+TEST(FirmwareAB, TheSecondBuildsScanPeriodIsNamedAtTheBootStatusPacket) {
   const auto dir = scratch("ab-scan4ms");
   const auto r = hil_command("test " + kSampling + " --baseline-firmware " + std::string(HIL_BIN_DIR) +
                                  "/hil-firmware-scan4ms --out " + dir.string(), dir);
   EXPECT_EQ(r.exit_code, 0) << "the verdict is the firmware under test's\n" << r.out << r.err;
-  const std::string expected = "first divergence: stream scans, record 0, t = 0.005098 s, packet sequence 0, "
+  const std::string expected = "first divergence: stream status, record 0, t = 0 s, packet sequence 0, "
                                "scan_period_us: 5000 (A) vs 4000 (B)";
   EXPECT_NE(r.out.find("A/B reg_sampling: " + expected), std::string::npos) << r.out;
   const auto suite = nlohmann::json::parse(read_file(dir / "suite.json"));
