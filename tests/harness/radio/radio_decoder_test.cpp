@@ -338,6 +338,20 @@ TEST(RadioDecoder, DeviceTimeIsUnwrappedAcrossTwoToThe32Microseconds) {
   EXPECT_EQ(d.packets[5].device_time_us, static_cast<std::int64_t>(kWrapUs + 1000));
 }
 
+// Hours of stream: a packet every 1000 s (the unwrapping allows any step below 2^31 us) through two wraps
+// of the 32-bit clock: every device time comes out as the 64-bit time the packet was made at.
+TEST(RadioDecoder, DeviceTimeIsUnwrappedAcrossTwoWraps) {
+  constexpr std::uint64_t kStepUs = 1'000'000'000;
+  std::vector<Bytes> packets;
+  for (std::uint16_t i = 0; i <= 9; ++i) packets.push_back(sample_packet(i, 5'000 + i * kStepUs));
+  const Decoded d = decode_whole(concat(packets));
+  ASSERT_EQ(d.packets.size(), 10u);
+  for (std::size_t i = 0; i < d.packets.size(); ++i) {
+    EXPECT_EQ(d.packets[i].device_time_us, static_cast<std::int64_t>(5'000 + i * kStepUs)) << "packet " << i;
+  }
+  EXPECT_GT(d.packets.back().device_time_us, static_cast<std::int64_t>(std::uint64_t{2} << 32));
+}
+
 // A stream with every kind of trouble, for the chunking tests.
 Bytes troubled_stream() {
   std::vector<Bytes> packets = one_second(65500, (std::uint64_t{1} << 32) - 500'000);

@@ -5,3 +5,4 @@ hil_add_test(lobatto_test SOURCES lobatto_test.cpp LIBS hil_reconstruction)
 hil_add_test(calibration_fit_test SOURCES calibration_fit_test.cpp LIBS hil_reconstruction)
 # The algorithm on ideal sampled signals of the paper's test motions (analytic laws from hil_rig).
 hil_add_test(reconstruction_test SOURCES reconstruction_test.cpp LIBS hil_reconstruction hil_rig)
+hil_add_test(long_record_test SOURCES long_record_test.cpp LIBS hil_reconstruction)

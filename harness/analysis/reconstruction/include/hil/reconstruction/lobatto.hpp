@@ -5,15 +5,27 @@
 // On each interval the 4-point Gauss-Lobatto rule and its 7-point Kronrod extension are compared; where
 // they differ by more than the interval's share of the tolerance the interval is split at the seven
 // nodes (which reuses every evaluation). Vector-valued: the worst component decides.
+//
+// As in Gander and Gautschi's own termination test, an interval is also accepted when the two rules agree
+// to what the integrand can be resolved at its abscissae: a node s is a double, rounded by up to
+// ε·|s|/2, so f(s) carries an error of about |f′|·ε·|s|, and the rules' difference one of
+// kResolutionFactor·ε·max(|a|,|b|)·(spread of f over the nodes) (|f′|·(b − a) ≈ the spread). Without it a
+// tolerance below that floor (a long record's share, at instants of hours) split every interval down
+// to the floating-point resolution of the time axis: exponential work.
 #pragma once
 
 #include <cmath>
+#include <algorithm>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 
 #include <Eigen/Dense>
 
 namespace hil::reconstruction {
+
+// The rounding floor's safety factor over the estimate |f′|·ε·|s| (see above).
+inline constexpr double kResolutionFactor = 4.0;
 
 struct LobattoOptions {
   double absolute_tolerance = 1e-9;  // paper II.A: quadl at 1e-9
@@ -50,7 +62,22 @@ Vector integrate_lobatto(F&& f, double a, double b, const LobattoOptions& option
     if (!kronrod7.allFinite()) throw std::runtime_error("lobatto: the integrand is not finite");
     const double tolerance = options.absolute_tolerance * (hi - lo) / length;
     const bool no_room = x[0] <= lo || hi <= x[4];  // the interval is at the floating-point resolution
-    if ((kronrod7 - lobatto4).template lpNorm<Eigen::Infinity>() <= tolerance || no_room) {
+    const Vector difference = kronrod7 - lobatto4;
+    bool resolved = difference.template lpNorm<Eigen::Infinity>() <= tolerance || no_room;
+    if (!resolved) {
+      Vector lowest = f_lo.cwiseMin(f_hi), highest = f_lo.cwiseMax(f_hi);
+      for (const Vector& v : fx) {
+        lowest = lowest.cwiseMin(v);
+        highest = highest.cwiseMax(v);
+      }
+      // Each component against the larger of its share of the tolerance and its rounding floor.
+      const double rounding_per_spread =
+          kResolutionFactor * std::numeric_limits<double>::epsilon() * std::max(std::abs(lo), std::abs(hi));
+      resolved = (difference.cwiseAbs().array() <=
+                  ((highest - lowest).array() * rounding_per_spread).max(tolerance))
+                     .all();
+    }
+    if (resolved) {
       ++s.intervals;
       return kronrod7;
     }
