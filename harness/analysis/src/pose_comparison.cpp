@@ -159,11 +159,18 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
   return out;
 }
 
-void write_pose_csv(const std::filesystem::path& file, const PoseComparison& c) {
+void write_pose_csv(const std::filesystem::path& file, const PoseComparison& c, const std::function<bool()>& stop_requested) {
   CsvWriter csv(file, {"t_s", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "true_x_m", "true_y_m",
                        "true_z_m", "true_roll_deg", "true_pitch_deg", "true_yaw_deg", "angle_error_deg",
                        "roll_error_deg", "pitch_error_deg", "yaw_error_deg", "displacement_error_m"});
   for (size_t i = 0; i < c.t_s.size(); ++i) {
+    constexpr size_t kRowsBetweenPolls = 4096;
+    if (stop_requested && i % kRowsBetweenPolls == 0 && stop_requested()) {
+      csv = CsvWriter();
+      std::error_code ignored;
+      std::filesystem::remove(file, ignored);
+      throw hil::reconstruction::ReconstructionInterrupted("pose.csv abandoned at row " + std::to_string(i));
+    }
     const auto& e = c.estimated[i];
     const auto true_angles = nautical_from_rotation(c.truth[i].orientation.toRotationMatrix());
     csv.add(c.t_s[i]);

@@ -104,7 +104,8 @@ int run(const RunArgs& args) {
   const hil::harness::Scenario scenario =
       hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.overrides);
   if (!args.rig_cache_dir.empty()) check_rig_cache(args.rig_cache_dir);
-  const hil::harness::RunOptions options = run_options(args, scenario);
+  hil::harness::RunOptions options = run_options(args, scenario);
+  if (!args.quiet) options.progress = &std::cerr;
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
     std::signal(SIGINT, on_interrupt);

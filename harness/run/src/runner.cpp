@@ -27,6 +27,7 @@
 #include "hil/report/plot.hpp"
 #include "hil/report/sha256.hpp"
 #include "hil/run/rig_outputs.hpp"
+#include "hil/run/run_phases.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
 #include "hil/report/file_io.hpp"
@@ -72,6 +73,8 @@ NodeFaultRequest parse_node_fault(const std::string& text) {
 
 namespace {
 volatile std::sig_atomic_t stop_requested = 0;
+// The analysis after the loop polls the same flag: a stop during it (or before it) ends it at once.
+bool analysis_stop_requested() { return stop_requested != 0; }
 }
 
 void request_stop() { stop_requested = 1; }
@@ -397,7 +400,8 @@ class TruthRecorder {
 using hil::reconstruction::Interpolation;
 
 void report_pose(const Scenario& scenario, const Receiver& receiver, const DecodedImu& imu, const TruthRecorder& truth,
-                 const std::vector<TruthPose>& vicon, const OutputFolder& folder, nlohmann::json& summary) {
+                 const std::vector<TruthPose>& vicon, const OutputFolder& folder, nlohmann::json& summary,
+                 RunPhases& phases) {
   // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
   // with its stereophotogrammetry (II.D); otherwise the rig's truth.
   const std::vector<TruthPose>& reference = vicon.empty() ? truth.poses() : vicon;
@@ -411,6 +415,7 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
   options.reconstruction.interpolation = scenario.interpolation == "linear"            ? Interpolation::linear
                                          : scenario.interpolation == "zero_order_hold" ? Interpolation::zero_order_hold
                                                                                         : Interpolation::cubic_spline;
+  options.reconstruction.stop_requested = analysis_stop_requested;
   try {
     if (!scenario.calibration_file.empty()) {
       const LoadedCalibration calibration = load_calibration_file(scenario.calibration_file);
@@ -418,11 +423,28 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
       options.gyroscope = calibration.gyroscope;
       options.calibration_source = scenario.calibration_file.filename().string();
     }
+    const auto reconstruction_start = Clock::now();
     const PoseComparison comparison = compare_pose(imu, reference, options);
+    const auto outputs_start = Clock::now();
+    phases.reconstruction_s = std::chrono::duration<double>(outputs_start - reconstruction_start).count();
+    // Measured on every way out of the pose's outputs.
+    struct OutputsClock {
+      RunPhases& phases;
+      RunPhases::Clock::time_point start;
+      ~OutputsClock() { phases.pose_outputs_s = std::chrono::duration<double>(Clock::now() - start).count(); }
+    } outputs_clock{phases, outputs_start};
     summary["pose"] = comparison.summary;
     summary["pose"]["reference"] = vicon.empty() ? "truth" : "vicon";
     if (!folder.enabled()) return;
-    write_pose_csv(folder.file("pose.csv"), comparison);
+    if (analysis_stop_requested()) {
+      summary["pose"]["files"] = "not written: the run was interrupted";
+      return;
+    }
+    write_pose_csv(folder.file("pose.csv"), comparison, analysis_stop_requested);
+    if (analysis_stop_requested()) {
+      summary["pose"]["files"] = "pose.csv only: the run was interrupted";
+      return;
+    }
     const auto svg = folder.file("pose.svg");
     write_pose_plot(svg, scenario.name + ", seed " + std::to_string(scenario.seed) +
                              ": reconstructed pose against the truth", comparison);
@@ -434,6 +456,8 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
     } else {
       summary["pose"]["png"] = "not written: rsvg-convert (Debian package librsvg2-bin) not found";
     }
+  } catch (const hil::reconstruction::ReconstructionInterrupted& e) {
+    summary["pose"] = {{"error", std::string("interrupted: ") + e.what()}};
   } catch (const std::exception& e) {
     summary["pose"] = {{"error", e.what()}};
   }
@@ -819,7 +843,8 @@ std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOpti
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   OutputFolder folder(options.out_dir, options.force);
-  const auto wall_start = Clock::now();
+  RunPhases phases;
+  const auto wall_start = phases.start;
   RunRecord record(scenario, folder);
   nlohmann::json summary;
   const NvmFile nvm_file(scenario, folder, summary);
@@ -833,12 +858,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   record.truth.close();
   record.rig_outputs.close();
 
-  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  const bool interrupted = stop_requested != 0 && !failure;
-  summary["status"] = failure ? "failed" : interrupted ? "interrupted" : "ok";
-  if (failure) {
-    summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
-                        {"what", failure->what()}};
+  phases.loop_end = Clock::now();
+  const double wall_s = std::chrono::duration<double>(phases.loop_end - wall_start).count();
+  if (options.progress) {
+    *options.progress << "hil run: analysis started (" << record.receiver.decoded_scans() << " decoded scans)" << std::endl;
   }
   summary["device_time_s"] = static_cast<double>(record.t_ns) * 1e-9;
   summary["wall_time_s"] = wall_s;
@@ -848,19 +871,30 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   record.receiver.report(summary);
   RunResult result;
   result.decoded = record.receiver.decoded_imu();
-  report_pose(scenario, record.receiver, result.decoded, record.truth, record.rig_outputs.vicon_poses(), folder, summary);
+  report_pose(scenario, record.receiver, result.decoded, record.truth, record.rig_outputs.vicon_poses(), folder, summary,
+              phases);
   record.rig_outputs.report(summary);
   record.downlink.report(summary);
   record.uart.report_resets(summary);
 
+  // A stop during the analysis marks the run as one during the loop does (its data files are whole).
+  const bool interrupted = stop_requested != 0 && !failure;
+  summary["status"] = failure ? "failed" : interrupted ? "interrupted" : "ok";
+  if (failure) {
+    summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
+                        {"what", failure->what()}};
+  }
+  if (folder.enabled()) {
+    record.receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
+                                                               ": decoded channels against the truth");
+  }
+  report_phases(phases, record.t_ns, Clock::now(), summary);
   result.interrupted = interrupted;
   result.summary = summary;
   result.table = format_table(summary);
   if (folder.enabled()) {
     write_file(folder.file("summary.json"), summary.dump(2) + "\n");
     write_file(folder.file("summary.txt"), result.table);
-    record.receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
-                                                               ": decoded channels against the truth");
     folder.commit();
   }
   if (failure) throw *failure;

@@ -120,6 +120,9 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
   const auto first = std::upper_bound(record.t_s.begin(), record.t_s.end(), initial.t_s);
   out.samples.reserve(static_cast<std::size_t>(record.t_s.end() - first) + 1);
   for (auto it = first; it != record.t_s.end(); ++it) {
+    if (options.stop_requested && options.stop_requested()) {
+      throw ReconstructionInterrupted("reconstruction: interrupted at t = " + std::to_string(t_prev) + " s");
+    }
     const double t_stop = *it;
     check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
     double t_reached = t_prev;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,10 @@ struct PoseComparison {
 PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPose>& truth,
                             const PoseComparisonOptions& options);
 
-void write_pose_csv(const std::filesystem::path& file, const PoseComparison& comparison);
+// Writes pose.csv. `stop_requested`, polled every few thousand rows, abandons it: the file is removed and
+// hil::reconstruction::ReconstructionInterrupted thrown (no half-written file is left).
+void write_pose_csv(const std::filesystem::path& file, const PoseComparison& comparison,
+                    const std::function<bool()>& stop_requested = {});
 // Reconstructed against true trajectories (angles, positions) and the errors over time.
 void write_pose_plot(const std::filesystem::path& svg, const std::string& title, const PoseComparison& comparison);
 

@@ -29,6 +29,8 @@ class Receiver {
   const RadioCounters& counters() const { return decoder_.counters(); }
   // The sender's last sequence number: the packets after the last one received are counted as missing.
   void count_missing_at_end(std::uint16_t last_sequence_sent) { decoder_.count_missing_at_end(last_sequence_sent); }
+  // Scans decoded so far.
+  size_t decoded_scans() const { return decoded_t_s_.size(); }
   // Adds "channels" (decoded statistics and error against truth) and "firmware_status" to the summary.
   void report(nlohmann::json& summary) const;
 

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <map>
+#include <ostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -52,6 +53,7 @@ struct RunOptions {
   // A node's own command line instead of build/bin/hil-NAME (process transports): argv[0] and its
   // arguments, to which the node arguments (--connect ENDPOINT --name NAME --parent-pid PID) are appended.
   std::map<std::string, std::vector<std::string>> node_commands;
+  std::ostream* progress = nullptr;       // one line as each long phase starts (`hil run` without --quiet: stderr)
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far

@@ -9,6 +9,8 @@
 // ω(t) and a′(t) between samples come from one SampleInterpolant each (cubic spline by default).
 #pragma once
 
+#include <functional>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -40,6 +42,15 @@ struct ReconstructionOptions {
   long max_steps_per_sample = 100'000;
   LobattoOptions quadrature;          // 1e-9 absolute, as the paper's quadl
   double gravity_m_s2 = 9.80665;
+  // Polled once per record sample; returning true ends the reconstruction with ReconstructionInterrupted
+  // (a long record's analysis stays interruptible). Empty: never stops.
+  std::function<bool()> stop_requested;
+};
+
+// The reconstruction was asked to stop (ReconstructionOptions::stop_requested) before the record's end.
+class ReconstructionInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct PoseSample {
@@ -62,7 +73,8 @@ struct Trajectory {
   ReconstructionStats stats;
 };
 
-// Throws std::invalid_argument for an empty or inconsistent record, std::runtime_error if the solver fails.
+// Throws std::invalid_argument for an empty or inconsistent record, std::runtime_error if the solver fails,
+// ReconstructionInterrupted when options.stop_requested says so.
 Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, const ReconstructionOptions& options = {});
 
 }  // namespace hil::reconstruction

@@ -1,0 +1,20 @@
+#include "hil/run/run_phases.hpp"
+
+namespace hil::harness {
+
+void report_phases(const RunPhases& phases, int64_t device_time_ns, RunPhases::Clock::time_point now,
+                   nlohmann::json& summary) {
+  auto seconds = [](RunPhases::Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  const double loop_s = seconds(phases.loop_end - phases.start);
+  const double total_s = seconds(now - phases.start);
+  const double rest_s = total_s - loop_s - phases.reconstruction_s - phases.pose_outputs_s;
+  summary["phases"] = {{"loop_s", loop_s},
+                       {"reconstruction_s", phases.reconstruction_s},
+                       {"pose_outputs_s", phases.pose_outputs_s},
+                       {"other_analysis_and_outputs_s", rest_s > 0 ? rest_s : 0.0},
+                       {"total_s", total_s}};
+  summary["run_wall_time_s"] = total_s;
+  summary["run_realtime_factor"] = total_s > 0 ? static_cast<double>(device_time_ns) * 1e-9 / total_s : 0.0;
+}
+
+}  // namespace hil::harness
