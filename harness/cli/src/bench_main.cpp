@@ -1,7 +1,9 @@
 // hil-bench: speed of the closed loop, printed as figures (never a pass/fail test).
 //   - sustained real-time factor of the default motion over a long run, for each transport;
 //   - the in-process floor: the rig and device models stepped by direct calls, no frames on ZeroMQ;
-//   - the end-to-end wall time of the 4-s default scenario, start-up included.
+//   - the end-to-end wall time of the 4-s default scenario, start-up included;
+//   - the whole `hil run` process started as a child and timed from outside, beside its loop's figure;
+//   - with --long: the whole run's cost per device second and peak RSS at several durations.
 // All figures come from one invocation, so they compare as ratios on a shared, noisy machine.
 #include <CLI/CLI.hpp>
 
@@ -13,8 +15,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <optional>
 
 #include "hil/device/device_node.hpp"
+#include "hil/report/child_process.hpp"
 #include "hil/run/scenario.hpp"
 #include "hil/report/file_io.hpp"
 #include "hil/run/runner.hpp"
@@ -197,15 +203,6 @@ nlohmann::json rig_figures(const std::string& scenario_file, double duration_s, 
   return f;
 }
 
-struct BenchArgs {
-  std::string scenario_file = "scenarios/rotation_60deg_1hz.yaml", json_out;
-  double duration_s = 60.0, quantum_ms = 0;
-  int repeats = 3;
-  std::vector<std::string> transports = {"inproc", "ipc", "tcp"};
-  std::string rig_scenario = "scenarios/bench_rotation_60deg_1hz.yaml";
-  bool rig_only = false;
-};
-
 // One row of the printed table: wall and CPU seconds for `device_s` of device time.
 void print_row(const std::string& name, double wall_s, double device_s, double cpu_s) {
   std::cout << std::left << std::setw(38) << name << std::right << std::fixed << std::setprecision(3)
@@ -213,6 +210,117 @@ void print_row(const std::string& name, double wall_s, double device_s, double c
             << std::setprecision(3) << std::setw(10) << cpu_s << std::setprecision(0) << std::setw(16)
             << device_s / cpu_s << "\n";
 }
+
+// ---- The whole `hil run` process, as a user starts it: timed from outside, peak RSS sampled. ----
+
+struct ProcessFigures {
+  double wall_s = 0, cpu_s = 0;
+  double peak_rss_mb = 0;  // VmHWM of the hil process, sampled every 10 ms while it runs
+  nlohmann::json summary;  // the run's summary.json
+};
+
+// The high-water mark of a running process's resident set, in MB (0 once it has ended).
+double peak_rss_mb(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0;
+}
+
+// Starts `hil run FILE --duration D --transport T --out DIR --quiet` beside this executable and waits
+// for it (bounded: an hour of wall per device hour and a minute); throws if it fails.
+ProcessFigures whole_run(const std::string& scenario_file, double duration_s, const std::string& transport,
+                         const std::filesystem::path& out_dir) {
+  std::error_code ec;
+  const auto bin = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
+  const std::vector<std::string> argv{(bin / "hil").string(), "run", scenario_file, "--duration",
+                                      std::to_string(duration_s), "--transport", transport, "--out",
+                                      out_dir.string(), "--force", "--quiet"};
+  ProcessFigures f;
+  const double cpu0 = cpu_seconds();
+  const auto start = Clock::now();
+  hil::harness::ChildProcess child(argv, hil::harness::ChildLimits{});
+  const auto deadline = start + std::chrono::seconds(60 + static_cast<int64_t>(duration_s));
+  std::optional<int> status;
+  while (!(status = child.wait_for(std::chrono::milliseconds(10)))) {
+    f.peak_rss_mb = std::max(f.peak_rss_mb, peak_rss_mb(child.pid()));
+    if (Clock::now() > deadline) {
+      child.kill_and_reap();
+      throw std::runtime_error("benchmark: hil run " + scenario_file + " did not end in time");
+    }
+  }
+  f.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  f.cpu_s = cpu_seconds() - cpu0;
+  if (!WIFEXITED(*status) || WEXITSTATUS(*status) != 0) {
+    throw std::runtime_error("benchmark: hil run " + scenario_file + " " + hil::harness::describe_exit(*status));
+  }
+  f.summary = nlohmann::json::parse(std::ifstream(out_dir / "summary.json"));
+  return f;
+}
+
+// Whole-process rows: the run timed from outside against the loop's own figure (summary.json).
+nlohmann::json whole_process_figures(const std::string& scenario_file, double duration_s, int repeats,
+                                     const std::filesystem::path& scratch) {
+  nlohmann::json figures;
+  for (const std::string transport : {"ipc", "inproc"}) {
+    std::vector<double> walls, cpus, loops;
+    for (int i = 0; i < repeats; ++i) {
+      const auto f = whole_run(scenario_file, duration_s, transport, scratch / ("whole-" + transport));
+      walls.push_back(f.wall_s);
+      cpus.push_back(f.cpu_s);
+      loops.push_back(f.summary["wall_time_s"].get<double>());
+    }
+    const double wall = median(walls), cpu = median(cpus), loop = median(loops);
+    print_row("whole hil run, " + transport, wall, duration_s, cpu);
+    figures[transport] = {{"wall_s", wall},
+                          {"cpu_s", cpu},
+                          {"realtime_factor", duration_s / wall},
+                          {"loop_wall_s", loop},
+                          {"loop_realtime_factor", duration_s / loop}};
+  }
+  return figures;
+}
+
+// --long: the whole run's cost per device second and its peak RSS, against the shortest duration's.
+nlohmann::json long_figures(const std::string& scenario_file, const std::vector<double>& durations_s,
+                            const std::filesystem::path& scratch) {
+  std::cout << "\nwhole hil run, inproc, " << scenario_file << " (one run each)\n"
+            << std::left << std::setw(14) << "device s" << std::right << std::setw(10) << "wall s" << std::setw(16)
+            << "wall s / dev s" << std::setw(12) << "vs first" << std::setw(14) << "peak RSS MB" << std::setw(10)
+            << "loop s" << "\n";
+  nlohmann::json rows = nlohmann::json::array();
+  double first_cost = 0;
+  for (const double d : durations_s) {
+    const auto f = whole_run(scenario_file, d, "inproc", scratch / "long");
+    const double cost = f.wall_s / d;
+    if (first_cost == 0) first_cost = cost;
+    std::cout << std::left << std::setw(14) << std::fixed << std::setprecision(0) << d << std::right
+              << std::setprecision(2) << std::setw(10) << f.wall_s << std::scientific << std::setprecision(3)
+              << std::setw(16) << cost << std::fixed << std::setprecision(2) << std::setw(12) << cost / first_cost
+              << std::setprecision(0) << std::setw(14) << f.peak_rss_mb << std::setprecision(2) << std::setw(10)
+              << f.summary["wall_time_s"].get<double>() << "\n";
+    rows.push_back({{"device_s", d},
+                    {"wall_s", f.wall_s},
+                    {"wall_s_per_device_s", cost},
+                    {"cost_against_first", cost / first_cost},
+                    {"peak_rss_mb", f.peak_rss_mb},
+                    {"phases", f.summary.value("phases", nlohmann::json::object())}});
+  }
+  return rows;
+}
+
+struct BenchArgs {
+  std::string scenario_file = "scenarios/rotation_60deg_1hz.yaml", json_out;
+  double duration_s = 60.0, quantum_ms = 0;
+  int repeats = 3;
+  std::vector<std::string> transports = {"inproc", "ipc", "tcp"};
+  std::string rig_scenario = "scenarios/bench_rotation_60deg_1hz.yaml";
+  bool rig_only = false;
+  bool long_runs = false;
+  std::vector<double> long_durations_s = {60, 3600};
+};
 
 // The models alone in one thread, no frames: the floor of the closed loop.
 nlohmann::json floor_figures(const hil::harness::Scenario& scenario, int repeats) {
@@ -291,6 +399,10 @@ nlohmann::json all_figures(const BenchArgs& args, const std::filesystem::path& s
   figures["quantum_ns"] = scenario.quantum_ns;
   figures["duration_s"] = args.duration_s;
   figures["repeats"] = args.repeats;
+  if (args.long_runs) {
+    figures["long"] = long_figures(args.scenario_file, args.long_durations_s, scratch);
+    return figures;
+  }
   if (!args.rig_only) {
     std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, " << args.duration_s
               << " s sustained runs, median of " << args.repeats << "\n\n";
@@ -302,7 +414,9 @@ nlohmann::json all_figures(const BenchArgs& args, const std::filesystem::path& s
     figures["device_alone"] = device_figures(long_scenario, args.repeats);
     figures["sustained"] = sustained_figures(long_scenario, args.transports, args.repeats, scratch);
     figures["end_to_end_ipc"] = end_to_end_figures(scenario, args.repeats, scratch);
+    figures["whole_process"] = whole_process_figures(args.scenario_file, args.duration_s, args.repeats, scratch);
   }
+
   figures["rig"] = rig_figures(args.rig_scenario, args.duration_s, args.repeats, scratch);
   return figures;
 }
@@ -321,6 +435,10 @@ int main(int argc, char** argv) {
   app.add_option("--json", args.json_out, "also write the figures to this JSON file");
   app.add_option("--rig-scenario", args.rig_scenario, "scenario with rig.servo on for the rig's cost (servo on vs off)");
   app.add_flag("--rig-only", args.rig_only, "measure only the rig's cost");
+  app.add_flag("--long", args.long_runs,
+               "only the whole run's cost per device second and peak RSS at --long-durations");
+  app.add_option("--long-durations", args.long_durations_s, "device seconds of the --long runs (default 60 3600)")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   const auto scratch = std::filesystem::temp_directory_path() / ("hil-bench-" + std::to_string(::getpid()));
