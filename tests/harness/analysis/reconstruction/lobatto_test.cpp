@@ -35,6 +35,21 @@ TEST(Lobatto, MeetsTheAbsoluteTolerance) {
   }
 }
 
+// At abscissae of hours (s ≈ 8600, past two wraps of a 32-bit µs clock) a tolerance below the integrand's
+// rounding floor (|f′|·ε·|s| per unit length) cannot be met by any split: the rule stops at the floor
+// with bounded work instead of splitting to the floating-point resolution of s, and the value is right
+// to that floor.
+TEST(Lobatto, StopsAtTheRoundingFloorOfLargeAbscissae) {
+  LobattoOptions options;
+  options.absolute_tolerance = 1e-22;
+  LobattoStats stats;
+  const double a = 8600.0, b = 8600.005;
+  const auto f = [](double x) { return Vector1(std::sin(x)); };
+  const double value = integrate_lobatto<Vector1>(f, a, b, options, &stats)(0);
+  EXPECT_LT(stats.evaluations, 2000);
+  EXPECT_NEAR(value, std::cos(a) - std::cos(b), 1e-14);
+}
+
 TEST(Lobatto, EmptyIntervalAndBadIntegrand) {
   EXPECT_EQ(integrate_lobatto<Vector1>([](double) { return Vector1(1); }, 1.0, 1.0)(0), 0.0);
   EXPECT_THROW(integrate_lobatto<Vector1>([](double x) { return Vector1(1 / (x - 0.5)); }, 0.0, 1.0),
