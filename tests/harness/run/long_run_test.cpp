@@ -56,6 +56,7 @@ TEST(LongRun, StaticRunPastTheClockWrapEndsWithEveryOutput) {
   EXPECT_TRUE(std::filesystem::exists(dir / "pose.svg"));
   std::cout << "4400-s run: whole run " << r.wall_s << " s wall, loop " << s["wall_time_s"] << " s, phases "
             << s["phases"].dump() << "\n";
+  if (!HasFailure()) std::filesystem::remove_all(dir);  // about 650 MB of data files
 }
 
 // A child `hil run` whose stderr the test reads line by line.
@@ -145,6 +146,7 @@ TEST(Interrupt, SigtermDuringTheAnalysisEndsTheRunAtOnce) {
   for (const char* csv : {"samples.csv", "truth.csv"}) expect_whole_csv(dir / csv);
   EXPECT_FALSE(std::filesystem::exists(dir / "pose.csv") && !read_file(dir / "pose.csv").ends_with("\n"));
   EXPECT_EQ(hil::test::sha256_of(dir / "radio.bin"), s["radio"]["radio_bin_sha256"]);
+  if (!HasFailure()) std::filesystem::remove_all(dir);
 }
 
 }  // namespace
