@@ -171,6 +171,7 @@ int run(const RunArgs& args) {
   hil::harness::RunOptions options = run_options(args, scenario);
   Verdicts verdicts;
   if (!expectations.empty() || golden) options.on_summary = verdict_hook(scenario, expectations, golden, args.bless, verdicts);
+  if (!args.quiet) options.progress = &std::cerr;
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
     std::signal(SIGINT, on_interrupt);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -59,6 +60,7 @@ struct RunOptions {
   // regression layer adds its expectations' verdicts and writes junit.xml into `folder` (the run's
   // staged folder; empty when the run writes none).
   std::function<void(nlohmann::json& summary, const Receiver& receiver, const std::filesystem::path& folder)> on_summary;
+  std::ostream* progress = nullptr;       // one line as each long phase starts (`hil run` without --quiet: stderr)
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
