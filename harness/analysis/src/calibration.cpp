@@ -61,6 +61,32 @@ Eigen::Matrix3Xd columns(const std::vector<CalibrationPoint>& points, bool impos
   return m;
 }
 
+// Per channel, the mean reading over the points whose imposed input on that channel is zero.
+Eigen::Vector3d zero_input_reading(const std::vector<CalibrationPoint>& points, const std::string& what) {
+  Eigen::Vector3d zero;
+  for (int axis = 0; axis < 3; ++axis) {
+    double sum = 0;
+    size_t n = 0;
+    for (const auto& p : points) {
+      if (std::abs(p.imposed[axis]) > 1e-9 * p.imposed.cwiseAbs().maxCoeff()) continue;
+      sum += p.measured_mean[axis];
+      ++n;
+    }
+    if (n == 0) throw std::invalid_argument(what + ": no window with a zero input on axis " + std::to_string(axis));
+    zero[axis] = sum / static_cast<double>(n);
+  }
+  return zero;
+}
+
+// Eq. 4/5 on the readings minus the zero-input reading z, then offset = −C·z (calibrate()'s contract).
+hil::reconstruction::CalibrationFit anchored_fit(const std::vector<CalibrationPoint>& points, const std::string& what) {
+  const Eigen::Vector3d zero = zero_input_reading(points, what);
+  const Eigen::Matrix3Xd measured = columns(points, false);
+  auto fit = hil::reconstruction::fit_triad_calibration(columns(points, true), measured.colwise() - zero, false, what);
+  fit.calibration.offset = -fit.calibration.matrix * zero;
+  return fit;
+}
+
 TriadCharacteristics characterise(const std::vector<CalibrationPoint>& points,
                                   const hil::reconstruction::CalibrationFit& fit, double full_scale,
                                   const Eigen::Vector3d& lsb) {
@@ -203,8 +229,8 @@ std::vector<CalibrationPoint> accelerometer_points(const DecodedImu& decoded, co
   std::vector<CalibrationPoint> points;
   for (const auto& s : segments) {
     if (s.kind != CalibrationSegment::Kind::dwell) continue;
-    CalibrationPoint p = average(decoded, decoded.acc_m_s2, s.start_s + options.settle_margin_s,
-                                 s.end_s() - options.settle_margin_s, options.lag_s);
+    CalibrationPoint p = average(decoded, decoded.acc_m_s2, s.start_s + options.settle_s,
+                                 s.end_s() - options.end_margin_s, options.lag_s);
     p.label = s.label;
     // Still on a face: the specific force is g along the axis that points up (device frame).
     p.imposed = options.gravity_m_s2 * hil::rig::face_up_axis_device(s.face);
@@ -221,12 +247,12 @@ std::vector<CalibrationPoint> gyroscope_points(const DecodedImu& decoded, const 
     double begin = 0, end = 0;
     Eigen::Vector3d imposed = Eigen::Vector3d::Zero();
     if (s.kind == CalibrationSegment::Kind::constant_rate) {
-      begin = s.start_s + s.ramp_s + options.settle_margin_s;
-      end = s.end_s() - s.ramp_s - options.settle_margin_s;
+      begin = s.start_s + s.ramp_s + options.settle_s;
+      end = s.end_s() - s.ramp_s - options.end_margin_s;
       imposed = s.rate_rad_s * s.axis_device;
     } else if (s.kind == CalibrationSegment::Kind::dwell) {
-      begin = s.start_s + options.settle_margin_s;
-      end = s.end_s() - options.settle_margin_s;
+      begin = s.start_s + options.settle_s;
+      end = s.end_s() - options.end_margin_s;
     } else {
       continue;
     }
@@ -240,13 +266,13 @@ std::vector<CalibrationPoint> gyroscope_points(const DecodedImu& decoded, const 
   return points;
 }
 
+double settle_time_s(double fc_hz, double q) { return 30.0 / (2 * std::numbers::pi * fc_hz / (2 * q)); }
+
 CalibrationResult calibrate(std::vector<CalibrationPoint> accelerometer, std::vector<CalibrationPoint> gyroscope,
                             const CharacteristicsOptions& options) {
   CalibrationResult r;
-  r.accelerometer = hil::reconstruction::fit_triad_calibration(columns(accelerometer, true), columns(accelerometer, false),
-                                                               true, "accelerometer calibration (eq. 4)");
-  r.gyroscope = hil::reconstruction::fit_triad_calibration(columns(gyroscope, true), columns(gyroscope, false), true,
-                                                           "gyroscope calibration (eq. 5)");
+  r.accelerometer = anchored_fit(accelerometer, "accelerometer calibration (eq. 4)");
+  r.gyroscope = anchored_fit(gyroscope, "gyroscope calibration (eq. 5)");
   r.accelerometer_characteristics =
       characterise(accelerometer, r.accelerometer, options.accelerometer_full_scale_m_s2, options.accelerometer_lsb_m_s2);
   r.gyroscope_characteristics =

@@ -238,6 +238,8 @@ CalibrateOutcome calibrate_into(const CalibrateOptions& o, const std::filesystem
   AveragingOptions averaging;
   averaging.lag_s = faces.run.summary.at("filter_lag_s").get<double>();  // the receiver's own figure
   averaging.gravity_m_s2 = faces.scenario.rig.gravity_m_s2();
+  // From the nominal chain; a trial's part tolerances move fc, and the settling, by a few per cent.
+  averaging.settle_s = settle_time_s(profile.filter_cutoff_hz(), profile.filter_q());
   auto acc = accelerometer_points(faces.run.decoded, shifted(unit.faces_schedule), averaging);
   auto gyro = gyroscope_points(rates.run.decoded, shifted(unit.rates_schedule), averaging);
   CalibrateOutcome out;

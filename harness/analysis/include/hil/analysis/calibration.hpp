@@ -35,9 +35,21 @@ struct CalibrationPoint {
 
 struct AveragingOptions {
   double lag_s = 0;            // the chains' group delay: decoded time − lag = motion time
-  double settle_margin_s = 0.25;  // dropped at both ends of each window (the filter settles in ~0.1 s)
+  // Dropped after each change of motion: the chains' transient must be gone, not just small. An undithered
+  // channel whose still input sits on a code threshold (the ideal unit at zero rate) flips its code on a
+  // tail of any size, so the default is the time for the 14-Hz Butterworth's tail to fall by e^-30
+  // (settle_time_s below), about 0.49 s, not the ~0.1 s it takes to fall below one LSB.
+  double settle_s = 0.49;
+  // Dropped before the next change: the decoded scans are shifted by lag_s, so a margin above it keeps the
+  // next motion's start out of the window.
+  double end_margin_s = 0.05;
   double gravity_m_s2 = 9.80665;
 };
+
+// The time for a second-order low-pass (cut-off fc_hz, quality q) to bring its transient down by e^-30:
+// 30 / (ζ·ωn) with ζ·ωn = 2π·fc / (2q). A tail of a few mV then lies below a double's resolution near the
+// ADC's mid scale, so a still, undithered channel reads exactly its still code.
+double settle_time_s(double fc_hz, double q);
 
 // Accelerometer points: one per dwell segment (imposed = g·up axis, device frame).
 std::vector<CalibrationPoint> accelerometer_points(const DecodedImu& decoded,
@@ -73,7 +85,12 @@ struct CharacteristicsOptions {
   Eigen::Vector3d gyroscope_lsb_rad_s = Eigen::Vector3d::Zero();
 };
 
-// Fits both triads (with offsets) and computes their characteristics. Throws std::invalid_argument
+// Fits both triads (with offsets) and computes their characteristics. Each offset is anchored at the
+// unit's zero-input reading: per channel, the mean over the windows where its imposed input is zero (the
+// still windows and the rates about other axes for a gyro, the four faces across it for an accelerometer,
+// where the ± pairs cancel any misalignment); the matrix is then eq. 4/5's least squares on the readings
+// minus that zero reading. A free offset term would instead absorb the undithered quantiser's staircase
+// at the other points and leave a residual at rest. Throws std::invalid_argument
 // (naming the triad) when the points do not determine the fit.
 CalibrationResult calibrate(std::vector<CalibrationPoint> accelerometer, std::vector<CalibrationPoint> gyroscope,
                             const CharacteristicsOptions& options);
