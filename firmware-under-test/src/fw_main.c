@@ -320,8 +320,9 @@ static void emit_status_packet(bool boot)
 /* Thermal zeroing (docs/firmware.md): the table's offsets at the LM335's temperature. A DAC is re-trimmed
  * only when its ideal code is more than the hysteresis away (DAC steps disturb the analog chain; the
  * digital correction is exact either way), and the remainder against the trim in effect is subtracted
- * from that gyro's codes. */
-static void update_thermal_zeroing(void)
+ * from that gyro's codes. With may_retrim false the DACs are left alone: the boot-time zeroing of the
+ * first scan, which must not disturb the chain it is about to read. */
+static void update_thermal_zeroing(bool may_retrim)
 {
     if (!have_temperature) {
         return;
@@ -337,8 +338,8 @@ static void update_thermal_zeroing(void)
     for (uint8_t gyro = 0; gyro < FW_THERMAL_GYROS; ++gyro) {
         uint8_t ideal = zeroing.gyro[gyro].dac_code;
         int distance = (int)ideal - (int)dac_codes[gyro];
-        if (distance > (int)FW_DAC_RETRIM_HYSTERESIS_CODES || -distance > (int)FW_DAC_RETRIM_HYSTERESIS_CODES ||
-            zeroing.gyro[gyro].saturated) {
+        if (may_retrim && (distance > (int)FW_DAC_RETRIM_HYSTERESIS_CODES ||
+                           -distance > (int)FW_DAC_RETRIM_HYSTERESIS_CODES || zeroing.gyro[gyro].saturated)) {
             if (ideal != dac_codes[gyro] && hal_dac_write(gyro, ideal) == HAL_OK) {
                 dac_codes[gyro] = ideal;
             }
@@ -363,7 +364,12 @@ static void accept_scan(fw_scan_t *scan)
     /* Plausibility on the raw codes: a stuck or railed converter must be seen as it is. */
     (void)fw_plaus_update(&plausibility, scan->codes);
     last_temperature_code = scan->codes[FW_CHANNEL_TEMPERATURE];
-    have_temperature = true;
+    if (!have_temperature) {
+        /* The first scan brings the first temperature: zero from this scan on, digitally only, so that no
+         * scan leaves unzeroed; the DACs follow at the first status period. */
+        have_temperature = true;
+        update_thermal_zeroing(false);
+    }
     for (size_t gyro = 0; gyro < FW_THERMAL_GYROS; ++gyro) {
         size_t channel = FW_FIRST_GYRO_CHANNEL + gyro;
         scan->codes[channel] = fw_thermal_correct_code(scan->codes[channel], gyro_remainder_codes[gyro]);
@@ -381,7 +387,7 @@ static void accept_scan(fw_scan_t *scan)
     }
     if (++scans_since_status >= status_period_scans) {
         scans_since_status = 0;
-        update_thermal_zeroing();
+        update_thermal_zeroing(true);
         emit_status_packet(false);
     }
 }

@@ -131,7 +131,12 @@ TEST_F(FwIntegration, ThermalZeroingNullsEachGyroWithTheDacAndSubtractsTheRemain
   EXPECT_EQ(d.statuses[0].fault_flags & FW_FAULT_THERMAL_SATURATED, FW_FAULT_THERMAL_SATURATED) << "z";
   EXPECT_EQ(d.statuses[0].fault_flags & FW_FAULT_NVM_INVALID, 0u);
   EXPECT_EQ(d.statuses[0].dac_codes, (std::array<std::uint8_t, 3>{137, expected.gyro[1].dac_code, 255}));
-  // Scans before the first status are sent as read; after it, each gyro code minus its remainder.
+  // From the first scan on, each gyro code minus its remainder: before the first status against the DACs'
+  // mid codes (the boot-time zeroing is digital only, so it does not disturb the chain), after it against
+  // the trims.
+  const float lsb_v = params.adc_reference_v / static_cast<float>(1u << 12);
+  std::array<float, 3> boot_remainder{};
+  for (std::size_t g = 0; g < 3; ++g) boot_remainder[g] = (expected.lookup.gyro_offset_v[g] - 0.0f) * params.gain / lsb_v;
   bool before = true;
   std::size_t checked = 0;
   for (const auto& p : d.packets) {
@@ -143,7 +148,7 @@ TEST_F(FwIntegration, ThermalZeroingNullsEachGyroWithTheDacAndSubtractsTheRemain
     ASSERT_TRUE(samples.has_value());
     for (const auto& scan : samples->scans) {
       for (std::size_t g = 0; g < 3; ++g) {
-        const std::uint16_t want = before ? kGyroCode : fw_thermal_correct_code(kGyroCode, expected.gyro[g].remainder_codes);
+        const std::uint16_t want = fw_thermal_correct_code(kGyroCode, before ? boot_remainder[g] : expected.gyro[g].remainder_codes);
         EXPECT_EQ(scan[3 + g], want) << g;
         ++checked;
       }

@@ -2,6 +2,10 @@
 // the oven's table, C_A from the six faces and C_RG from the constant rates, then fresh runs with them.
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <sstream>
+
+#include <Eigen/Dense>
 
 #include <gtest/gtest.h>
 
@@ -151,14 +155,119 @@ TEST(Calibrate, StaticOrientationErrorAfterZeroingIsNearThePapers) {
     }
     coef[k] = det(mk) / det(m);
   }
-  // "Near 0.3 deg": within a factor of three either way (one unit, one seed; the campaign gives the spread).
-  EXPECT_GT(at_10s, 0.1);
-  EXPECT_LT(at_10s, 0.9);
+  // Not worse than the paper's 0.3 deg after 10 s (one unit, one seed; the campaign gives the spread), and
+  // no jump at the start: the firmware zeroes from its first scan, so the constant term is below eq. 7's.
+  EXPECT_GT(at_10s, 0.0);
+  EXPECT_LT(at_10s, 0.3);
+  EXPECT_LT(std::abs(coef[0]), 0.02);
   // The growth is dominated by the linear term, as in eq. 7.
   EXPECT_GT(coef[1], 0);
+  EXPECT_GT(coef[1] * 10, std::abs(coef[2]) * 100);
   std::printf("static, zeroed and calibrated: %.3f deg after 10 s (paper 0.3); fit %.3g + %.3g t + %.3g t^2 deg "
               "(eq. 7: 0.02 + 0.03 t + 0.0001 t^2)\n",
               at_10s, coef[0], coef[1], coef[2]);
+}
+
+// The ideal unit (every error source off) reads its still channels half an LSB high: the converter's
+// zero-input voltage sits on a code threshold and the code's centre is decoded. That is deterministic, so
+// calibration must remove it: every channel's calibrated reading at zero input, in a fresh run of the
+// faces (all six channels see a zero input on some face), within 0.02 LSB; and a fresh rotation's angle
+// and displacement errors must both fall.
+std::filesystem::path ideal_scenario(const std::filesystem::path& dir, const std::string& name, const std::string& body,
+                                     const std::filesystem::path& calibration_dir = {}) {
+  const auto file = dir / (name + ".yaml");
+  std::ofstream f(file);
+  f << "name: " << name << "\nseed: 1\n" << body << "device: {profile: ideal}\n";
+  if (!calibration_dir.empty()) {
+    f << "firmware: {nvm: " << (calibration_dir / "nvm.bin").string() << "}\nreconstruction: {calibration: "
+      << (calibration_dir / "calibration.json").string() << "}\n";
+  }
+  return file;
+}
+
+const std::string kIdealFaces = "duration_s: 46\nmotion: {kind: calibration_faces, dwell_s: 6, turn_s: 2}\n";
+
+// Columns of samples.csv by name, as numbers.
+std::map<std::string, std::vector<double>> samples_of(const std::filesystem::path& run) {
+  std::istringstream in(read_file(run / "samples.csv"));
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::istringstream header(line); std::getline(header, cell, ',');) names.push_back(cell);
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    for (size_t i = 0; i < names.size() && std::getline(row, cell, ','); ++i) columns[names[i]].push_back(std::stod(cell));
+  }
+  return columns;
+}
+
+TEST(Calibrate, RemovesTheIdealUnitsHalfLsbAtRest) {
+  const auto dir = scratch("calibrate-ideal");
+  std::filesystem::create_directories(dir);
+  const auto faces = ideal_scenario(dir, "faces", kIdealFaces);
+  const auto rates = ideal_scenario(dir, "rates",
+                                    "duration_s: 664\nmotion: {kind: calibration_rates, rates_deg_s: [10, 20, 30, 40, 50, 60], "
+                                    "plateau_s: 6, ramp_s: 1, rest_s: 1, turn_s: 2}\n");
+  const auto cal_dir = dir / "calibration";
+  const auto r = hil_command("calibrate --no-oven --faces " + faces.string() + " --rates " + rates.string() + " --out " +
+                                 cal_dir.string(), cal_dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto cal = nlohmann::json::parse(read_file(cal_dir / "calibration.json"));
+
+  // A fresh faces run; the calibration applied to its decoded values as the reconstruction applies it.
+  const auto fresh = dir / "fresh-faces";
+  ASSERT_EQ(hil("\"" + ideal_scenario(dir, "fresh_faces", kIdealFaces).string() + "\" --transport inproc --out " + fresh.string(),
+                fresh).exit_code, 0);
+  const auto columns = samples_of(fresh);
+  constexpr double kPi = 3.14159265358979323846;
+  const double acc_lsb = 5.0 / 4096 / 10 / 0.1 * 9.80665, gyro_lsb = 5.0 / 4096 / 10 / 0.67e-3 * kPi / 180;
+  struct Triad {
+    const char* name;
+    std::array<const char*, 3> columns;
+    double to_si, lsb;
+    const char* offset;
+  };
+  const double lag_s = summary(fresh)["filter_lag_s"].get<double>();
+  // Face k (z_up, z_down, x_up, x_down, y_up, y_down: the schedule's order) dwells from 8k to 8k + 6 s.
+  const std::array<std::array<int, 3>, 6> up = {{{0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}}};
+  for (const Triad& t : {Triad{"accelerometer", {"acc_x_m_s2", "acc_y_m_s2", "acc_z_m_s2"}, 1.0, acc_lsb, "offset_m_s2"},
+                         Triad{"gyroscope", {"gyro_x_deg_s", "gyro_y_deg_s", "gyro_z_deg_s"}, kPi / 180, gyro_lsb, "offset_rad_s"}}) {
+    for (int face = 0; face < 6; ++face) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      size_t n = 0;
+      for (size_t k = 0; k < columns.at("t_s").size(); ++k) {
+        const double motion_t = columns.at("t_s")[k] - lag_s;
+        if (motion_t < 8 * face + 1 || motion_t > 8 * face + 5.5) continue;
+        for (int i = 0; i < 3; ++i) sum[i] += columns.at(t.columns[static_cast<size_t>(i)])[k] * t.to_si;
+        ++n;
+      }
+      ASSERT_GT(n, 100u);
+      const Eigen::Vector3d raw = sum / static_cast<double>(n);
+      for (int i = 0; i < 3; ++i) {
+        const bool zero_input = std::string(t.name) == "gyroscope" || up[static_cast<size_t>(face)][static_cast<size_t>(i)] == 0;
+        if (!zero_input) continue;
+        double calibrated = cal[t.name][t.offset][i].get<double>();
+        for (int j = 0; j < 3; ++j) calibrated += cal[t.name]["matrix"][i][j].get<double>() * raw[j];
+        EXPECT_NEAR(raw[i] / t.lsb, 0.5, 1e-3) << t.name << " axis " << i << " face " << face << ": the bias calibrated";
+        EXPECT_LT(std::abs(calibrated) / t.lsb, 0.02) << t.name << " axis " << i << " face " << face;
+      }
+    }
+  }
+
+  const std::string rotation =
+      "duration_s: 4\nmotion: {kind: rotation, axis: z, shape: one_minus_cos, amplitude_deg: 60, frequency_hz: 1}\n";
+  const auto raw = pose_of(ideal_scenario(dir, "ideal_rotation_raw", rotation));
+  const auto calibrated = pose_of(ideal_scenario(dir, "ideal_rotation_calibrated", rotation, cal_dir));
+  const double raw_angle = raw["angle_error"]["max_deg"], cal_angle = calibrated["angle_error"]["max_deg"];
+  const double raw_d = raw["displacement_error"]["max_m"], cal_d = calibrated["displacement_error"]["max_m"];
+  EXPECT_LT(cal_angle, raw_angle);
+  EXPECT_LT(cal_d, raw_d);
+  // Roll and pitch ride on the still x and y gyros: calibrated, they are exact.
+  EXPECT_LT(calibrated["roll_error"]["max_deg"].get<double>(), 1e-6);
+  EXPECT_LT(calibrated["pitch_error"]["max_deg"].get<double>(), 1e-6);
+  std::printf("ideal unit, rotation 60 deg 1 Hz, 4 s: max angle error %.3f -> %.3f deg, max displacement error %.3f -> %.3f m\n",
+              raw_angle, cal_angle, raw_d, cal_d);
 }
 
 TEST(Calibrate, AnExistingFolderIsRefusedAndABadScenarioNamed) {
