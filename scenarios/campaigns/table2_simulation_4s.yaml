@@ -25,3 +25,13 @@ rows:
     scenario: ../translation_0p5m_1hz_paper_sensors.yaml
     paper: {me_angle_deg: 0.4, max_angle_deg: 0.7, sd_angle_deg: 0.1,
             me_displacement_m: 12.0e-3, max_displacement_m: 18.0e-3, sd_displacement_m: 3.0e-3}
+  # The paper's model exactly as II.E states it: the same sensors, the temperature at the sensor moving at
+  # 0.02 °C/s through the trial (its sign drawn per trial), the nominal drift zeroed by the firmware.
+  - name: rotation_paper_model
+    scenario: ../rotation_60deg_1hz_paper_model.yaml
+    paper: {me_angle_deg: 1.4, max_angle_deg: 2, sd_angle_deg: 0.2,
+            me_displacement_m: 8.0e-3, max_displacement_m: 12.0e-3, sd_displacement_m: 2.0e-3}
+  - name: translation_paper_model
+    scenario: ../translation_0p5m_1hz_paper_model.yaml
+    paper: {me_angle_deg: 0.4, max_angle_deg: 0.7, sd_angle_deg: 0.1,
+            me_displacement_m: 12.0e-3, max_displacement_m: 18.0e-3, sd_displacement_m: 3.0e-3}

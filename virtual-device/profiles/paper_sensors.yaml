@@ -36,7 +36,7 @@ dac:
   reference_v: 5.0               # [II.B] "an 8 b D/A converter"; [assumption] its use: gyro reference trim
   trim_span_v: 0.3               # [assumption] 256 codes move the gyro amplifier reference over 0.3 V
 thermal:
-  time_constant_s: 300           # [assumption] a 250 g unit [II.B] in a neoprene shell [III.D]: minutes
+  time_constant_s: 0             # [II.E] the simulation's temperature variation acts at the sensor: no lag
   self_heating_c: 0              # [assumption] offsets are referred to the unit's own working temperature
 uart_baud: 57600                 # [assumption] MCU UART to the modem (docs/radio-protocol.md: budget)
 radio:
@@ -79,7 +79,8 @@ channels:
      sensitivity_error_range: 1.0e-3, thermal_offset_range_deg_s_per_c: 5,
      thermal_drift_deg_s_per_c: 4.5, misalignment_range_deg: 0.06}
   # Thermal sensor LM335 [II.A]: 10 mV/K, 2.98 V at 25 °C [datasheet]; reference at 2.98 V so that
-  # 0.5 .. 49.5 °C fills the ADC span after G = 10. Its own error: ±1 °C [datasheet class, uncalibrated].
+  # 0.5 .. 49.5 °C fills the ADC span after G = 10. No error of its own: II.E lists none for the thermal
+  # sensor (the paper profile has the datasheet's ±1 °C).
   - {name: temp, kind: thermal, mux_input: 6, sensitivity_mv_per_k: 10, null_v: 2.98, null_at_c: 25,
      amplifier_reference_v: 2.98, range_c: [-40, 100], noise_rms_k: 0,
-     offset_range_k: 1}
+     offset_range_k: 0}

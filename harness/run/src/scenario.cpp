@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "hil/device/device_node.hpp"
+#include "hil/device/rng.hpp"
 #include "hil/analysis/calibration.hpp"
 #include "hil/run/yaml_fields.hpp"
 #include "hil/rig/motion_law.hpp"
@@ -643,8 +644,14 @@ int read_motion_section(Fields& top, Scenario& s) {
   return m.line();
 }
 
+// The per-trial sign of oven stage i: one uniform draw from the seed's own stream for that stage.
+bool ramp_goes_down(uint64_t seed, size_t stage) {
+  constexpr uint64_t kOvenDirectionStreamBase = 0x4F56'454E'0000'0000ULL;  // "OVEN"
+  return hil::device::Rng::for_stream(seed, kOvenDirectionStreamBase + stage).uniform() < 0.5;
+}
+
 // environment: the ambient temperature or an oven's stages (paper II.A: the table is compiled in an oven).
-void read_environment_section(Fields& top, hil::v1::RigConfig& rig) {
+void read_environment_section(Fields& top, uint64_t seed, hil::v1::RigConfig& rig) {
   if (!top.has("environment")) {
     rig.set_temperature_c(25.0);
     rig.set_gravity_m_s2(kStandardGravity_m_s2);
@@ -667,6 +674,12 @@ void read_environment_section(Fields& top, hil::v1::RigConfig& rig) {
       stage->set_target_c(st.number("target_c", -40, 100));
       if (kind == "ramp") stage->set_rate_c_per_s(st.number("rate_c_per_s", 1e-6, 1.0, 0.02));
       stage->set_hold_s(st.number("hold_s", 0, 86400, 0.0));
+      // direction: per_trial mirrors the ramp about the temperature it starts from in half the seeds
+      // (paper II.E gives the variation's rate, not its sign).
+      if (st.has("direction") && st.choice("direction", {"as_given", "per_trial"}) == "per_trial") {
+        const double from_c = i == 0 ? oven->initial_c() : oven->stages(static_cast<int>(i) - 1).target_c();
+        if (ramp_goes_down(seed, i)) stage->set_target_c(2 * from_c - stage->target_c());
+      }
       st.finish();
     }
     o.finish();
@@ -779,7 +792,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   read_device_section(top, profiles_dir, s);
   read_quantum(top, overrides, s);
   const int motion_line = read_motion_section(top, s);
-  read_environment_section(top, s.rig);
+  read_environment_section(top, s.seed, s.rig);
   read_reconstruction_section(top, s);
   const int rig_line = read_rig(top, s);
   read_firmware_sections(top, s.firmware);

@@ -34,6 +34,25 @@ TEST(RigConfig, BenchScenariosRunTheServoAndTheOthersDoNot) {
   }
 }
 
+// Paper II.E: the temperature varies at 0.02 °C/s; its sign is drawn per trial (direction: per_trial),
+// so the seed decides it, the same seed the same way, and both signs occur over seeds.
+TEST(RigConfig, APerTrialRampGoesUpOrDownByTheSeed) {
+  int up = 0, down = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    const auto s = hil::harness::load_scenario(kScenarios / "rotation_60deg_1hz_paper_model.yaml", kProfiles, seed);
+    ASSERT_EQ(s.rig.oven().stages_size(), 1);
+    const auto& stage = s.rig.oven().stages(0);
+    EXPECT_EQ(stage.rate_c_per_s(), 0.02);
+    const double target = stage.target_c();
+    ASSERT_TRUE(target == 35.0 || target == 15.0) << target;
+    (target > 25 ? up : down) += 1;
+    EXPECT_EQ(hil::harness::load_scenario(kScenarios / "rotation_60deg_1hz_paper_model.yaml", kProfiles, seed).rig.oven().stages(0).target_c(),
+              target);
+  }
+  EXPECT_GT(up, 10);
+  EXPECT_GT(down, 10);
+}
+
 TEST(RigConfig, TheBoardLayoutSetsEachSensorsPositionAndAxis) {
   const auto s = hil::harness::load_scenario(kScenarios / "bench_rotation_60deg_1hz.yaml", kProfiles);
   for (const auto& c : s.profile.channels()) {
