@@ -2,6 +2,7 @@
 add_library(hil_campaign STATIC
   src/campaign.cpp
   src/campaign_files.cpp
-  src/campaign_report.cpp)
+  src/campaign_report.cpp
+  src/trial_calibration.cpp)
 target_include_directories(hil_campaign PUBLIC include)
-target_link_libraries(hil_campaign PUBLIC hil_run hil_report)
+target_link_libraries(hil_campaign PUBLIC hil_calibrate hil_run hil_report)

@@ -175,10 +175,12 @@ void compose(std::array<std::array<float, 3>, 3>& m, std::array<float, 3>& b, co
 }
 
 // The firmware's NVM image: the calibration composed with the nominal code conversion, and the thermal
-// table from the oven (or the profile's nominal drift law without an oven run).
+// table the faces and rates ran with: the oven's, or without an oven run the one their scenarios chose
+// (the profile's nominal drift law with firmware.thermal_zeroing, zero offsets without). Any other table
+// would move the offsets the fit has just measured.
 NvmContents calibrated_nvm(const hil::v1::DeviceProfile& profile, const CalibrationResult& result,
-                           const std::optional<std::vector<NvmThermalRow>>& oven_table) {
-  NvmContents nvm = nvm_contents_from_profile(profile, false);
+                           const std::optional<std::vector<NvmThermalRow>>& oven_table, bool scenario_zeroing) {
+  NvmContents nvm = nvm_contents_from_profile(profile, !scenario_zeroing);
   if (oven_table) nvm.thermal = *oven_table;
   compose(nvm.accelerometer_matrix, nvm.accelerometer_offset, result.accelerometer.calibration, 1.0);
   compose(nvm.gyroscope_matrix, nvm.gyroscope_offset, result.gyroscope.calibration, 180.0 / 3.14159265358979323846);
@@ -221,7 +223,8 @@ CalibrateOutcome calibrate_into(const CalibrateOptions& o, const std::filesystem
   Unit unit = load_unit(o);
   std::optional<std::filesystem::path> thermal_image;
   std::optional<std::vector<NvmThermalRow>> table;
-  std::string thermal_source = "the profile's nominal drift law (no oven run)";
+  std::string thermal_source = unit.faces.scenario.firmware.thermal_zeroing ? "the profile's nominal drift law (no oven run)"
+                                                                             : "zero offsets (no oven run, zeroing off)";
   if (unit.oven) {
     unit.oven = run_one(std::move(*unit.oven), o.oven_scenario, dir / "oven");
     table = thermal_table(unit.oven->run.decoded, unit.oven->scenario.profile, o.thermal_rows);
@@ -244,7 +247,7 @@ CalibrateOutcome calibrate_into(const CalibrateOptions& o, const std::filesystem
   auto gyro = gyroscope_points(rates.run.decoded, shifted(unit.rates_schedule), averaging);
   CalibrateOutcome out;
   out.result = calibrate(std::move(acc), std::move(gyro), characteristics_options(profile));
-  write_calibration_files(dir, profile, faces.scenario.seed, calibrated_nvm(profile, out.result, table), thermal_source, out);
+  write_calibration_files(dir, profile, faces.scenario.seed, calibrated_nvm(profile, out.result, table, faces.scenario.firmware.thermal_zeroing), thermal_source, out);
   return out;
 }
 

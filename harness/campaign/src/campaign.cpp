@@ -25,6 +25,7 @@
 #include <utility>
 
 #include "campaign_files.hpp"
+#include "trial_calibration.hpp"
 #include "hil/campaign/campaign_report.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/transport/link.hpp"
@@ -458,8 +459,14 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
       row.paper.sd_displacement_m = figure("sd_displacement_m");
       p.finish();
     }
+    row.calibration = read_trial_calibration(r, file, profiles_dir, row.scenario);
     r.finish();
     add_inputs(spec, i, row.scenario);
+    if (row.calibration) {
+      const std::string at = "rows[" + std::to_string(i) + "].calibrate.";
+      spec.inputs.push_back({at + "faces", row.calibration->faces_scenario, sha256_of_file(row.calibration->faces_scenario)});
+      spec.inputs.push_back({at + "rates", row.calibration->rates_scenario, sha256_of_file(row.calibration->rates_scenario)});
+    }
     spec.rows.push_back(std::move(row));
   }
   if (top.has("pass")) {
@@ -510,6 +517,14 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
       return result;
     }
     if (row.duration_s) scenario.duration_s = *row.duration_s;
+    struct RemovedAtExit {
+      std::filesystem::path dir;
+      ~RemovedAtExit() {
+        std::error_code ignored;  // a temporary folder: nothing of the campaign's is lost if it stays
+        if (!dir.empty()) std::filesystem::remove_all(dir, ignored);
+      }
+    } calibration_dir;
+    if (row.calibration) calibration_dir.dir = calibrate_trial_unit(*row.calibration, spec.profiles_dir, seed, trial_index, scenario, result);
     const RunResult run = run_scenario(scenario, options);
     const auto& s = run.summary;
     result["status"] = s.value("status", "unknown");

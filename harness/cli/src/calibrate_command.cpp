@@ -48,7 +48,7 @@ Command add_calibrate_command(CLI::App& hil) {
   p->add_option("--faces", args->faces, "static-faces scenario (default scenarios/calibration_static_faces.yaml)");
   p->add_option("--rates", args->rates, "constant-rates scenario (default scenarios/calibration_constant_rates.yaml)");
   p->add_option("--oven", args->oven, "oven scenario for the thermal table (default scenarios/calibration_oven.yaml)");
-  p->add_flag("--no-oven", args->no_oven, "keep the profile's nominal thermal table");
+  p->add_flag("--no-oven", args->no_oven, "compile no thermal table: keep the one the faces and rates scenarios run with");
   p->add_option("--seed", args->seed, "the unit's seed (overrides the scenarios')");
   p->add_option("--out", args->out_dir, "output folder (default runs/calibration-seed<N>)");
   p->add_option("--profiles", args->profiles_dir, "folder of named device profiles");

@@ -199,6 +199,43 @@ TEST(Campaign, ResumeRefusesAChangedInputFileAndNamesIt) {
   EXPECT_LE(again.exit_code, 1) << "the unchanged inputs are accepted again: " << again.err;
 }
 
+// A row with `calibrate:` calibrates each trial's unit through the loop (faces, rates) and runs the trial
+// with its nvm.bin and calibration.json: the same unit uncalibrated (hil run at the trial's seed) errs more.
+TEST(Campaign, CalibratedRowsRunEachTrialOnItsOwnCalibratedUnit) {
+  const std::string spec = std::string(HIL_SOURCE_DIR) + "/tests/harness/campaign/data/campaign_calibrated.yaml";
+  const auto dir = scratch("campaign-calibrated");
+  const auto r = hil_command("campaign " + spec + " --out " + dir.string() + " -j1", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto results = results_of(dir);
+  ASSERT_EQ(results.size(), 2u);
+  for (const auto& [trial, line] : results) {
+    EXPECT_EQ(line["status"], "ok") << line.dump();
+    EXPECT_GT(line["calibration_wall_s"].get<double>(), 0.0);
+    const auto raw = scratch("campaign-calibrated-raw" + std::to_string(trial));
+    ASSERT_EQ(hil(std::string(HIL_SOURCE_DIR) + "/scenarios/rotation_60deg_1hz.yaml --seed " +
+                      std::to_string(line["seed"].get<uint64_t>()) + " --transport inproc --out " + raw.string(),
+                  raw).exit_code, 0);
+    const double raw_angle = summary(raw)["pose"]["angle_error"]["max_deg"];
+    EXPECT_LT(line["angle_error_deg"].get<double>(), 0.5 * raw_angle) << "trial " << trial;
+    std::printf("trial %zu: max angle error %.3f deg uncalibrated, %.3f deg calibrated (calibration %.1f s)\n", trial, raw_angle,
+                line["angle_error_deg"].get<double>(), line["calibration_wall_s"].get<double>());
+  }
+  // A calibration of another unit (the faces on the 4 x 5 cm board, the row's scenario without one) is a
+  // bad spec, named by its field, and nothing is written.
+  const auto bad = scratch("campaign-calibrated-bad");
+  std::filesystem::create_directories(bad);
+  const auto bad_spec = bad / "spec.yaml";
+  std::ofstream(bad_spec) << "name: bad\nseed: 1\ntrials: 1\nrows:\n  - name: rotation\n    scenario: " << HIL_SOURCE_DIR
+                          << "/scenarios/rotation_60deg_1hz.yaml\n    calibrate: {faces: " << HIL_SOURCE_DIR
+                          << "/scenarios/calibration_static_faces.yaml, rates: " << HIL_SOURCE_DIR
+                          << "/tests/harness/campaign/data/calibration_short_rates.yaml}\n";
+  const auto refused = hil_command("campaign " + bad_spec.string() + " --out " + (bad / "out").string(), bad / "run");
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("rows[0].calibrate.faces"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("another unit"), std::string::npos) << refused.err;
+  EXPECT_FALSE(std::filesystem::exists(bad / "out"));
+}
+
 TEST(Campaign, ASecondCampaignOnTheSameFolderIsRefusedAndNamesTheHolder) {
   const auto dir = scratch("campaign-locked");
   const pid_t pid = start_campaign(kSpec, dir, "-j1");

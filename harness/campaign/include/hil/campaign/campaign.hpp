@@ -22,6 +22,12 @@ struct PaperRow {
   std::optional<double> me_displacement_m, max_displacement_m, sd_displacement_m;
 };
 
+// A row whose trials are calibrated units: hil calibrate's faces and rates scenarios, run at each trial's
+// seed before the trial (docs/campaigns.md, "Calibrated trials").
+struct TrialCalibration {
+  std::filesystem::path faces_scenario, rates_scenario;
+};
+
 struct CampaignRow {
   std::string name;
   std::filesystem::path scenario_file;
@@ -30,6 +36,7 @@ struct CampaignRow {
   std::string angle_error = "geodesic"; // the table's angle: the geodesic orientation error, or "pitch"
                                         // (the sagittal plane of the locomotion tasks, Table IV)
   PaperRow paper;
+  std::optional<TrialCalibration> calibration;  // each trial's unit calibrated first
 };
 
 // A pass criterion for JUnit: the row's statistic must stay below a bound.
