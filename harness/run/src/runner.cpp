@@ -605,7 +605,7 @@ nlohmann::json summary_head(const Scenario& scenario, const RunOptions& options)
             {"seed", scenario.seed},
             {"streams", "sensor noise of mux input m: 0x414E414C00000000 + m; sensor errors: 0x53454E5300000000 + m; "
                         "chain tolerances: 0x454C454300000000 + m; ADC errors: 0x4144434500000000; aperture jitter: "
-                        "0x4A49545400000000"}}}};
+                        "0x4A49545400000000; oven stage i's direction (direction: per_trial): 0x4F56454E00000000 + i"}}}};
 }
 
 // The error values this trial drew (the device's Ready), so that it can be replayed and analysed.
