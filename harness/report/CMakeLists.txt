@@ -4,6 +4,7 @@ add_library(hil_report STATIC
   src/file_io.cpp
   src/junit.cpp
   src/output_folder.cpp
+  src/pcapng.cpp
   src/plot.cpp
   src/statistics.cpp)
 target_include_directories(hil_report PUBLIC include)

@@ -1,6 +1,7 @@
 # hil_run: scenario files, the lockstep coordinator of the three nodes and the run's outputs.
 add_library(hil_run STATIC
   src/rig_outputs.cpp
+  src/radio_section.cpp
   src/runner.cpp
   src/scenario.cpp)
 target_include_directories(hil_run PUBLIC include)

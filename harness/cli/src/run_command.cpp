@@ -111,7 +111,13 @@ int run(const RunArgs& args) {
     std::signal(SIGTERM, on_interrupt);
     const auto result = hil::harness::run_scenario(scenario, options);
     if (!args.quiet || result.interrupted) std::cout << result.table << "output: " << options.out_dir.string() << "\n";
-    return result.interrupted ? kExitInterrupted : 0;
+    if (result.interrupted) return kExitInterrupted;
+    if (result.radio_accounting_failed) {
+      std::cerr << "error: the receiver accepted other packets than the channel delivered intact "
+                   "(summary.json radio_channel.accounting)\n";
+      return kExitCriteriaFailed;
+    }
+    return 0;
   } catch (const hil::harness::NodeFailure& e) {
     std::cerr << "error: " << e.what() << "\n";
     std::cerr << "partial results: " << options.out_dir.string() << " (summary.json has status \"failed\")\n";

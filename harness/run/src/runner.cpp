@@ -23,6 +23,7 @@
 #include "hil/analysis/pose_comparison.hpp"
 #include "hil/radio/downlink.hpp"
 #include "hil/radio/nvm_image.hpp"
+#include "hil/radio/radio_link.hpp"
 #include "hil/radio/receiver.hpp"
 #include "hil/report/plot.hpp"
 #include "hil/report/sha256.hpp"
@@ -668,12 +669,15 @@ struct RunRecord {
         truth(folder),
         rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path()),
         uart(folder),
-        downlink(scenario.firmware.commands, scenario.profile, scenario.firmware.retransmission) {}
+        downlink(scenario.firmware.commands, scenario.profile, scenario.firmware.retransmission),
+        link(scenario.radio_channel, scenario.seed, 10'000'000'000ll / scenario.profile.radio_bit_rate_bps(),
+             folder.enabled() ? folder.file("radio.pcapng") : std::filesystem::path()) {}
   Receiver receiver;
   TruthRecorder truth;
   RigOutputs rig_outputs;
   UartRecord uart;
   Downlink downlink;
+  RadioLink link;                     // the channel between the modem and the PC, and radio.pcapng
   hil::v1::DeviceOutput last_device;  // its counters are the device's at the end
   hil::v1::FirmwareOutput firmware_out;  // the firmware's output of the last quantum, for the device's next
   int64_t t_ns = 0;                   // virtual time reached by every node
@@ -728,12 +732,17 @@ void step_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& recor
   step->set_t_begin_ns(record.t_ns);
   step->set_t_end_ns(t_next);
   step->mutable_firmware()->Swap(&record.firmware_out);
-  record.downlink.fill(record.t_ns, t_next, *step->mutable_downlink());
+  google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> commands, received;
+  record.downlink.fill(record.t_ns, t_next, commands);
+  record.link.downlink(commands, t_next, *step->mutable_downlink());
   run.send(run.device(), device_frame);
   hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
   run.device().t_reached_ns = t_next;
   auto* device_out = device_reply.mutable_device_output();
-  for (const auto& chunk : device_out->radio()) record.receiver.on_radio(chunk);
+  // The modem's bytes of this step come from the firmware's UART bytes of the previous quantum: later
+  // steps bring none before this one's start.
+  record.link.uplink(device_out->radio(), record.t_ns, received);
+  for (const auto& chunk : received) record.receiver.on_radio(chunk);
   forward_acks(record.receiver, record.downlink);
 
   hil::v1::Frame firmware_frame;
@@ -791,7 +800,9 @@ void drain_the_modem(Coordinator& run, RunRecord& record) {
   drain.mutable_drain()->mutable_firmware()->Swap(&record.firmware_out);
   run.send(run.device(), drain);
   hil::v1::Frame drained = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
-  for (const auto& chunk : drained.device_output().radio()) record.receiver.on_radio(chunk);
+  google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> received;
+  record.link.uplink(drained.device_output().radio(), record.t_ns, received);
+  for (const auto& chunk : received) record.receiver.on_radio(chunk);
   forward_acks(record.receiver, record.downlink);
   record.last_device.mutable_counters()->CopyFrom(drained.device_output().counters());
 }
@@ -826,6 +837,9 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   summary.update(summary_head(scenario, options));
   const std::optional<NodeFailure> failure = run_the_nodes(scenario, options, folder, nvm_file, record, summary);
 
+  google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> last_received;  // still on the uplink at the end
+  record.link.finish(record.t_ns, last_received);
+  for (const auto& chunk : last_received) record.receiver.on_radio(chunk);
   record.receiver.finish();
   forward_acks(record.receiver, record.downlink);
   record.uart.close();
@@ -835,6 +849,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
 
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   const bool interrupted = stop_requested != 0 && !failure;
+  bool result_radio_defect = false;
   summary["status"] = failure ? "failed" : interrupted ? "interrupted" : "ok";
   if (failure) {
     summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
@@ -844,9 +859,14 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   summary["wall_time_s"] = wall_s;
   summary["realtime_factor"] = wall_s > 0 ? static_cast<double>(record.t_ns) * 1e-9 / wall_s : 0.0;
   record.uart.report(record.receiver.counters(), summary);
+  record.link.report(record.receiver.counters(), summary);
+  // A receiver that accepted other packets than the channel delivered intact is a defect of the run.
+  result_radio_defect = !record.link.receiver_agrees(record.receiver.counters());
+  if (result_radio_defect && !failure && !interrupted) summary["status"] = "radio_accounting_failed";
   summary["device"] = device_json(record.last_device.counters());
   record.receiver.report(summary);
   RunResult result;
+  result.radio_accounting_failed = result_radio_defect;
   result.decoded = record.receiver.decoded_imu();
   report_pose(scenario, record.receiver, result.decoded, record.truth, record.rig_outputs.vicon_poses(), folder, summary);
   record.rig_outputs.report(summary);

@@ -13,6 +13,7 @@
 
 #include "hil/device/device_node.hpp"
 #include "hil/analysis/calibration.hpp"
+#include "hil/run/radio_section.hpp"
 #include "hil/run/yaml_fields.hpp"
 #include "hil/rig/motion_law.hpp"
 #include "hil/rig/locomotion.hpp"
@@ -448,6 +449,7 @@ hil::v1::DeviceProfile load_profile(const std::filesystem::path& file) {
     Fields r = top.child("radio");
     p.set_radio_bit_rate_bps(static_cast<uint32_t>(r.number("bit_rate_bps", 300, 1e8)));
     p.set_modem_buffer_bytes(static_cast<uint32_t>(r.number("modem_buffer_bytes", 1, 1e6)));
+    if (r.has("channel")) r.raw("channel");  // the channel's defaults: read with the scenario's radio section
     r.finish();
   }
   const YAML::Node channels = top.raw("channels");
@@ -785,6 +787,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   read_firmware_sections(top, s.firmware);
   if (s.firmware.nvm == FirmwareScenario::Nvm::file) input(s, "firmware.nvm", s.firmware.nvm_file);
   const int output_line = read_output_section(top, s);
+  read_radio_section(top, s);
   top.finish();
   check_across_sections(top, motion_line, rig_line, output_line, s);
   return s;

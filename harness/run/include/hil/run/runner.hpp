@@ -63,6 +63,8 @@ struct RunResult {
   nlohmann::json summary;   // also written as DIR/summary.json
   std::string table;        // the result table, also written as DIR/summary.txt
   DecodedImu decoded;       // the decoded scans in nominal SI units (what `hil calibrate` averages)
+  // The receiver accepted other packets than the channel delivered intact (status radio_accounting_failed).
+  bool radio_accounting_failed = false;
 };
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);

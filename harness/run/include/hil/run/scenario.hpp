@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hil/radio/downlink.hpp"
+#include "hil/radio/radio_channel.hpp"
 #include "hil/rig/vicon.hpp"
 #include "hil/v1/frames.pb.h"
 
@@ -64,6 +65,7 @@ struct Scenario {
   std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
   bool record_rig_frames = false;              // output.rig_frames: the rig's frames in rig_frames.bin
   FirmwareScenario firmware;
+  RadioChannelConfig radio_channel;            // radio: (defaults: the profile's radio.channel)
   // Every file above that the loader or a run reads, in reading order: what a campaign fingerprints.
   // A new file field must be recorded here too (load_scenario's `input`).
   std::vector<InputFile> input_files;
