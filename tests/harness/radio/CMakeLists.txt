@@ -6,3 +6,5 @@ find_program(HIL_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME radio.tools COMMAND ${HIL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_radio_tools.py -v)
 set_tests_properties(radio.tools PROPERTIES TIMEOUT 600
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/harness/python:${CMAKE_BINARY_DIR}/python;HIL=${CMAKE_BINARY_DIR}/bin/hil;HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# The radio channel's statistics and truth (docs/radio-channel.md).
+hil_add_test(radio_channel_test SOURCES radio_channel_test.cpp LIBS hil_radio)
