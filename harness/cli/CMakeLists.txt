@@ -6,7 +6,8 @@ add_executable(hil
   src/calibrate_command.cpp
   src/campaign_command.cpp
   src/merge_command.cpp
-  src/radio_decode_command.cpp)
+  src/radio_decode_command.cpp
+  src/radio_replay_command.cpp)
 target_link_libraries(hil PRIVATE hil_campaign hil_calibrate hil_run hil_analysis CLI11::CLI11)
 # `hil run` starts the nodes from its own folder: build them with it.
 add_dependencies(hil hil-rig hil-device hil-firmware)

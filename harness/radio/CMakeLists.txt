@@ -7,6 +7,7 @@ add_library(hil_radio STATIC
   src/pcapng_reader.cpp
   src/radio_channel.cpp
   src/radio_link.cpp
+  src/radio_replay.cpp
   src/receiver.cpp)
 target_include_directories(hil_radio PUBLIC include)
 target_link_libraries(hil_radio PUBLIC hil_report hil_analog hil_proto Eigen3::Eigen nlohmann_json::nlohmann_json)

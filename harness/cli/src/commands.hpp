@@ -31,6 +31,7 @@ Command add_merge_command(CLI::App& hil);         // hil merge SPEC SHARD...
 Command add_campaign_worker_command(CLI::App& hil);  // hil campaign-worker SPEC (started by hil campaign)
 CLI::App* add_radio_command(CLI::App& hil);          // hil radio: the group of radio tools
 Command add_radio_decode_command(CLI::App& radio);   // hil radio decode FILE
+Command add_radio_replay_command(CLI::App& radio);   // hil radio replay FILE
 
 // The folder of named device profiles: `dir`, or the installed default when it is empty.
 std::filesystem::path profiles_or_default(const std::string& dir);

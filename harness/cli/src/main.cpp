@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
       hil::cli::add_calibrate_command(app), hil::cli::add_campaign_command(app),
       hil::cli::add_merge_command(app),     hil::cli::add_campaign_worker_command(app),
       hil::cli::add_radio_decode_command(*radio),
+      hil::cli::add_radio_replay_command(*radio),
   };
   try {
     app.parse(argc, argv);
