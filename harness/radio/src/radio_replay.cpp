@@ -42,7 +42,7 @@ uint64_t feed_pcapng(const std::filesystem::path& capture, Receiver& receiver) {
                                reinterpret_cast<const char*>(packet->bytes.data()), packet->bytes.size()));
     ++blocks;
   }
-  if (!uplink_received) throw std::runtime_error(capture.string() + ": no interface named uplink-received");
+  if (!uplink_received) throw PcapngFormatError(capture.string() + ": no interface named uplink-received");
   return blocks;
 }
 

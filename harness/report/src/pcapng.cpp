@@ -117,7 +117,7 @@ PcapngReader::PcapngReader(const std::filesystem::path& file) : file_(file) {
 }
 
 void PcapngReader::fail(uint64_t offset, const std::string& what) const {
-  throw std::runtime_error(file_.string() + ": byte " + std::to_string(offset) + ": " + what);
+  throw PcapngFormatError(file_.string() + ": byte " + std::to_string(offset) + ": " + what);
 }
 
 // Reads one whole block: false at a clean end of file.

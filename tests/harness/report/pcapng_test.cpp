@@ -103,11 +103,11 @@ TEST(Pcapng, TruncatedAndForeignFilesAreRefusedWithTheOffset) {
   try {
     cut.next();
     FAIL() << "a truncated block was read";
-  } catch (const std::runtime_error& e) {
+  } catch (const hil::harness::PcapngFormatError& e) {
     EXPECT_NE(std::string(e.what()).find("byte 88: truncated block"), std::string::npos) << e.what();
   }
   hil::harness::write_file(file, "\xD4\xC3\xB2\xA1 a classic pcap file, not pcapng");
-  EXPECT_THROW(PcapngReader{file}, std::runtime_error);
+  EXPECT_THROW(PcapngReader{file}, hil::harness::PcapngFormatError);
   EXPECT_THROW(PcapngWriter(scratch("no/such/dir/x.pcapng"), "hil"), std::runtime_error);
 }
 

@@ -8,12 +8,19 @@
 #include <fstream>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace hil::harness {
 
 inline constexpr uint16_t kLinkTypeUser0 = 147;
+
+// A file that is not the pcapng it claims to be (bad input, not a failure of the machine).
+class PcapngFormatError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 class PcapngWriter {
  public:
@@ -56,11 +63,12 @@ struct PcapngPacket {
 // Reads one little-endian section block by block; other block types are skipped.
 class PcapngReader {
  public:
-  // Throws std::runtime_error when the file cannot be opened or does not start with a Section Header Block.
+  // Throws std::runtime_error when the file cannot be opened, PcapngFormatError when it does not start
+  // with a Section Header Block.
   explicit PcapngReader(const std::filesystem::path& file);
 
-  // The next Enhanced or Simple Packet Block, nullopt at the end of the file; throws std::runtime_error
-  // naming the file and offset for a truncated or malformed block.
+  // The next Enhanced or Simple Packet Block, nullopt at the end of the file; throws PcapngFormatError
+  // naming the file and byte offset for a truncated or malformed block.
   std::optional<PcapngPacket> next();
   // The interfaces described so far, by id.
   const std::vector<PcapngInterface>& interfaces() const { return interfaces_; }
