@@ -1,6 +1,7 @@
 // The radio channel (docs/radio-channel.md): its statistics against the model over millions of bits, with
 // fixed seeds and 99 % intervals (deterministic, and a wrong model fails them), its truth, its blocks.
 #include "hil/radio/radio_channel.hpp"
+#include "hil/radio/radio_link.hpp"
 
 #include <gtest/gtest.h>
 
@@ -327,6 +328,47 @@ TEST(RadioChannel, RefusesParametersOutOfRange) {
   l = {};
   l.latency_ns = -1;
   EXPECT_THROW(make(l), std::invalid_argument);
+}
+
+}  // namespace
+
+namespace {
+
+// The link's check can fail: a receiver whose counters differ from what the channel delivered is refused.
+TEST(RadioLink, ReceiverThatSawOtherPacketsDoesNotAgree) {
+  LinkImpairments lossy;
+  lossy.fades = {{59 * kBytePeriodNs, 2 * 59 * kBytePeriodNs}};  // the second packet lost whole
+  hil::harness::RadioLink link({lossy, {}}, 3, kBytePeriodNs, {});
+  Chunks air, to_pc;
+  std::vector<uint8_t> three;
+  for (uint16_t s = 0; s < 3; ++s) {
+    const auto p = status_packet(s);
+    three.insert(three.end(), p.begin(), p.end());
+  }
+  *air.Add() = chunk_of(0, three);
+  link.uplink(air, 0, to_pc);
+  link.finish(1'000'000'000, to_pc);
+  hil::harness::RadioDecoder receiver;
+  for (const auto& c : to_pc) receiver.feed(std::span(reinterpret_cast<const uint8_t*>(c.data().data()), c.data().size()));
+  receiver.finish();
+  EXPECT_EQ(receiver.counters().packets_ok, 2u);
+  EXPECT_TRUE(link.receiver_agrees(receiver.counters()));
+  nlohmann::json summary;
+  link.report(receiver.counters(), summary);
+  const auto& a = summary["radio_channel"]["accounting"];
+  EXPECT_EQ(a["channel_truth"]["lost_whole"], 1);
+  EXPECT_EQ(a["packets_matched"], 2);
+  EXPECT_TRUE(a["receiver_agrees"].get<bool>());
+
+  // A receiver that missed one of the delivered packets, or saw one more, is a defect.
+  auto missed = receiver.counters();
+  missed.packets_ok = 1;
+  EXPECT_FALSE(link.receiver_agrees(missed));
+  auto extra = receiver.counters();
+  extra.packets_ok = 3;
+  EXPECT_FALSE(link.receiver_agrees(extra));
+  link.report(missed, summary);
+  EXPECT_FALSE(summary["radio_channel"]["accounting"]["receiver_agrees"].get<bool>());
 }
 
 }  // namespace
