@@ -110,6 +110,9 @@ void PcapngWriter::close() {
 PcapngReader::PcapngReader(const std::filesystem::path& file) : file_(file) {
   in_.open(file, std::ios::binary);
   if (!in_) throw std::runtime_error("cannot read " + file.string());
+  std::error_code ec;
+  file_bytes_ = std::filesystem::file_size(file, ec);
+  if (ec) throw std::runtime_error("cannot read " + file.string() + " (" + ec.message() + ")");
   uint32_t type = 0;
   std::string body;
   uint64_t offset = 0;
@@ -134,6 +137,8 @@ bool PcapngReader::read_block(uint32_t& type, std::string& body, uint64_t& offse
   }
   const uint32_t total = get32(h, 4);
   if (total < 12 || total % 4 != 0) fail(offset, "block length " + std::to_string(total) + " is not a multiple of 4 >= 12");
+  // Checked before allocating: a corrupt length must not ask for gigabytes.
+  if (offset + total > file_bytes_) fail(offset, "truncated block (its length " + std::to_string(total) + " runs past the end of the file)");
   body.assign(total - 8, '\0');
   in_.read(body.data(), static_cast<std::streamsize>(body.size()));
   if (static_cast<size_t>(in_.gcount()) != body.size()) fail(offset, "truncated block");

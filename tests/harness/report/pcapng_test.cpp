@@ -112,3 +112,38 @@ TEST(Pcapng, TruncatedAndForeignFilesAreRefusedWithTheOffset) {
 }
 
 }  // namespace
+
+namespace {
+
+// Overwritten and cut files: every one is read to its end or refused with PcapngFormatError, never a crash
+// (run under the sanitizers in CI).
+TEST(Pcapng, OverwrittenAndCutFilesAreReadOrRefusedNeverACrash) {
+  const auto file = scratch("mutate.pcapng");
+  {
+    PcapngWriter w(file, "hil");
+    w.add_interface(147, "a", "x");
+    for (uint32_t i = 0; i < 20; ++i) w.write_packet(0, i, std::vector<uint8_t>(i + 1, 0xEB), i % 2 ? "c" : "");
+    w.close();
+  }
+  const std::string whole = hil::harness::read_file(file);
+  uint64_t state = 12345, refused = 0, read = 0;
+  auto next = [&] { return state = state * 6364136223846793005ull + 1442695040888963407ull, state >> 33; };
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string bytes = whole;
+    for (int k = 0; k < 1 + trial % 4; ++k) bytes[next() % bytes.size()] = static_cast<char>(next());
+    if (trial % 3 == 0) bytes.resize(next() % bytes.size());
+    hil::harness::write_file(file, bytes);
+    try {
+      PcapngReader r(file);
+      while (r.next()) {
+      }
+      ++read;
+    } catch (const hil::harness::PcapngFormatError&) {
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 0u);
+  EXPECT_GT(read, 0u);
+}
+
+}  // namespace

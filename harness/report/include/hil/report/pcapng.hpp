@@ -79,7 +79,7 @@ class PcapngReader {
 
   std::filesystem::path file_;
   std::ifstream in_;
-  uint64_t offset_ = 0;
+  uint64_t offset_ = 0, file_bytes_ = 0;
   std::vector<PcapngInterface> interfaces_;
 };
 
