@@ -13,11 +13,22 @@ namespace {
 using hil::harness::PcapngReader;
 using hil::harness::PcapngWriter;
 
-std::filesystem::path scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("hil-pcapng-test-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir / name;
+std::filesystem::path scratch_dir() {
+  return std::filesystem::temp_directory_path() / ("hil-pcapng-test-" + std::to_string(::getpid()));
 }
+
+std::filesystem::path scratch(const std::string& name) {
+  std::filesystem::create_directories(scratch_dir());
+  return scratch_dir() / name;
+}
+
+// The scratch folder goes when the tests end.
+const struct ScratchCleanup {
+  ~ScratchCleanup() {
+    std::error_code ignored;
+    std::filesystem::remove_all(scratch_dir(), ignored);
+  }
+} cleanup;
 
 std::string hex(const std::string& bytes) {
   static const char* digits = "0123456789ABCDEF";
