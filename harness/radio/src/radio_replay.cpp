@@ -5,7 +5,7 @@
 #include "hil/radio/receiver.hpp"
 #include "hil/report/file_io.hpp"
 #include "hil/report/output_folder.hpp"
-#include "hil/report/pcapng.hpp"
+#include "hil/radio/pcapng_reader.hpp"
 
 namespace hil::harness {
 namespace {
@@ -28,7 +28,9 @@ hil::v1::RadioChunk chunk_of(int64_t t_ns, const char* data, size_t size) {
 
 // The received uplink of a pcapng capture into the receiver, block by block; returns the blocks fed.
 uint64_t feed_pcapng(const std::filesystem::path& capture, Receiver& receiver) {
-  PcapngReader reader(capture);
+  std::ifstream in(capture, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + capture.string());
+  PcapngReader reader(in);
   std::optional<uint32_t> uplink_received;
   uint64_t blocks = 0;
   while (const auto packet = reader.next()) {
@@ -37,12 +39,13 @@ uint64_t feed_pcapng(const std::filesystem::path& capture, Receiver& receiver) {
         if (reader.interfaces()[i].name == "uplink-received") uplink_received = i;
       }
     }
-    if (!uplink_received || packet->interface != *uplink_received) continue;
-    receiver.on_radio(chunk_of(static_cast<int64_t>(packet->timestamp),
-                               reinterpret_cast<const char*>(packet->bytes.data()), packet->bytes.size()));
+    if (!uplink_received || packet->interface_id != *uplink_received) continue;
+    receiver.on_radio(chunk_of(packet->timestamp_ns, reinterpret_cast<const char*>(packet->data.data()), packet->data.size()));
     ++blocks;
   }
-  if (!uplink_received) throw PcapngFormatError(capture.string() + ": no interface named uplink-received");
+  // A damaged capture is bad input: refused, nothing written.
+  if (!reader.damage().empty()) throw std::invalid_argument(capture.string() + ": " + reader.damage());
+  if (!uplink_received) throw std::invalid_argument(capture.string() + ": no interface named uplink-received");
   return blocks;
 }
 

@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "../run_helpers.hpp"
-#include "hil/report/pcapng.hpp"
+#include "hil/radio/pcapng_reader.hpp"
 #include "hil/run/scenario.hpp"
 
 namespace {
@@ -26,20 +26,22 @@ struct Interface {
 };
 
 std::map<std::string, Interface> read_capture(const std::filesystem::path& file) {
-  hil::harness::PcapngReader reader(file);
+  std::ifstream in(file, std::ios::binary);
+  hil::harness::PcapngReader reader(in);
   std::map<std::string, Interface> by_name;
   while (const auto p = reader.next()) {
-    const auto& info = reader.interfaces().at(p->interface);
+    const auto& info = reader.interfaces().at(p->interface_id);
     EXPECT_EQ(info.link_type, 147);
     EXPECT_EQ(info.tsresol_exponent, 9);
     Interface& i = by_name[info.name];
-    i.bytes.append(p->bytes.begin(), p->bytes.end());
+    i.bytes.append(p->data.begin(), p->data.end());
     ++i.blocks;
     if (!p->comment.empty()) ++i.commented;
-    if (p->timestamp < i.last_t) i.ordered = false;
-    i.last_t = p->timestamp;
+    if (static_cast<uint64_t>(p->timestamp_ns) < i.last_t) i.ordered = false;
+    i.last_t = static_cast<uint64_t>(p->timestamp_ns);
   }
   EXPECT_EQ(reader.interfaces().size(), 4u);
+  EXPECT_TRUE(reader.damage().empty()) << reader.damage();
   return by_name;
 }
 
@@ -136,7 +138,7 @@ TEST(RadioRun, ReplayRefusesACutCaptureAndWritesNothing) {
   const auto out = scratch("cut-replay");
   const auto r = hil_command("radio replay " + (run / "cut.pcapng").string() + " --out " + out.string(), out);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("cut.pcapng: byte "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cut.pcapng: "), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

@@ -1,5 +1,5 @@
-// The pcapng writer and reader (docs/radio-channel.md, "The capture"): the exact bytes of each block,
-// the round trip, and refused files.
+// The pcapng writer (docs/radio-channel.md, "The capture"): the exact bytes of each block. Reading it
+// back is checked in tests/harness/radio/radio_run_test.cpp with the radio's pcapng reader.
 #include "hil/report/pcapng.hpp"
 
 #include <gtest/gtest.h>
@@ -10,7 +10,6 @@
 
 namespace {
 
-using hil::harness::PcapngReader;
 using hil::harness::PcapngWriter;
 
 std::filesystem::path scratch_dir() {
@@ -71,90 +70,9 @@ TEST(Pcapng, BlocksAreLaidOutAsDocumented) {
   EXPECT_EQ(s.size(), shb.size() + idb.size() + epb1.size() + 120);
 }
 
-TEST(Pcapng, ReaderReadsWhatTheWriterWrote) {
-  const auto file = scratch("round.pcapng");
-  {
-    PcapngWriter w(file, "hil");
-    w.add_interface(147, "a", "first");
-    w.add_interface(147, "b", "second");
-    for (uint32_t i = 0; i < 50; ++i) {
-      std::vector<uint8_t> bytes(i, static_cast<uint8_t>(i));
-      w.write_packet(i % 2, 1000 * i, bytes, i % 3 ? "" : "comment " + std::to_string(i));
-    }
-    w.close();
-  }
-  PcapngReader r(file);
-  for (uint32_t i = 0; i < 50; ++i) {
-    const auto p = r.next();
-    ASSERT_TRUE(p);
-    EXPECT_EQ(p->interface, i % 2);
-    EXPECT_EQ(p->timestamp, 1000u * i);
-    EXPECT_EQ(p->bytes, std::vector<uint8_t>(i, static_cast<uint8_t>(i)));
-    EXPECT_EQ(p->comment, i % 3 ? "" : "comment " + std::to_string(i));
-  }
-  EXPECT_FALSE(r.next());
-  ASSERT_EQ(r.interfaces().size(), 2u);
-  EXPECT_EQ(r.interfaces()[1].name, "b");
-  EXPECT_EQ(r.interfaces()[1].description, "second");
-  EXPECT_EQ(r.interfaces()[1].link_type, 147);
-  EXPECT_EQ(r.interfaces()[1].tsresol_exponent, 9);
-}
-
-TEST(Pcapng, TruncatedAndForeignFilesAreRefusedWithTheOffset) {
-  const auto file = scratch("cut.pcapng");
-  {
-    PcapngWriter w(file, "hil");
-    w.add_interface(147, "a", "x");
-    w.write_packet(0, 1, std::vector<uint8_t>(10, 1), "");
-    w.close();
-  }
-  const std::string whole = hil::harness::read_file(file);
-  hil::harness::write_file(file, whole.substr(0, whole.size() - 3));
-  PcapngReader cut(file);
-  try {
-    cut.next();
-    FAIL() << "a truncated block was read";
-  } catch (const hil::harness::PcapngFormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("byte 88: truncated block"), std::string::npos) << e.what();
-  }
-  hil::harness::write_file(file, "\xD4\xC3\xB2\xA1 a classic pcap file, not pcapng");
-  EXPECT_THROW(PcapngReader{file}, hil::harness::PcapngFormatError);
+TEST(Pcapng, AnUnwritableFileIsNamed) {
   EXPECT_THROW(PcapngWriter(scratch("no/such/dir/x.pcapng"), "hil"), std::runtime_error);
 }
 
 }  // namespace
 
-namespace {
-
-// Overwritten and cut files: every one is read to its end or refused with PcapngFormatError, never a crash
-// (run under the sanitizers in CI).
-TEST(Pcapng, OverwrittenAndCutFilesAreReadOrRefusedNeverACrash) {
-  const auto file = scratch("mutate.pcapng");
-  {
-    PcapngWriter w(file, "hil");
-    w.add_interface(147, "a", "x");
-    for (uint32_t i = 0; i < 20; ++i) w.write_packet(0, i, std::vector<uint8_t>(i + 1, 0xEB), i % 2 ? "c" : "");
-    w.close();
-  }
-  const std::string whole = hil::harness::read_file(file);
-  uint64_t state = 12345, refused = 0, read = 0;
-  auto next = [&] { return state = state * 6364136223846793005ull + 1442695040888963407ull, state >> 33; };
-  for (int trial = 0; trial < 3000; ++trial) {
-    std::string bytes = whole;
-    for (int k = 0; k < 1 + trial % 4; ++k) bytes[next() % bytes.size()] = static_cast<char>(next());
-    if (trial % 3 == 0) bytes.resize(next() % bytes.size());
-    hil::harness::write_file(file, bytes);
-    try {
-      PcapngReader r(file);
-      while (r.next()) {
-      }
-      ++read;
-    } catch (const hil::harness::PcapngFormatError&) {
-      ++refused;
-    }
-  }
-  EXPECT_GT(refused, 0u);
-  EXPECT_GT(read, 0u);
-}
-
-}  // namespace

@@ -1,12 +1,11 @@
 // pcapng files (the IETF draft "PCAP Next Generation Dump File Format"): a streaming writer of one
-// little-endian section with interfaces and Enhanced Packet Blocks, and a reader of such files. Every
-// write is checked; a bad file read is an error naming the file and the byte offset.
+// little-endian section with interfaces and Enhanced Packet Blocks. Every write is checked. (The reader
+// is hil/radio/pcapng_reader.hpp.)
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -16,11 +15,6 @@ namespace hil::harness {
 
 inline constexpr uint16_t kLinkTypeUser0 = 147;
 
-// A file that is not the pcapng it claims to be (bad input, not a failure of the machine).
-class PcapngFormatError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 class PcapngWriter {
  public:
@@ -44,43 +38,6 @@ class PcapngWriter {
   std::filesystem::path file_;
   std::ofstream out_;
   uint32_t interfaces_ = 0;
-};
-
-struct PcapngInterface {
-  uint16_t link_type = 0;
-  std::string name, description;
-  int tsresol_exponent = 6;  // time stamps in 10^-exponent s (the default is microseconds)
-};
-
-struct PcapngPacket {
-  uint32_t interface = 0;
-  uint64_t timestamp = 0;   // in the interface's resolution
-  std::vector<uint8_t> bytes;
-  std::string comment;
-  uint64_t file_offset = 0;  // of its block
-};
-
-// Reads one little-endian section block by block; other block types are skipped.
-class PcapngReader {
- public:
-  // Throws std::runtime_error when the file cannot be opened, PcapngFormatError when it does not start
-  // with a Section Header Block.
-  explicit PcapngReader(const std::filesystem::path& file);
-
-  // The next Enhanced or Simple Packet Block, nullopt at the end of the file; throws PcapngFormatError
-  // naming the file and byte offset for a truncated or malformed block.
-  std::optional<PcapngPacket> next();
-  // The interfaces described so far, by id.
-  const std::vector<PcapngInterface>& interfaces() const { return interfaces_; }
-
- private:
-  [[noreturn]] void fail(uint64_t offset, const std::string& what) const;
-  bool read_block(uint32_t& type, std::string& body, uint64_t& offset);
-
-  std::filesystem::path file_;
-  std::ifstream in_;
-  uint64_t offset_ = 0, file_bytes_ = 0;
-  std::vector<PcapngInterface> interfaces_;
 };
 
 }  // namespace hil::harness
