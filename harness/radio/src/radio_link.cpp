@@ -178,7 +178,12 @@ void RadioLink::match() {
 bool RadioLink::receiver_agrees(const RadioCounters& receiver) const {
   // The audit decoded the bytes the receiver got: its counters must be the receiver's, and its packets the
   // channel's intact ones (a duplicate is accepted but not delivered, so it shows as intact, not accepted).
-  return audit_.counters() == receiver && accepted_not_intact_ == 0 && intact_not_accepted_ == receiver.duplicates &&
+  // (The counters the bytes decide; reboots and packets missing at the end depend on the receiver's options.)
+  const RadioCounters& a = audit_.counters();
+  const bool same_bytes = a.bytes_in == receiver.bytes_in && a.packets_ok == receiver.packets_ok &&
+                          a.crc_rejected == receiver.crc_rejected && a.header_rejected == receiver.header_rejected &&
+                          a.duplicates == receiver.duplicates && a.bytes_skipped == receiver.bytes_skipped;
+  return same_bytes && accepted_not_intact_ == 0 && intact_not_accepted_ == receiver.duplicates &&
          uplink_.truth().packets_intact == receiver.packets_ok + receiver.duplicates;
 }
 
