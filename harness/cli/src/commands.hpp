@@ -33,6 +33,7 @@ CLI::App* add_radio_command(CLI::App& hil);          // hil radio: the group of 
 Command add_radio_decode_command(CLI::App& radio);   // hil radio decode FILE
 Command add_test_command(CLI::App& hil);          // hil test SUITE...
 Command add_diff_command(CLI::App& hil);          // hil diff RUN_A RUN_B
+Command add_radio_replay_command(CLI::App& radio);   // hil radio replay FILE
 
 // The folder of named device profiles: `dir`, or the installed default when it is empty.
 std::filesystem::path profiles_or_default(const std::string& dir);

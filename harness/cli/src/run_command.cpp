@@ -185,7 +185,11 @@ int run(const RunArgs& args) {
     // A failed verdict is always printed: the run ended fine, its verdict did not.
     if (!args.quiet || failed) std::cout << hil::harness::format_expectations(e);
     if (!args.quiet || golden_differs) std::cout << verdicts.golden_report;
-    return failed || golden_differs ? kExitCriteriaFailed : 0;
+    if (result.radio_accounting_failed) {
+      std::cerr << "error: the receiver accepted other packets than the channel delivered intact "
+                   "(summary.json radio_channel.accounting)\n";
+    }
+    return failed || golden_differs || result.radio_accounting_failed ? kExitCriteriaFailed : 0;
   } catch (const hil::harness::NodeFailure& e) {
     std::cerr << "error: " << e.what() << "\n";
     std::cerr << "partial results: " << options.out_dir.string() << " (summary.json has status \"failed\")\n";

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hil/radio/downlink.hpp"
+#include "hil/radio/radio_channel.hpp"
 #include "hil/rig/vicon.hpp"
 #include "hil/v1/frames.pb.h"
 
@@ -66,6 +67,7 @@ struct Scenario {
   FirmwareScenario firmware;
   // An `expect:` block is present; the regression layer reads and checks it (load_expectations).
   bool has_expectations = false;
+  RadioChannelConfig radio_channel;            // radio: (defaults: the profile's radio.channel)
   // Every file above that the loader or a run reads, in reading order: what a campaign fingerprints.
   // A new file field must be recorded here too (load_scenario's `input`).
   std::vector<InputFile> input_files;
