@@ -32,9 +32,26 @@ struct CommandResult {
   double wall_s = 0;
 };
 
-// A fresh folder for one test's outputs.
+// The test process's scratch folder: removed when the process ends with every test passed (a run
+// folder is up to half a gigabyte), kept for reading when one failed or HIL_KEEP_TEST_OUTPUT is set.
+class ScratchRoot {
+ public:
+  ScratchRoot() : dir_(std::filesystem::temp_directory_path() / ("hil-test-" + std::to_string(::getpid()))) {}
+  ~ScratchRoot() {
+    if (std::getenv("HIL_KEEP_TEST_OUTPUT") != nullptr || !::testing::UnitTest::GetInstance()->Passed()) return;
+    std::error_code ignored;  // a test that mounted something inside reports its own failure
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+// A fresh folder for one test's outputs, under the process's scratch root.
 inline std::filesystem::path scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("hil-test-" + std::to_string(::getpid())) / name;
+  static const ScratchRoot root;
+  const auto dir = root.dir() / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir.parent_path());
   return dir;

@@ -65,8 +65,8 @@ TEST(SummarySchema, EveryLeafOfRealRunsIsInTheSchemaWithItsType) {
     for (const auto& [path, value] : all) {
       if (value.is_array() && value.empty() && is_list_of_objects(path)) continue;  // no element to check
       const auto* entry = find_summary_path(path);
-      ASSERT_NE(entry, nullptr) << name << ": summary.json holds " << path << ", missing from summary_schema.cpp";
-      if (!value.is_null()) EXPECT_TRUE(kind_fits(entry->value, value)) << name << ": " << path << " = " << value.dump();
+      EXPECT_NE(entry, nullptr) << name << ": summary.json holds " << path << ", missing from summary_schema.cpp";
+      if (entry && !value.is_null()) EXPECT_TRUE(kind_fits(entry->value, value)) << name << ": " << path << " = " << value.dump();
       ++checked;
     }
   }
