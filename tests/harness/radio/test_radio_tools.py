@@ -120,7 +120,71 @@ def number(text):
     return int(text, 0)
 
 
-class Tools(unittest.TestCase):
+class Agreement:
+    """The dissector against `hil radio decode --json`, field by field, on one capture."""
+
+    def assert_dissector_agrees_with_decode(self, capture, frame_count):
+        frames = dissect(capture)
+        self.assertEqual(len(frames), frame_count)
+        r, packets, _ = decode_json(capture)
+        self.assertGreater(len(packets), 0)
+        by_frame_offset = {}
+        for frame, (interface, found) in frames.items():
+            for fields in found:
+                if interface == 1 and one(fields, "hil_radio.direction") == "uplink":
+                    by_frame_offset[(frame, number(one(fields, "hil_radio.offset")))] = fields
+        matched = 0
+        for p in packets:
+            fields = by_frame_offset.get((p["frame"], p["offset"]))
+            self.assertIsNotNone(fields, p)
+            matched += 1
+            with self.subTest(frame=p["frame"], offset=p["offset"]):
+                self.assertEqual(number(one(fields, "hil_radio.sequence")), p["sequence"])
+                self.assertEqual(one(fields, "hil_radio.type_name"), p["type"])
+                self.assertEqual(number(one(fields, "hil_radio.length")), p["length"])
+                self.assertEqual(number(one(fields, "hil_radio.device_time_us")), p["device_time_us"] % 2**32)
+                if "hil_radio.truncated_bytes" in fields:
+                    # The frame ends inside the packet; the stream decoder read on into the next frame.
+                    self.assertEqual(p["crc"], "bad")
+                    continue
+                self.assertEqual(number(one(fields, "hil_radio.crc")), p["crc_received"])
+                self.assertEqual(number(one(fields, "hil_radio.crc_computed")), p["crc_computed"])
+                self.assertEqual(one(fields, "hil_radio.crc_status"), p["crc"])
+                self.assertEqual(one(fields, "hil_radio.verdict"), p["verdict"])
+                self.assertEqual(number(one(fields, "hil_radio.missing_before")), p["missing_before"])
+                self.assertEqual(number(one(fields, "hil_radio.skipped_before")), p["skipped_before"])
+                self.check_fields(fields, p)
+        self.assertEqual(matched, len(packets))
+        # Every complete uplink packet the dissector found is one the decoder listed.
+        complete = [k for k, f in by_frame_offset.items() if "hil_radio.truncated_bytes" not in f]
+        listed = {(p["frame"], p["offset"]) for p in packets}
+        self.assertEqual(set(complete) - listed, set())
+
+    def check_fields(self, fields, p):
+        f = p["fields"]
+        if p["type"] == "samples" and f:
+            self.assertEqual(number(one(fields, "hil_radio.scan_count")), f["scan_count"])
+            self.assertEqual(number(one(fields, "hil_radio.scan_period_us")), f["scan_period_us"])
+            for c, name in enumerate(["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z", "temp"]):
+                self.assertEqual([number(v) for v in fields[f"hil_radio.code.{name}"]], [s[c] for s in f["codes"]])
+        elif p["type"] == "status" and f:
+            for key in ("packets_sent", "tx_overflows", "adc_overruns", "fault_flags", "last_temperature_code",
+                        "uptime_ms", "battery_mv", "commands_received", "commands_rejected", "resets",
+                        "scan_period_us", "sample_packets_in_interval", "sample_crc32"):
+                self.assertEqual(number(one(fields, f"hil_radio.status.{key}")), f[key], key)
+            self.assertEqual(f"{number(one(fields, 'hil_radio.status.firmware_version_major'))}."
+                             f"{number(one(fields, 'hil_radio.status.firmware_version_minor'))}", f["firmware_version"])
+            self.assertEqual([number(one(fields, f"hil_radio.status.dac_{a}")) for a in "xyz"], f["dac_codes"])
+            self.assertEqual(one(fields, "hil_radio.status.boot_marker") in ("1", "True"), f["boot_marker"])
+            self.assertEqual(one(fields, "hil_radio.status.transmitting") in ("1", "True"), f["transmitting"])
+        elif p["type"] == "ack" and f:
+            self.assertEqual(number(one(fields, "hil_radio.ack.command_sequence")), f["command_sequence"])
+            self.assertEqual(number(one(fields, "hil_radio.ack.command_type")), f["command_type"])
+        if not f:
+            self.assertIn("hil_radio.payload_status", fields, "a payload the decoder refused is flagged")
+
+
+class Tools(Agreement, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
@@ -228,63 +292,7 @@ class Tools(unittest.TestCase):
         self.assertEqual(run(HIL, "radio", "decode", self.dir / "missing.bin").returncode, 2)
 
     def test_dissector_and_decode_agree_on_every_packet(self):
-        frames = dissect(self.pcapng)
-        self.assertEqual(len(frames), len(self.blocks))
-        r, packets, _ = decode_json(self.pcapng)
-        by_frame_offset = {}
-        for frame, (interface, found) in frames.items():
-            for fields in found:
-                if interface == 1 and one(fields, "hil_radio.direction") == "uplink":
-                    by_frame_offset[(frame, number(one(fields, "hil_radio.offset")))] = fields
-        matched = 0
-        for p in packets:
-            fields = by_frame_offset.get((p["frame"], p["offset"]))
-            self.assertIsNotNone(fields, p)
-            matched += 1
-            with self.subTest(frame=p["frame"], offset=p["offset"]):
-                self.assertEqual(number(one(fields, "hil_radio.sequence")), p["sequence"])
-                self.assertEqual(one(fields, "hil_radio.type_name"), p["type"])
-                self.assertEqual(number(one(fields, "hil_radio.length")), p["length"])
-                self.assertEqual(number(one(fields, "hil_radio.device_time_us")), p["device_time_us"] % 2**32)
-                if "hil_radio.truncated_bytes" in fields:
-                    # The frame ends inside the packet; the stream decoder read on into the next frame.
-                    self.assertEqual(p["crc"], "bad")
-                    continue
-                self.assertEqual(number(one(fields, "hil_radio.crc")), p["crc_received"])
-                self.assertEqual(number(one(fields, "hil_radio.crc_computed")), p["crc_computed"])
-                self.assertEqual(one(fields, "hil_radio.crc_status"), p["crc"])
-                self.assertEqual(one(fields, "hil_radio.verdict"), p["verdict"])
-                self.assertEqual(number(one(fields, "hil_radio.missing_before")), p["missing_before"])
-                self.assertEqual(number(one(fields, "hil_radio.skipped_before")), p["skipped_before"])
-                self.check_fields(fields, p)
-        self.assertEqual(matched, len(packets))
-        # Every complete uplink packet the dissector found is one the decoder listed.
-        complete = [k for k, f in by_frame_offset.items() if "hil_radio.truncated_bytes" not in f]
-        listed = {(p["frame"], p["offset"]) for p in packets}
-        self.assertEqual(set(complete) - listed, set())
-
-    def check_fields(self, fields, p):
-        f = p["fields"]
-        if p["type"] == "samples" and f:
-            self.assertEqual(number(one(fields, "hil_radio.scan_count")), f["scan_count"])
-            self.assertEqual(number(one(fields, "hil_radio.scan_period_us")), f["scan_period_us"])
-            for c, name in enumerate(["acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z", "temp"]):
-                self.assertEqual([number(v) for v in fields[f"hil_radio.code.{name}"]], [s[c] for s in f["codes"]])
-        elif p["type"] == "status" and f:
-            for key in ("packets_sent", "tx_overflows", "adc_overruns", "fault_flags", "last_temperature_code",
-                        "uptime_ms", "battery_mv", "commands_received", "commands_rejected", "resets",
-                        "scan_period_us", "sample_packets_in_interval", "sample_crc32"):
-                self.assertEqual(number(one(fields, f"hil_radio.status.{key}")), f[key], key)
-            self.assertEqual(f"{number(one(fields, 'hil_radio.status.firmware_version_major'))}."
-                             f"{number(one(fields, 'hil_radio.status.firmware_version_minor'))}", f["firmware_version"])
-            self.assertEqual([number(one(fields, f"hil_radio.status.dac_{a}")) for a in "xyz"], f["dac_codes"])
-            self.assertEqual(one(fields, "hil_radio.status.boot_marker") in ("1", "True"), f["boot_marker"])
-            self.assertEqual(one(fields, "hil_radio.status.transmitting") in ("1", "True"), f["transmitting"])
-        elif p["type"] == "ack" and f:
-            self.assertEqual(number(one(fields, "hil_radio.ack.command_sequence")), f["command_sequence"])
-            self.assertEqual(number(one(fields, "hil_radio.ack.command_type")), f["command_type"])
-        if not f:
-            self.assertIn("hil_radio.payload_status", fields, "a payload the decoder refused is flagged")
+        self.assert_dissector_agrees_with_decode(self.pcapng, len(self.blocks))
 
     def test_dissector_units_are_the_receivers(self):
         frames = dissect(self.dir / "run" / "radio.bin.pcapng" if False else self.pcapng)
@@ -313,6 +321,35 @@ class Tools(unittest.TestCase):
         self.assertEqual(number(one(sent[3], "hil_radio.command.key")), 0xA5)
         self.assertEqual([one(f, "hil_radio.crc_status") for f in sent], ["ok"] * 4)
         self.assertEqual([one(f, "hil_radio.crc_status") for f in received], ["ok", "ok", "bad", "ok"])
+
+
+class RunCapture(Agreement, unittest.TestCase):
+    """The same agreement on a run's own radio.pcapng, written through a channel with every impairment
+    on (bit errors, bursts, fades, false bytes, delays), so corrupt packets come from the channel."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.dir = Path(cls.tmp.name)
+        r = run(HIL, "run", SOURCE / "tests/harness/radio/data/impaired_link.yaml", "--profiles", PROFILES,
+                "--transport", "inproc", "--out", cls.dir / "impaired", "--quiet")
+        if r.returncode != 0:
+            raise AssertionError(r.stderr)
+        cls.run_capture = cls.dir / "impaired" / "radio.pcapng"
+        cls.run_summary = json.loads((cls.dir / "impaired" / "summary.json").read_text())
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_dissector_and_decode_agree_on_the_runs_own_capture(self):
+        r = run("tshark", "-r", self.run_capture, "-T", "fields", "-e", "frame.number")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        frame_count = len(r.stdout.split())
+        self.assertGreater(self.run_summary["radio_channel"]["uplink"]["truth"]["packets_corrupt"], 0)
+        self.assert_dissector_agrees_with_decode(self.run_capture, frame_count)
+        _, packets, _ = decode_json(self.run_capture)
+        self.assertTrue(any(p["crc"] == "bad" for p in packets), "the channel's corrupt packets are among them")
 
 
 if __name__ == "__main__":
