@@ -1,8 +1,10 @@
-"""A small pcapng writer for test fixtures, written from the capture layout of docs/radio-debugging.md
-("radio.pcapng"): one little-endian section, the four interfaces in their order, enhanced packet blocks
+"""A small pcapng writer for test fixtures, written from the capture layout of docs/radio-channel.md
+("The capture"): one little-endian section, the four interfaces in their order, enhanced packet blocks
 with nanosecond timestamps and comments. The run's own writer is not used, so that the tests check the
 layout, not one implementation against itself."""
 import struct
+
+from hil.radio import crc16_ccitt_false as crc16  # the command packets' CRC, as the link uses it
 
 LINKTYPE_USER0 = 147
 INTERFACES = ("uplink-sent", "uplink-received", "downlink-sent", "downlink-received")
@@ -43,15 +45,6 @@ def capture(blocks):
     """blocks: (interface id, t_ns, bytes, comment) in file order."""
     out = section_header() + b"".join(interface(name) for name in INTERFACES)
     return out + b"".join(packet(*b) for b in blocks)
-
-
-def crc16(data):
-    crc = 0xFFFF
-    for byte in data:
-        crc ^= byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
-    return crc
 
 
 def command(kind, sequence, payload=b""):

@@ -7,24 +7,16 @@
 #include <fstream>
 
 #include "../run_helpers.hpp"
+#include "junit_report.hpp"
 
 namespace {
 
 using hil::test::hil;
+using hil::test::junit_report;
 using hil::test::scratch;
 using hil::test::summary;
 
 const std::string kDir = "tests/harness/regression/";
-
-// junit_check.py's report of a JUnit file ("tests=N failures=F" and the failed cases), or "" if invalid.
-std::string junit_report(const std::filesystem::path& file) {
-  const std::string command = "python3 " + std::string(HIL_SOURCE_DIR) + "/" + kDir + "junit_check.py " + file.string();
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string out;
-  char buffer[4096];
-  while (size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
-  return ::pclose(pipe) == 0 ? out : "";
-}
 
 TEST(Expectations, AFailedExpectationIsExitOneAndNamesItselfEverywhere) {
   const auto dir = scratch("expect-mixed");
