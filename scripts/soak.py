@@ -153,11 +153,16 @@ def main():
             "fds_max": max(after_start) if after_start else pts[0][4],
         }
         per_process[f"{role} ({pid})"] = entry
-        if role != "hil":
+        # The steady-state rules hold for the nodes (hil-rig, hil-device, hil-firmware), which live through
+        # the run; a tool started for the outputs (rsvg-convert for the PNGs) opens and closes its files as
+        # it starts and ends, and is only reported.
+        if role.startswith("hil-"):
             if entry["fds_max"] != entry["fds_min"]:
                 failures.append(f"{role}: open descriptors moved between {entry['fds_min']} and {entry['fds_max']}")
             if growth_mb > args.max_node_growth_mb:
                 failures.append(f"{role}: RSS grew {growth_mb:.1f} MB over the second half")
+    if not any(role.startswith("hil-") for role in roles.values()):
+        failures.append("no node process (hil-*) was sampled: nothing held to the steady-state rules")
     checks = counter_checks(summary)
     failures += [f"{name}: {detail}" for name, holds, detail in checks if not holds]
     report = {"scenario": args.scenario, "duration_s": args.duration, "transport": args.transport, "wall_s": wall_s,
