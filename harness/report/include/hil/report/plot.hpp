@@ -68,7 +68,7 @@ std::optional<std::string> svg_to_png_or_warning(const std::filesystem::path& to
 
 // Bounds of one SVG-to-PNG conversion: a few hundred milliseconds and tens of MB for the plots the
 // harness draws; a pathological SVG (a megabyte-long title) would otherwise run for minutes at gigabytes.
-inline constexpr ChildLimits kPngToolLimits{std::chrono::seconds(60), 1ull << 30};
+inline const ChildLimits kPngToolLimits{std::chrono::seconds(60), 1ull << 30};
 // The PNG beside `svg` (same name, .png) when rsvg-convert is installed; the warning's text when it could
 // not be made, nothing otherwise.
 std::optional<std::string> png_beside(const std::filesystem::path& svg);
