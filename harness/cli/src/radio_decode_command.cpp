@@ -190,13 +190,7 @@ std::string decode_stream(std::istream& in, bool is_pcapng, const DecodeArgs& ar
 int decode(const DecodeArgs& args) {
   std::ifstream in(args.file, std::ios::binary);
   if (!in) throw UsageError(args.file + ": cannot be read");
-  char magic[4] = {};
-  in.read(magic, 4);
-  const bool is_pcapng = in.gcount() == 4 && std::uint32_t(std::uint8_t(magic[0]) | std::uint8_t(magic[1]) << 8 |
-                                                          std::uint8_t(magic[2]) << 16 | std::uint32_t(std::uint8_t(magic[3])) << 24) ==
-                                               kPcapngSectionHeader;
-  in.clear();
-  in.seekg(0);
+  const bool is_pcapng = hil::harness::starts_as_pcapng(in);
   // --csv: the samples converted as the run's receiver converts them, staged until the file is whole.
   RadioDecoder decoder(/*report_all=*/true);
   std::string damage;

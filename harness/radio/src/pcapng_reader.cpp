@@ -5,6 +5,15 @@
 #include <stdexcept>
 
 namespace hil::harness {
+
+bool starts_as_pcapng(std::istream& in) {
+  char head[4] = {};
+  in.read(head, 4);
+  const bool pcapng = in.gcount() == 4 && std::string(head, 4) == std::string("\x0A\x0D\x0D\x0A", 4);
+  in.clear();
+  in.seekg(0);
+  return pcapng;
+}
 namespace {
 
 constexpr std::uint32_t kInterfaceDescription = 0x00000001;

@@ -13,9 +13,7 @@ namespace {
 bool is_pcapng(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + file.string());
-  char head[4] = {};
-  in.read(head, 4);
-  return in.gcount() == 4 && std::string(head, 4) == std::string("\x0A\x0D\x0D\x0A", 4);
+  return starts_as_pcapng(in);
 }
 
 hil::v1::RadioChunk chunk_of(int64_t t_ns, const char* data, size_t size) {

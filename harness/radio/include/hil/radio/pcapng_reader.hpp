@@ -14,6 +14,10 @@ namespace hil::harness {
 
 inline constexpr std::uint32_t kPcapngSectionHeader = 0x0A0D0D0A;
 
+// True when `in` starts with a pcapng section header block (its type is byte-order independent); leaves
+// `in` at its start again, its error state cleared.
+bool starts_as_pcapng(std::istream& in);
+
 struct PcapngInterface {
   std::uint16_t link_type = 0;
   std::string name, description;  // if_name, if_description ("" when absent)
