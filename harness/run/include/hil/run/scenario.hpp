@@ -40,6 +40,15 @@ struct FirmwareScenario {
   RetransmissionPolicy retransmission;     // the `downlink:` section
 };
 
+// One fault of the `faults:` list (docs/fault-injection.md). The node faults (`node_crash`, `node_hang`)
+// are the harness's supervision tests: `node` names the node and `fault` is unused.
+struct ScenarioFault {
+  std::string kind;        // as written: "sensor_stuck_at", "node_crash"
+  hil::v1::Fault fault;    // its id is its index in Scenario::faults; offset -1 when drawn ("random")
+  std::string node;        // node faults only: "rig", "device" or "firmware"
+  int line = 0;            // the entry's line in the scenario file; 0 when given on a command line
+};
+
 // A file a scenario reads, with the field that named it ("scenario", "device.profile", ...).
 struct InputFile {
   std::string field;
@@ -68,6 +77,7 @@ struct Scenario {
   // An `expect:` block is present; the regression layer reads and checks it (load_expectations).
   bool has_expectations = false;
   RadioChannelConfig radio_channel;            // radio: (defaults: the profile's radio.channel)
+  std::vector<ScenarioFault> faults;           // faults: in the file's order, then --fault ones
   // Every file above that the loader or a run reads, in reading order: what a campaign fingerprints.
   // A new file field must be recorded here too (load_scenario's `input`).
   std::vector<InputFile> input_files;
