@@ -67,15 +67,16 @@ void hal_watchdog_kick(void);
 typedef enum {
     HAL_RESET_POWER_ON = 0,  /* power-up: RAM, retained RAM included, is undefined */
     HAL_RESET_WATCHDOG = 1,  /* the watchdog expired */
-    HAL_RESET_SOFTWARE = 2   /* hal_reset() */
+    HAL_RESET_SOFTWARE = 2,  /* hal_reset() */
+    HAL_RESET_BROWN_OUT = 3  /* the supply fell below the brown-out threshold: RAM, retained RAM included, is lost */
 } hal_reset_cause_t;
 
 /* Why the MCU last came out of reset. */
 hal_reset_cause_t hal_reset_cause(void);
 /* Resets the MCU; returns only if the backend cannot (HAL_ERR_UNSUPPORTED). */
 hal_status_t hal_reset(void);
-/* A few bytes of RAM that keep their contents across a watchdog or software reset (not across power-up:
- * the firmware validates them itself). NULL and *bytes = 0 if the backend has none. */
+/* A few bytes of RAM that keep their contents across a watchdog or software reset (not across power-up
+ * or a brown-out: the firmware validates them itself). NULL and *bytes = 0 if the backend has none. */
 void *hal_retained_ram(size_t *bytes);
 
 /* ---- Non-volatile memory holding the calibration image (docs/firmware.md, "NVM image"). Erased bytes

@@ -63,6 +63,8 @@
 /* Reset flags. */
 #define RCC_CSR REG32(RCC_BASE + 0x74u)
 #define RCC_CSR_RMVF (1u << 24)
+#define RCC_CSR_BORRSTF (1u << 25) /* set by a brown-out, and by a power-on (which also sets PORRSTF) */
+#define RCC_CSR_PORRSTF (1u << 27)
 #define RCC_CSR_SFTRSTF (1u << 28)
 #define RCC_CSR_IWDGRSTF (1u << 29)
 
@@ -97,6 +99,7 @@ hal_status_t hal_init(void)
     uint32_t csr = RCC_CSR;
     reset_cause = (csr & RCC_CSR_IWDGRSTF) != 0u   ? HAL_RESET_WATCHDOG
                   : (csr & RCC_CSR_SFTRSTF) != 0u ? HAL_RESET_SOFTWARE
+                  : (csr & (RCC_CSR_BORRSTF | RCC_CSR_PORRSTF)) == RCC_CSR_BORRSTF ? HAL_RESET_BROWN_OUT
                                                   : HAL_RESET_POWER_ON;
     RCC_CSR = csr | RCC_CSR_RMVF; /* clear the flags so the next reset reports its own cause */
 

@@ -19,6 +19,7 @@ MAX_SCANS = 24
 STATUS_PAYLOAD_BYTES = 47
 ACK_BASE_BYTES, ACK_MAX_BYTES = 4, 70
 STATE_TRANSMITTING, STATE_BOOT = 0x01, 0x02  # status packet state bits; STATE_BOOT: the boot marker
+RESET_CAUSE_NAMES = ["power_on", "watchdog", "software", "brown_out"]  # the status packet's reset_cause
 FAULT_FLAG_NAMES = ["nvm_invalid", "watchdog_reset", "zeroing_saturated", "plausibility", "stuck", "at_rail",
                     "out_of_range", "too_noisy"]
 
@@ -203,7 +204,9 @@ def parse_status(payload: bytes) -> dict:
             "fault_flags": fault_flags, "last_temperature_code": temperature_code,
             "firmware_version": f"{major}.{minor}", "uptime_ms": uptime_ms, "battery_mv": battery_mv,
             "commands_received": commands_received, "commands_rejected": commands_rejected, "resets": resets,
-            "reset_cause": reset_cause, "transmitting": bool(state & STATE_TRANSMITTING),
+            "reset_cause": reset_cause,
+            "reset_cause_name": RESET_CAUSE_NAMES[reset_cause] if reset_cause < len(RESET_CAUSE_NAMES) else
+            f"cause_{reset_cause}", "transmitting": bool(state & STATE_TRANSMITTING),
             "boot_marker": bool(state & STATE_BOOT), "scan_period_us": scan_period_us,
             "dac_codes": trims, "sample_packets_in_interval": interval_packets, "sample_crc32": interval_crc32}
 

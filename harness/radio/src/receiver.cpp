@@ -19,6 +19,7 @@ std::string reset_cause_name(std::uint8_t cause) {
     case 0: return "power_on";
     case 1: return "watchdog";
     case 2: return "software";
+    case 3: return "brown_out";
     default: return "cause_" + std::to_string(cause);
   }
 }

@@ -24,7 +24,7 @@ local COMMAND_NAMES = { [8] = "start", [9] = "stop", [10] = "set_scan_period", [
                         [12] = "write_nvm", [13] = "reset", [14] = "watchdog_test" }
 local ACK_STATUS = { [0] = "ok", [1] = "unknown_command", [2] = "bad_length", [3] = "bad_argument",
                      [4] = "refused", [5] = "nvm_error", [6] = "hal_error" }
-local RESET_CAUSE = { [0] = "power_on", [1] = "watchdog", [2] = "software" }
+local RESET_CAUSE = { [0] = "power_on", [1] = "watchdog", [2] = "software", [3] = "brown_out" }
 local CHANNELS = { "acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z", "temp" }
 local UNITS = { "m_s2", "m_s2", "m_s2", "deg_s", "deg_s", "deg_s", "c" }
 
@@ -63,7 +63,8 @@ local STATUS_FIELDS = {
 for _, spec in ipairs(STATUS_FIELDS) do
   local ctor = ({ ProtoField.uint8, ProtoField.uint16, nil, ProtoField.uint32 })[spec[2]]
   local base_ = (spec[1] == "fault_flags" or spec[1] == "sample_crc32") and base.HEX or base.DEC
-  f["status_" .. spec[1]] = ctor("hil_radio.status." .. spec[1], spec[1], base_)
+  f["status_" .. spec[1]] = ctor("hil_radio.status." .. spec[1], spec[1], base_,
+                                 spec[1] == "reset_cause" and RESET_CAUSE or nil)
 end
 f.boot_marker = ProtoField.bool("hil_radio.status.boot_marker", "Boot marker")
 f.transmitting = ProtoField.bool("hil_radio.status.transmitting", "Transmitting")
