@@ -8,6 +8,8 @@ hil_add_test(fw_commands_test SOURCES fw_commands_test.cpp fake_hal.cpp LIBS fw_
 hil_add_test(fw_plausibility_test SOURCES fw_plausibility_test.cpp fake_hal.cpp LIBS fw_core)
 hil_add_test(fw_watchdog_test SOURCES fw_watchdog_test.cpp fake_hal.cpp LIBS fw_core)
 hil_add_test(fw_integration_test SOURCES fw_integration_test.cpp fake_hal.cpp LIBS fw_core hil_radio)
+# The host HAL's injected faults, at node level: the real firmware on the real host HAL over an inproc link.
+hil_add_test(fw_host_faults_test SOURCES fw_host_faults_test.cpp LIBS fw_hal_host fw_core hil_radio)
 
 # The Cortex-M4 cross build (docs/firmware.md): fails the suite if the firmware stops compiling for the
 # target. Without Debian's gcc-arm-none-eabi the script itself fails (naming the package), so a machine

@@ -1,6 +1,6 @@
 # fw_hal_host: the HAL backed by the virtual device over the harness's lockstep link.
 # The firmware core never sees it: the backend is chosen at link time.
-add_library(fw_hal_host STATIC hal_host.cpp)
+add_library(fw_hal_host STATIC hal_host.cpp fault_injector.cpp firmware_ram.cpp)
 target_include_directories(fw_hal_host PUBLIC include ${PROJECT_SOURCE_DIR}/firmware-under-test/include)
 target_link_libraries(fw_hal_host PUBLIC hil_transport)
 

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "hil/firmware_host/fault_injector.hpp"
 #include "hil/transport/node.hpp"
 #include "hil/transport/serial_timing.hpp"
 
@@ -24,6 +25,8 @@ extern "C" {
 namespace {
 
 using namespace std::chrono_literals;
+using hil::firmware_host::FaultInjector;
+using hil::firmware_host::McuClock;
 
 // The MCU's UART transmit FIFO (bytes not yet shifted out count against it).
 constexpr size_t kUartFifoBytes = 64;
@@ -58,10 +61,22 @@ struct Board {
   std::string nvm_file;
   std::vector<uint8_t> nvm = std::vector<uint8_t>(kNvmBytes, 0xFF);
   uint32_t battery_mv = 0;
-  // Watchdog, in virtual time: a reset when time reaches the deadline without a kick.
+  // Watchdog, in the MCU's own time: a reset when its time reaches the deadline without a kick.
   bool watchdog_running = false;
   int64_t watchdog_timeout_ns = 0;
   int64_t watchdog_deadline_ns = kNever;
+  // The ADC timer as the MCU runs it (its period in the MCU's time, its last update event in true time),
+  // so that a change of the MCU's clock re-times it.
+  bool adc_running = false;
+  int64_t adc_local_period_ns = 0;
+  int64_t adc_last_update_ns = 0;
+  // Injected faults (fault_injector.hpp) and the MCU's clock they may put off; the UART's bytes are timed
+  // in the MCU's time. Once the clock has been off, each write is its own chunk, timed exactly.
+  FaultInjector faults_injected;
+  google::protobuf::RepeatedPtrField<hil::v1::FaultRejected> faults_rejected;
+  McuClock clock;
+  bool clock_was_off = false;
+  bool powered_off = false;  // a brown-out holds the MCU in reset
   // Resets: what survives one (warm), and where fw_main is restarted from.
   bool warm = false;
   hal_reset_cause_t reset_cause = HAL_RESET_POWER_ON;
@@ -103,9 +118,11 @@ bool store_nvm(uint32_t offset, size_t len) {
   return static_cast<bool>(out);
 }
 
+// The MCU's own time now (the virtual time unless an oscillator fault puts its clock off).
+int64_t local_now_ns() { return board.clock.to_local(static_cast<int64_t>(board.time_ns)); }
+
 uint64_t uart_pending_bytes() {
-  const uint64_t done = hil::transport::serial_bytes_done(board.uart_run_start_ns,
-                                                          static_cast<int64_t>(board.time_ns), board.uart_baud);
+  const uint64_t done = hil::transport::serial_bytes_done(board.uart_run_start_ns, local_now_ns(), board.uart_baud);
   return done >= board.uart_run_bytes ? 0 : board.uart_run_bytes - done;
 }
 
@@ -119,6 +136,10 @@ void flush_output() {
   board.output.Clear();
   board.uart_chunk = nullptr;
 }
+
+// The faults that start at t = 0 take effect before the firmware boots (the NVM it reads, the clock it
+// starts its timer with), except a brown-out, which the first quantum applies.
+void apply_boot_time_faults();
 
 // Waits for the next frame of the harness, for as long as the harness lives.
 hil::v1::Frame next_frame() { return hil::transport::await_frame(*board.link); }
@@ -164,25 +185,32 @@ hal_status_t hal_init(void) {
     board.nvm_file = config.nvm_file();
     board.battery_mv = config.battery_mv();
     load_nvm();
+    board.faults_injected.load(frame.configure().injected_faults(),
+                               {&board.nvm, store_nvm, board.battery_mv, board.uart_baud}, &board.faults_rejected);
+    apply_boot_time_faults();
   } catch (const hil::transport::TransportError&) {
     return HAL_ERR_IO;
   }
   return HAL_OK;
 }
 
-uint64_t hal_time_ns(void) { return board.time_ns; }
+uint64_t hal_time_ns(void) { return static_cast<uint64_t>(local_now_ns()); }
 
 hal_status_t hal_adc_start_scan(uint32_t period_us, hal_adc_scan_isr_t isr) {
   if (period_us == 0 || isr == nullptr) return HAL_ERR_ARG;
   board.adc_isr = isr;
+  board.adc_running = true;
+  board.adc_local_period_ns = static_cast<int64_t>(period_us) * 1000;
+  board.adc_last_update_ns = static_cast<int64_t>(board.time_ns);
   auto* config = board.output.add_adc_config();
   config->set_t_ns(static_cast<int64_t>(board.time_ns));
   config->set_enabled(true);
-  config->set_scan_period_ns(static_cast<int64_t>(period_us) * 1000);
+  config->set_scan_period_ns(board.clock.true_period_ns(board.adc_local_period_ns));  // the timer counts MCU time
   return HAL_OK;
 }
 
 hal_status_t hal_adc_stop(void) {
+  board.adc_running = false;
   auto* config = board.output.add_adc_config();
   config->set_t_ns(static_cast<int64_t>(board.time_ns));
   config->set_enabled(false);
@@ -213,18 +241,26 @@ size_t hal_uart_write(const uint8_t* data, size_t len) {
   if (accepted == 0) return 0;
   if (uart_pending_bytes() == 0) {
     // The line is idle: a new run starts now.
-    board.uart_run_start_ns = static_cast<int64_t>(board.time_ns);
+    board.uart_run_start_ns = local_now_ns();
     board.uart_run_bytes = 0;
     board.uart_chunk = nullptr;
   }
-  if (board.uart_chunk == nullptr) {
+  if (board.uart_chunk == nullptr || board.clock_was_off) {
     board.uart_chunk = board.output.add_uart();
     const int64_t start_ns = board.uart_run_bytes == 0
         ? board.uart_run_start_ns
         : hil::transport::serial_byte_end_ns(board.uart_run_start_ns, board.uart_run_bytes - 1, board.uart_baud);
-    board.uart_chunk->set_t_first_byte_ns(start_ns);
+    board.uart_chunk->set_t_first_byte_ns(board.clock.to_true(start_ns));
   }
-  board.uart_chunk->mutable_data()->append(reinterpret_cast<const char*>(data), accepted);
+  if (hil::firmware_host::uart_offset_beyond_8n1_tolerance(board.clock.offset_ppt())) {
+    // The modem's receiver, at the nominal rate, samples the bits where its own clock puts them.
+    for (size_t i = 0; i < accepted; ++i) {
+      board.uart_chunk->mutable_data()->push_back(
+          static_cast<char>(hil::firmware_host::uart_byte_as_received(data[i], board.clock.offset_ppt())));
+    }
+  } else {
+    board.uart_chunk->mutable_data()->append(reinterpret_cast<const char*>(data), accepted);
+  }
   board.uart_run_bytes += accepted;
   return accepted;
 }
@@ -233,36 +269,99 @@ size_t hal_uart_write(const uint8_t* data, size_t len) {
 
 namespace {
 
-// A reset of the MCU at virtual time t_ns: the peripherals stop (the ADC timer, the watchdog, the UART
-// receiver), bytes still in the transmit FIFO are lost, and the firmware boots again from fw_main. The
-// caller longjmps once nothing of its own is alive.
-void begin_reset(int64_t t_ns, hal_reset_cause_t cause) {
+// The MCU's peripherals stop at virtual time t_ns (a reset, or a brown-out that holds it in reset): the
+// ADC timer, the watchdog, the UART receiver; bytes still in the transmit FIFO are lost (and counted).
+void stop_peripherals(int64_t t_ns) {
   board.time_ns = static_cast<uint64_t>(t_ns);
-  auto* reset = board.output.add_resets();
-  reset->set_t_ns(t_ns);
-  reset->set_cause(cause == HAL_RESET_WATCHDOG ? hil::v1::FirmwareReset::CAUSE_WATCHDOG
-                                               : hil::v1::FirmwareReset::CAUSE_SOFTWARE);
   auto* config = board.output.add_adc_config();
   config->set_t_ns(t_ns);
   config->set_enabled(false);
   // The scans the device still delivers in this quantum go to the rebooted firmware once it has restarted
   // the ADC (its boot takes no virtual time); the device re-phases its timer at the next quantum.
   board.adc_isr = nullptr;
-  const uint64_t unsent = uart_pending_bytes();
-  if (unsent > 0 && board.uart_chunk != nullptr) {
-    auto* data = board.uart_chunk->mutable_data();
+  board.adc_running = false;
+  uint64_t unsent = uart_pending_bytes();
+  // The unsent bytes are the last of the current run; with a clock put off they may span several chunks.
+  for (int i = board.output.uart_size() - 1; i >= 0 && unsent > 0 && board.uart_chunk != nullptr; --i) {
+    auto* data = board.output.mutable_uart(i)->mutable_data();
     const size_t cut = static_cast<size_t>(std::min<uint64_t>(unsent, data->size()));
     data->resize(data->size() - cut);
     board.output.set_uart_bytes_lost_at_reset(board.output.uart_bytes_lost_at_reset() + cut);
     board.uart_run_bytes -= cut;
+    unsent -= cut;
   }
   board.uart_chunk = nullptr;
   board.rx_fifo.clear();
   board.watchdog_running = false;
   board.watchdog_deadline_ns = kNever;
+}
+
+hil::v1::FirmwareReset::Cause reset_cause_of(hal_reset_cause_t cause) {
+  switch (cause) {
+    case HAL_RESET_WATCHDOG: return hil::v1::FirmwareReset::CAUSE_WATCHDOG;
+    case HAL_RESET_BROWN_OUT: return hil::v1::FirmwareReset::CAUSE_BROWN_OUT;
+    default: return hil::v1::FirmwareReset::CAUSE_SOFTWARE;
+  }
+}
+
+// The MCU comes out of reset at t_ns and the firmware boots again from fw_main. The caller longjmps once
+// nothing of its own is alive.
+void reboot(int64_t t_ns, hal_reset_cause_t cause) {
+  board.time_ns = static_cast<uint64_t>(t_ns);
+  auto* reset = board.output.add_resets();
+  reset->set_t_ns(t_ns);
+  reset->set_cause(reset_cause_of(cause));
   board.reset_cause = cause;
   board.warm = true;
   board.reset_pending = true;
+}
+
+// A reset at t_ns: the peripherals stop and the firmware boots again at once.
+void begin_reset(int64_t t_ns, hal_reset_cause_t cause) {
+  stop_peripherals(t_ns);
+  reboot(t_ns, cause);
+}
+
+// The MCU's clock changes rate at t_ns: its time stays continuous, and the running ADC timer's next
+// update event comes when the MCU's time reaches it (the device gets the timer re-timed in true time).
+void retime_clock(int64_t t_ns) {
+  for (const auto& scan : board.step.scans()) {
+    if (scan.trigger_t_ns() <= t_ns) board.adc_last_update_ns = std::max(board.adc_last_update_ns, scan.trigger_t_ns());
+  }
+  const int64_t next_update_local = board.clock.to_local(board.adc_last_update_ns) + board.adc_local_period_ns;
+  board.clock.set_offset(t_ns, board.faults_injected.clock_offset_ppt());
+  board.clock_was_off = true;
+  if (!board.adc_running) return;
+  const int64_t period_ns = board.clock.true_period_ns(board.adc_local_period_ns);
+  auto* config = board.output.add_adc_config();
+  config->set_t_ns(board.clock.to_true(next_update_local) - period_ns);  // the device's next trigger: t + period
+  config->set_enabled(true);
+  config->set_scan_period_ns(period_ns);
+}
+
+void apply_boot_time_faults() {
+  if (board.faults_injected.next_edge_ns() != 0) return;
+  const auto effects = board.faults_injected.apply_edges(0, board.output.mutable_faults_applied(), false);
+  if (effects.clock_changed) retime_clock(0);
+}
+
+// Applies the faults' edges due at t_ns. True when the MCU reboots (a brown-out ended).
+bool apply_fault_edges(int64_t t_ns) {
+  board.time_ns = std::max<uint64_t>(board.time_ns, static_cast<uint64_t>(t_ns));
+  const auto effects = board.faults_injected.apply_edges(t_ns, board.output.mutable_faults_applied());
+  if (effects.clock_changed) retime_clock(t_ns);
+  if (effects.power_lost) {
+    stop_peripherals(t_ns);
+    board.powered_off = true;
+  }
+  if (!effects.power_restored) return false;
+  // Power-up after a brown-out: RAM (retained RAM too, docs/fault-injection.md) is what the startup
+  // code makes of it after a power loss.
+  board.powered_off = false;
+  board.retained.fill(0);
+  board.faults_injected.restore_power_on_ram();
+  reboot(t_ns, HAL_RESET_BROWN_OUT);
+  return true;
 }
 
 // The events of the current quantum in time order: received bytes (an RX interrupt each) and scans; a
@@ -274,6 +373,7 @@ hal_status_t next_event() {
       hil::v1::Frame ready;
       board.output.set_t_end_ns(0);
       ready.mutable_ready()->mutable_boot()->Swap(&board.output);
+      ready.mutable_ready()->mutable_rejected_faults()->Swap(&board.faults_rejected);
       send(ready);
       board.output.Clear();
       board.uart_chunk = nullptr;
@@ -285,12 +385,30 @@ hal_status_t next_event() {
         const int64_t scan_t = board.next_scan < board.step.scans_size() ? board.step.scans(board.next_scan).done_t_ns() : kNever;
         const int64_t rx_t = !board.rx_arriving.empty() && board.rx_arriving.front().first <= t_end ? board.rx_arriving.front().first : kNever;
         const int64_t event_t = std::min(scan_t, rx_t);
-        if (board.watchdog_running && board.watchdog_deadline_ns <= std::min(event_t, t_end)) {
-          begin_reset(board.watchdog_deadline_ns, HAL_RESET_WATCHDOG);
+        const int64_t watchdog_t = board.watchdog_running ? board.clock.to_true(board.watchdog_deadline_ns) : kNever;
+        const int64_t fault_t = board.faults_injected.next_edge_ns();
+        if (fault_t < t_end && fault_t <= event_t && fault_t <= watchdog_t) {
+          if (apply_fault_edges(fault_t)) return HAL_OK;
+          continue;
+        }
+        if (watchdog_t <= std::min(event_t, t_end)) {
+          begin_reset(watchdog_t, HAL_RESET_WATCHDOG);
           return HAL_OK;
         }
         if (event_t != kNever) {
           board.time_ns = static_cast<uint64_t>(std::max<int64_t>(event_t, static_cast<int64_t>(board.time_ns)));
+          if (board.powered_off) {
+            // The MCU is held in reset: a received byte is lost like one it did not read in time, and a
+            // scan the device still delivers is counted in the brown-out's confirmation.
+            if (rx_t <= scan_t) {
+              board.rx_arriving.pop_front();
+              board.output.set_uart_rx_overrun_bytes(board.output.uart_rx_overrun_bytes() + 1);
+            } else {
+              ++board.next_scan;
+              board.faults_injected.count_scan_lost_powered_off();
+            }
+            continue;
+          }
           if (rx_t <= scan_t) {
             const uint8_t byte = board.rx_arriving.front().second;
             board.rx_arriving.pop_front();
@@ -302,6 +420,7 @@ hal_status_t next_event() {
             return HAL_OK;
           }
           const auto& scan = board.step.scans(board.next_scan++);
+          if (board.adc_running) board.adc_last_update_ns = std::max(board.adc_last_update_ns, scan.trigger_t_ns());
           uint16_t codes[HAL_ADC_CHANNELS] = {};
           for (int i = 0; i < scan.codes_size() && i < static_cast<int>(HAL_ADC_CHANNELS); ++i) {
             codes[i] = static_cast<uint16_t>(scan.codes(i));
@@ -364,12 +483,12 @@ hal_status_t hal_watchdog_start(uint32_t timeout_us) {
   if (timeout_us == 0) return HAL_ERR_ARG;
   board.watchdog_running = true;
   board.watchdog_timeout_ns = static_cast<int64_t>(timeout_us) * 1000;
-  board.watchdog_deadline_ns = static_cast<int64_t>(board.time_ns) + board.watchdog_timeout_ns;
+  board.watchdog_deadline_ns = local_now_ns() + board.watchdog_timeout_ns;  // counted in the MCU's time
   return HAL_OK;
 }
 
 void hal_watchdog_kick(void) {
-  if (board.watchdog_running) board.watchdog_deadline_ns = static_cast<int64_t>(board.time_ns) + board.watchdog_timeout_ns;
+  if (board.watchdog_running) board.watchdog_deadline_ns = local_now_ns() + board.watchdog_timeout_ns;
 }
 
 hal_reset_cause_t hal_reset_cause(void) { return board.reset_cause; }
@@ -411,7 +530,8 @@ size_t hal_uart_read(uint8_t* buffer, size_t capacity) {
 hal_status_t hal_battery_mv(uint16_t* millivolts) {
   if (millivolts == nullptr) return HAL_ERR_ARG;
   if (board.battery_mv == 0) return HAL_ERR_UNSUPPORTED;
-  *millivolts = static_cast<uint16_t>(std::min<uint32_t>(board.battery_mv, 0xFFFF));
+  const uint32_t mv = board.battery_mv - board.faults_injected.battery_sag_mv();  // a sag is at most battery_mv
+  *millivolts = static_cast<uint16_t>(std::min<uint32_t>(mv, 0xFFFF));
   return HAL_OK;
 }
 
