@@ -43,6 +43,10 @@ class WorkedExamples(unittest.TestCase):
         self.assertEqual(s["firmware_version"], "0.2")
         self.assertEqual(s["battery_mv"], 3700)
         self.assertEqual((s["resets"], s["reset_cause"], s["transmitting"]), (1, 1, True))
+        self.assertEqual(s["reset_cause_name"], "watchdog")
+        brown_out = bytearray(p.payload)
+        brown_out[34] = 3
+        self.assertEqual(radio.parse_status(bytes(brown_out))["reset_cause_name"], "brown_out")
         self.assertEqual(s["dac_codes"], [0x80, 0x7E, 0x83])
         self.assertEqual((s["sample_packets_in_interval"], s["sample_crc32"]), (50, 0xDEADBEEF))
 
