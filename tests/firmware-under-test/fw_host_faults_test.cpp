@@ -63,7 +63,11 @@ Fault fault(uint32_t id, Fault::Kind kind, const std::string& target, int64_t st
 
 // Runs the firmware node for `duration_ns` with the given faults; the device triggers a scan every
 // period after each AdcConfig, as the device node does.
-NodeRun run_node(const std::vector<Fault>& faults, int64_t duration_ns, const std::string& nvm_file = "") {
+// Downlink bytes: (time of the first byte, bytes), delivered in the quantum that holds that time.
+using Downlink = std::vector<std::pair<int64_t, std::vector<uint8_t>>>;
+
+NodeRun run_node(const std::vector<Fault>& faults, int64_t duration_ns, const std::string& nvm_file = "",
+                 const Downlink& downlink = {}) {
   hil::transport::Context context;
   auto link = hil::transport::Link::listen(context, hil::transport::Kind::inproc, "firmware", nullptr);
   const std::string endpoint = link.endpoint();
@@ -129,6 +133,12 @@ NodeRun run_node(const std::vector<Fault>& faults, int64_t duration_ns, const st
           ++scan_index;
         }
         next_trigger_ns += period_ns;
+      }
+      for (const auto& [first_ns, bytes] : downlink) {
+        if (first_ns < t || first_ns >= t + kQuantumNs) continue;
+        auto* chunk = s->add_uart_rx();
+        chunk->set_t_first_byte_ns(first_ns);
+        chunk->set_data(std::string(bytes.begin(), bytes.end()));
       }
       link.send(step);
       const auto out = receive();
@@ -301,6 +311,25 @@ TEST(FwHostFaults, AnOscillatorDriftChangesTheScanPeriodTheDeviceIsAskedForByIts
   ASSERT_NE(status, d.packets.end());
   EXPECT_EQ(status->device_time_us, local_ns / 1000);
   EXPECT_GT(local_ns / 1000, t_ns / 1000) << "ahead of true time";
+}
+
+TEST(FwHostFaults, TheWatchdogTimeoutIsCountedInTheDriftedClock) {
+  // The watchdog self-test (0xE, key 0x5A) hangs the main loop; the last kick was at the last scan before
+  // the command's last byte, and the 100 ms of the MCU's clock running 2 % fast expire 100 / 1.02 ms later.
+  Fault drift = fault(0, Fault::KIND_OSCILLATOR_DRIFT, "mcu", 100 * kMs);
+  drift.set_value(20000.0);
+  const auto command = hil::harness::encode_command(0xE, 1, std::vector<uint8_t>{0x5A});
+  const int64_t sent_ns = 600 * kMs + 1000;
+  const NodeRun run = run_node({drift}, 900 * kMs, "", Downlink{{sent_ns, command}});
+  ASSERT_EQ(run.resets.size(), 1u);
+  EXPECT_EQ(run.resets[0].cause(), FirmwareReset::CAUSE_WATCHDOG);
+  const int64_t last_byte_ns = sent_ns + static_cast<int64_t>(command.size()) * 10 * 1'000'000'000 / 57600;
+  int64_t last_kick_ns = 0;
+  for (int64_t done : run.scan_done_ns) {
+    if (done <= last_byte_ns) last_kick_ns = done;
+  }
+  const double expected_ns = 100e6 / 1.02;
+  EXPECT_NEAR(static_cast<double>(run.resets[0].t_ns() - last_kick_ns), expected_ns, 2.0);
 }
 
 TEST(FwHostFaults, TheMcuClockStaysContinuousAndRoundTrips) {

@@ -137,6 +137,16 @@ void flush_output() {
   board.uart_chunk = nullptr;
 }
 
+// A byte the modem sends at the nominal rate, as the MCU's receiver samples it on its own clock (the
+// sender is off by 1 / (1 + e) - 1 relative to it).
+uint8_t byte_as_the_mcu_receives(uint8_t byte) {
+  const int64_t ppt = board.clock.offset_ppt();
+  if (ppt == 0) return byte;
+  const int64_t sender_ppt = static_cast<int64_t>(-static_cast<__int128>(ppt) * 1'000'000'000'000 / (1'000'000'000'000 + ppt));
+  if (!hil::firmware_host::uart_offset_beyond_8n1_tolerance(sender_ppt)) return byte;
+  return hil::firmware_host::uart_byte_as_received(byte, sender_ppt);
+}
+
 // The faults that start at t = 0 take effect before the firmware boots (the NVM it reads, the clock it
 // starts its timer with), except a brown-out, which the first quantum applies.
 void apply_boot_time_faults();
@@ -415,7 +425,7 @@ hal_status_t next_event() {
             if (board.rx_fifo.size() >= kUartRxFifoBytes) {
               board.output.set_uart_rx_overrun_bytes(board.output.uart_rx_overrun_bytes() + 1);
             } else {
-              board.rx_fifo.push_back(byte);
+              board.rx_fifo.push_back(byte_as_the_mcu_receives(byte));
             }
             return HAL_OK;
           }
