@@ -341,8 +341,10 @@ FaultEdgeEffects FaultInjector::apply_edges(std::int64_t t_ns,
         const std::int64_t ppt = drift_ppt(f);
         char baud[64];
         std::snprintf(baud, sizeof baud, "%.2f", static_cast<double>(targets_.uart_baud) * (1.0 + static_cast<double>(ppt) / 1e12));
+        char offset[32];
+        std::snprintf(offset, sizeof offset, "%+g", f.value());
         c->set_location("mcu oscillator");
-        c->set_what("MCU clock off by " + std::to_string(f.value()) + " ppm " + until + pattern +
+        c->set_what("MCU clock off by " + std::string(offset) + " ppm " + until + pattern +
                     ": its time, ADC timer and watchdog follow; UART " + std::to_string(targets_.uart_baud) +
                     " baud runs at " + baud + (uart_offset_beyond_8n1_tolerance(ppt)
                                                     ? ", beyond an 8N1 receiver's 1/19 tolerance: bytes garbled"
