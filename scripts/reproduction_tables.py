@@ -22,7 +22,8 @@ STATISTICS = [("me_angle_deg", "ME angle"), ("max_angle_deg", "Max angle"), ("sd
               ("me_displacement_m", "ME disp"), ("max_displacement_m", "Max disp"), ("sd_displacement_m", "SD disp")]
 # The campaigns, in the paper's order; a campaign without a report is listed as not run.
 CAMPAIGNS = ["table1_simulation_1s", "table2_simulation_4s", "table3_bench", "table3_bench_calibrated",
-             "table4_locomotion", "eq7_static_growth"]
+             "table4_locomotion", "eq7_static_growth", "displacement_candidates"]
+DISPLACEMENT = [key for key, _ in STATISTICS if key.endswith("_displacement_m")]
 
 
 def number(x):
@@ -57,6 +58,16 @@ def table(summary):
         for name, f in fits:
             lines.append(f"| {name} | {number(f['a_deg'])} + {number(f['b_deg_per_s'])}·t + {number(f['c_deg_per_s2'])}·t² "
                          "| 0.02 + 0.03·t + 0.0001·t² |")
+    candidates = [row for row in summary["rows"] if row.get("displacement_candidates")]
+    if candidates:
+        lines += ["", "Displacement by definition (metres; cells: ours (ours/paper)):", "",
+                  "| row | definition | ME disp | Max disp | SD disp |", "|---|---|---|---|---|"]
+        for row in candidates:
+            paper = row.get("paper") or {}
+            lines.append(f"| {row['name']} | as_defined | "
+                         + " | ".join(cell(row["ours"].get(key), paper.get(key)) for key in DISPLACEMENT) + " |")
+            for name, stats in sorted(row["displacement_candidates"].items()):
+                lines.append(f"| | {name} | " + " | ".join(cell(stats.get(key), paper.get(key)) for key in DISPLACEMENT) + " |")
     timing = summary.get("timing", {})
     if timing:
         lines += ["", f"{timing.get('trials_run', 0)} trials in {number(timing.get('wall_s'))} s "

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "hil/analysis/displacement_candidates.hpp"
 #include "hil/report/csv.hpp"
 #include "hil/report/plot.hpp"
 #include "hil/reconstruction/nautical.hpp"
@@ -155,6 +156,12 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
     next_t += kSeriesStepS;
   }
   s["series"] = {{"t_s", series_t}, {"angle_error_deg", series_angle}, {"displacement_error_m", series_displacement}};
+  if (options.displacement_candidates) {
+    s["displacement_candidates"] = displacement_candidates(record, initial, reconstruction, trajectory, [&](double t) {
+      const TruthPose p = true_pose.at(t);
+      return TruePoseAt{p.orientation.toRotationMatrix(), p.position_m};
+    });
+  }
   out.summary = s;
   return out;
 }

@@ -388,6 +388,7 @@ std::string fingerprint_of(const CampaignSpec& spec) {
   Sha256 hash;
   for (const auto& i : spec.inputs) hash.update(i.field + " " + i.sha256 + "\n");
   for (const auto& r : spec.rows) hash.update(std::to_string(r.scenario.duration_s) + " " + r.angle_error + "\n");
+  if (spec.displacement_candidates) hash.update("displacement_candidates\n");
   return hash.hex();
 }
 
@@ -420,6 +421,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   spec.trials = static_cast<uint32_t>(whole_number(top, "trials", 1, 1e7));
   spec.transport = top.choice("transport", {"inproc", "ipc", "tcp"}, "inproc");
   spec.error_statistic = top.choice("error_statistic", {"max", "final"}, "max");
+  spec.displacement_candidates = top.optional<bool>("displacement_candidates", false);
   const std::optional<double> duration_s =
       top.has("duration_s") ? std::optional<double>(top.number("duration_s", 1e-3, 86400)) : std::nullopt;
   spec.inputs.push_back({"spec", file, sha256_of_file(file)});
@@ -517,6 +519,7 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
       return result;
     }
     if (row.duration_s) scenario.duration_s = *row.duration_s;
+    if (spec.displacement_candidates) scenario.displacement_candidates = true;
     struct RemovedAtExit {
       std::filesystem::path dir;
       ~RemovedAtExit() {
@@ -546,6 +549,11 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
       result["displacement_error_final_m"] = pose["displacement_error"]["final_m"];
       result["pitch_error_max_deg"] = pose["pitch_error"]["max_deg"];
       result["series"] = pose["series"];
+      if (pose.contains("displacement_candidates")) {
+        for (const auto& [name, errors] : pose["displacement_candidates"].items()) {
+          result["displacement_candidates_m"][name] = errors[stat + "_m"];
+        }
+      }
     } else {
       result["status"] = "no_pose";
       result["error"] = s.contains("pose") ? s["pose"].value("error", "") : "no pose";

@@ -49,6 +49,53 @@ void write_plot(const std::filesystem::path& svg, const std::function<void(const
   }
 }
 
+// The displacement candidates of a row's ok trials (run_trial's displacement_candidates_m): ME, Max and
+// SD over the trials of each, and their ratios to the paper's displacement figures.
+nlohmann::json candidate_statistics(const std::vector<nlohmann::json>& results, const CampaignRow& row) {
+  std::map<std::string, std::vector<double>> values;
+  for (const auto& r : results) {
+    if (r.value("row", "") != row.name || r.value("status", "") != "ok" || !r.contains("displacement_candidates_m")) continue;
+    for (const auto& [name, value] : r["displacement_candidates_m"].items()) values[name].push_back(value.get<double>());
+  }
+  nlohmann::json out = nlohmann::json::object();
+  const auto& p = row.paper;
+  for (const auto& [name, v] : values) {
+    const Statistics s = statistics_of(v);
+    out[name] = {{"me_displacement_m", s.me}, {"max_displacement_m", s.max}, {"sd_displacement_m", s.sd},
+                 {"trials", s.n},
+                 {"ratio", {{"me_displacement_m", ratio_json(s.me, p.me_displacement_m)},
+                            {"max_displacement_m", ratio_json(s.max, p.max_displacement_m)},
+                            {"sd_displacement_m", ratio_json(s.sd, p.sd_displacement_m)}}}};
+  }
+  return out;
+}
+
+// One table of every row's candidates beside its own figure and the paper's.
+void write_candidates_table(std::ostream& md, const nlohmann::json& rows) {
+  md << "## Displacement by candidate definition\n\n"
+        "`as_defined` is |p_est − p_true| (the table above); the others are defined in "
+        "docs/reproduction.md, \"Displacement\". Metres; ours/paper in brackets.\n\n"
+        "| row | definition | ME disp | Max disp | SD disp |\n|---|---|---|---|---|\n";
+  auto cell = [](const nlohmann::json& stats, const nlohmann::json& ratios, const char* key) {
+    std::string text = format(stats[key].get<double>());
+    if (!ratios.is_null() && !ratios[key].is_null()) text += " (" + format(ratios[key].get<double>(), 2) + ")";
+    return text;
+  };
+  for (const auto& entry : rows) {
+    if (!entry.contains("displacement_candidates")) continue;
+    const std::string name = entry["name"];
+    md << "| " << name << " | as_defined | " << cell(entry["ours"], entry["ratio"], "me_displacement_m") << " | "
+       << cell(entry["ours"], entry["ratio"], "max_displacement_m") << " | "
+       << cell(entry["ours"], entry["ratio"], "sd_displacement_m") << " |\n";
+    for (const auto& [candidate, stats] : entry["displacement_candidates"].items()) {
+      md << "| | " << candidate << " | " << cell(stats, stats["ratio"], "me_displacement_m") << " | "
+         << cell(stats, stats["ratio"], "max_displacement_m") << " | " << cell(stats, stats["ratio"], "sd_displacement_m")
+         << " |\n";
+    }
+  }
+  md << "\n";
+}
+
 }  // namespace
 
 Eigen::Vector3d fit_quadratic(const std::vector<double>& t, const std::vector<double>& y) {
@@ -155,6 +202,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                    {"me_displacement_m", ratio_json(d.me, p.me_displacement_m)},
                    {"max_displacement_m", ratio_json(d.max, p.max_displacement_m)},
                    {"sd_displacement_m", ratio_json(d.sd, p.sd_displacement_m)}}}};
+    if (spec.displacement_candidates) entry["displacement_candidates"] = candidate_statistics(results, row);
     md << "| " << row.name << " | ours | " << format(a.me) << " | " << format(a.max) << " | " << format(a.sd) << " | "
        << format(d.me) << " | " << format(d.max) << " | " << format(d.sd) << " | " << a.n
        << (failed ? " (+" + std::to_string(failed) + " failed)" : "") << " |\n";
@@ -212,6 +260,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
     rows.push_back(entry);
   }
   md << "\n";
+  if (spec.displacement_candidates) write_candidates_table(md, rows);
   for (const auto& entry : rows) {
     const std::string name = entry["name"];
     md << "## " << name << "\n\n";

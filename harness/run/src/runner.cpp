@@ -417,6 +417,7 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
                                          : scenario.interpolation == "zero_order_hold" ? Interpolation::zero_order_hold
                                                                                         : Interpolation::cubic_spline;
   options.reconstruction.stop_requested = analysis_stop_requested;
+  options.displacement_candidates = scenario.displacement_candidates;
   try {
     if (!scenario.calibration_file.empty()) {
       const LoadedCalibration calibration = load_calibration_file(scenario.calibration_file);

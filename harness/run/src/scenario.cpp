@@ -705,6 +705,7 @@ void read_reconstruction_section(Fields& top, Scenario& s) {
     }
   }
   s.interpolation = r.choice("interpolation", {"cubic_spline", "linear", "zero_order_hold"}, "cubic_spline");
+  s.displacement_candidates = r.optional<bool>("displacement_candidates", false);
   r.finish();
 }
 

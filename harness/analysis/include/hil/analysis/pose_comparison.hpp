@@ -35,6 +35,9 @@ struct PoseComparisonOptions {
   hil::reconstruction::TriadCalibration gyroscope;
   std::string calibration_source = "nominal";  // named in summary.json
   hil::reconstruction::ReconstructionOptions reconstruction;
+  // Also the candidate definitions of the paper's displacement figure (displacement_candidates.hpp):
+  // one more reconstruction.
+  bool displacement_candidates = false;
 };
 
 struct PoseComparison {

@@ -60,6 +60,9 @@ struct CampaignSpec {
   uint32_t trials = 0;             // per row
   std::string transport = "inproc";
   std::string error_statistic = "max";  // the per-trial error: "max" over the interval, or "final"
+  // Every trial also reports the candidate definitions of the paper's displacement figure
+  // (hil/analysis/displacement_candidates.hpp), aggregated per row like the errors.
+  bool displacement_candidates = false;
   std::vector<CampaignRow> rows;
   std::vector<PassCriterion> pass;
   std::vector<InputHash> inputs;   // every file a trial reads, hashed (what --resume and merge check)

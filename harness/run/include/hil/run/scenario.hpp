@@ -69,6 +69,7 @@ struct Scenario {
   // (empty: the nominal conversion only) and the interpolation of ω and a′ between samples.
   std::filesystem::path calibration_file;
   std::string interpolation = "cubic_spline";
+  bool displacement_candidates = false;        // reconstruction.displacement_candidates (docs/reproduction.md)
   std::filesystem::path board_layout_file;     // device.board_layout, applied to the profile's channels
   std::filesystem::path recorded_file;         // motion.file of a recorded motion, its samples in rig.law
   std::optional<hil::rig::ViconOptions> vicon; // output.vicon: write vicon.csv beside truth.csv
