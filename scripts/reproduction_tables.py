@@ -6,7 +6,9 @@
 Each campaign of scenarios/campaigns/ is read from DIR/campaign-<name>/summary.json (the folder
 `hil campaign SPEC` writes by default; DIR defaults to runs). The text between the markers
 "<!-- generated tables: begin -->" and "<!-- generated tables: end -->" is replaced, the rest of the page
-is kept. Every cell is ours, and beside it ours/paper; a ratio outside [0.5, 2] is marked with "!" so that
+is kept. Inside it each campaign's block starts with "<!-- campaign NAME -->": a campaign without a report
+in DIR keeps the block the page has (named on stderr as not regenerated), so that one campaign can be
+re-run and its tables renewed without re-running the others. Every cell is ours, and beside it ours/paper; a ratio outside [0.5, 2] is marked with "!" so that
 each one needs its reason in the page's prose. --check exits 1, writing nothing, when the page differs
 from what the reports give (the page drifted from the code), 2 on a missing or malformed report.
 """
@@ -22,7 +24,7 @@ STATISTICS = [("me_angle_deg", "ME angle"), ("max_angle_deg", "Max angle"), ("sd
               ("me_displacement_m", "ME disp"), ("max_displacement_m", "Max disp"), ("sd_displacement_m", "SD disp")]
 # The campaigns, in the paper's order; a campaign without a report is listed as not run.
 CAMPAIGNS = ["table1_simulation_1s", "table2_simulation_4s", "table3_bench", "table3_bench_calibrated",
-             "table4_locomotion", "eq7_static_growth", "displacement_candidates"]
+             "table4_locomotion", "table4_locomotion_calibrated", "eq7_static_growth", "displacement_candidates"]
 DISPLACEMENT = [key for key, _ in STATISTICS if key.endswith("_displacement_m")]
 
 
@@ -75,19 +77,40 @@ def table(summary):
     return "\n".join(lines)
 
 
-def generated(runs):
-    parts = []
+def marker(name):
+    return f"<!-- campaign {name} -->"
+
+
+def existing_blocks(body):
+    """The page's generated blocks by campaign name (the text after each marker, up to the next)."""
+    blocks, name = {}, None
+    for line in body.splitlines(keepends=True):
+        if line.startswith("<!-- campaign ") and line.rstrip().endswith("-->"):
+            name = line.strip()[len("<!-- campaign "):-len(" -->")]
+            blocks[name] = ""
+        elif name is not None:
+            blocks[name] += line
+    return {k: v.strip("\n") for k, v in blocks.items()}
+
+
+def generated(runs, old_body):
+    """The new generated text, and the campaigns kept from the page for want of a report."""
+    old = existing_blocks(old_body)
+    parts, kept = [], []
     for name in CAMPAIGNS:
         path = os.path.join(runs, "campaign-" + name, "summary.json")
         if not os.path.exists(path):
-            parts.append(f"**`{name}`**: no report yet (`build/bin/hil campaign scenarios/campaigns/{name}.yaml -j2`).")
-            continue
-        try:
-            with open(path, encoding="utf-8") as f:
-                parts.append(table(json.load(f)))
-        except (OSError, ValueError, KeyError, TypeError) as e:
-            raise SystemExit(f"{path}: not a campaign summary ({e})") from None
-    return "\n\n".join(parts)
+            kept.append(name)
+            text = old.get(name) or (f"**`{name}`**: no report yet "
+                                     f"(`build/bin/hil campaign scenarios/campaigns/{name}.yaml -j2`).")
+        else:
+            try:
+                with open(path, encoding="utf-8") as f:
+                    text = table(json.load(f))
+            except (OSError, ValueError, KeyError, TypeError) as e:
+                raise SystemExit(f"{path}: not a campaign summary ({e})") from None
+        parts.append(marker(name) + "\n" + text)
+    return "\n\n".join(parts), kept
 
 
 def main():
@@ -105,13 +128,15 @@ def main():
     if page.count(BEGIN) != 1 or page.count(END) != 1 or page.index(BEGIN) > page.index(END):
         print(f"{args.doc}: needs one '{BEGIN}' line before one '{END}' line", file=sys.stderr)
         return 2
+    head, rest = page.split(BEGIN, 1)
+    old_body, tail = rest.split(END, 1)
     try:
-        body = generated(args.runs)
+        body, kept = generated(args.runs, old_body)
     except SystemExit as e:
         print(e, file=sys.stderr)
         return 2
-    head, rest = page.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
+    for name in kept:
+        print(f"{name}: no report in {args.runs}; its block of {args.doc} is kept as it is", file=sys.stderr)
     new_page = head + BEGIN + "\n" + body + "\n" + END + tail
     if args.check:
         if new_page != page:

@@ -29,6 +29,16 @@ rows:
     paper: {me_angle_deg: 0.4, max_angle_deg: 0.7, sd_angle_deg: 0.1,
             me_displacement_m: 12.0e-3, max_displacement_m: 18.0e-3, sd_displacement_m: 3.0e-3}
   # A simulation without gravity: no tilt to leak it.
+  - name: rotation_1s_no_gravity
+    scenario: ../rotation_60deg_1hz_paper_model_no_gravity.yaml
+    duration_s: 1
+    paper: {me_angle_deg: 0.4, max_angle_deg: 0.5, sd_angle_deg: 0.08,
+            me_displacement_m: 2.0e-3, max_displacement_m: 3.0e-3, sd_displacement_m: 0.5e-3}
+  - name: translation_1s_no_gravity
+    scenario: ../translation_0p5m_1hz_paper_model_no_gravity.yaml
+    duration_s: 1
+    paper: {me_angle_deg: 0.1, max_angle_deg: 0.2, sd_angle_deg: 0.05,
+            me_displacement_m: 4.0e-3, max_displacement_m: 5.0e-3, sd_displacement_m: 1.0e-3}
   - name: rotation_4s_no_gravity
     scenario: ../rotation_60deg_1hz_paper_model_no_gravity.yaml
     paper: {me_angle_deg: 1.4, max_angle_deg: 2, sd_angle_deg: 0.2,
