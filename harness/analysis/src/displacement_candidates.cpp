@@ -45,36 +45,45 @@ std::vector<double> detrended_error_m(const std::vector<double>& t_s, const std:
   return out;
 }
 
-nlohmann::json displacement_candidates(const hil::reconstruction::ImuRecord& record,
-                                       const hil::reconstruction::InitialState& initial,
-                                       const hil::reconstruction::ReconstructionOptions& options,
-                                       const hil::reconstruction::Trajectory& trajectory,
-                                       const std::function<TruePoseAt(double t_s)>& truth_at) {
-  std::vector<double> t_s;
-  std::vector<Eigen::Vector3d> error_m;
-  for (const auto& estimate : trajectory.samples) {
-    t_s.push_back(estimate.t_s);
-    error_m.push_back(estimate.position_m - truth_at(estimate.t_s).position_m);
-  }
+DisplacementCandidates::DisplacementCandidates(hil::reconstruction::ImuRecord record,
+                                               const hil::reconstruction::InitialState& initial,
+                                               const hil::reconstruction::ReconstructionOptions& options)
+    : record_(std::move(record)), initial_(initial), options_(options) {}
+
+void DisplacementCandidates::add(double t_s, const Eigen::Matrix3d& estimated_orientation,
+                                 const Eigen::Vector3d& estimated_position_m, const Eigen::Matrix3d& true_orientation,
+                                 const Eigen::Vector3d& true_position_m) {
+  t_s_.push_back(t_s);
+  error_m_.push_back(estimated_position_m - true_position_m);
+  true_position_m_.push_back(true_position_m);
+  estimated_orientation_.push_back(estimated_orientation);
+  true_orientation_.push_back(true_orientation);
+}
+
+nlohmann::json DisplacementCandidates::finish() const {
   // true_tilt: a′ re-expressed so that the estimated orientation carries it to the world as the true one
   // would, R_est·a″ = R_true·a′; the orientation's own integration (eq. 1, from ω) is unchanged. Between
-  // samples a″ is interpolated as a′ is, the same interpolation error.
-  hil::reconstruction::ImuRecord true_tilt = record;
+  // samples a″ is interpolated as a′ is, the same interpolation error. The compared instants are the
+  // record's (from the first on), so the orientations are taken at the nearest instant not before.
+  hil::reconstruction::ImuRecord true_tilt = record_;
   size_t k = 0;
-  for (size_t i = 0; i < record.t_s.size(); ++i) {
-    while (k + 1 < trajectory.samples.size() && trajectory.samples[k].t_s < record.t_s[i]) ++k;
-    const Eigen::Matrix3d& r_est = trajectory.samples[k].orientation;
+  for (size_t i = 0; i < record_.t_s.size() && !t_s_.empty(); ++i) {
+    while (k + 1 < t_s_.size() && t_s_[k] < record_.t_s[i]) ++k;
     true_tilt.specific_force_m_s2[i] =
-        r_est.transpose() * truth_at(record.t_s[i]).orientation * record.specific_force_m_s2[i];
+        estimated_orientation_[k].transpose() * true_orientation_[k] * record_.specific_force_m_s2[i];
   }
-  const auto tilt_free = hil::reconstruction::reconstruct(true_tilt, initial, options);
   std::vector<double> true_tilt_error_m;
-  for (const auto& estimate : tilt_free.samples) {
-    true_tilt_error_m.push_back((estimate.position_m - truth_at(estimate.t_s).position_m).norm());
+  if (!t_s_.empty()) {
+    const auto tilt_free = hil::reconstruction::reconstruct(true_tilt, initial_, options_);
+    size_t j = 0;
+    for (const auto& estimate : tilt_free.samples) {
+      while (j + 1 < t_s_.size() && t_s_[j] < estimate.t_s) ++j;
+      true_tilt_error_m.push_back((estimate.position_m - true_position_m_[j]).norm());
+    }
   }
   return {{"true_tilt", error_statistics(true_tilt_error_m)},
-          {"detrended_linear", error_statistics(detrended_error_m(t_s, error_m, 1))},
-          {"detrended_quadratic", error_statistics(detrended_error_m(t_s, error_m, 2))}};
+          {"detrended_linear", error_statistics(detrended_error_m(t_s_, error_m_, 1))},
+          {"detrended_quadratic", error_statistics(detrended_error_m(t_s_, error_m_, 2))}};
 }
 
 }  // namespace hil::harness

@@ -157,10 +157,12 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
   }
   s["series"] = {{"t_s", series_t}, {"angle_error_deg", series_angle}, {"displacement_error_m", series_displacement}};
   if (options.displacement_candidates) {
-    s["displacement_candidates"] = displacement_candidates(record, initial, reconstruction, trajectory, [&](double t) {
-      const TruthPose p = true_pose.at(t);
-      return TruePoseAt{p.orientation.toRotationMatrix(), p.position_m};
-    });
+    DisplacementCandidates candidates(record, initial, reconstruction);
+    for (size_t i = 0; i < out.t_s.size(); ++i) {
+      candidates.add(out.t_s[i], out.estimated[i].orientation, out.estimated[i].position_m,
+                     out.truth[i].orientation.toRotationMatrix(), out.truth[i].position_m);
+    }
+    s["displacement_candidates"] = candidates.finish();
   }
   out.summary = s;
   return out;

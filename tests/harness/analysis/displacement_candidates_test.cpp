@@ -44,8 +44,12 @@ TEST(DisplacementCandidates, TrueTiltRemovesTheGravityLeakOfAGyroBias) {
   hil::reconstruction::ReconstructionOptions options;
   options.gravity_m_s2 = kG;
   const auto trajectory = hil::reconstruction::reconstruct(record, initial, options);
-  const auto truth = [](double) { return TruePoseAt{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()}; };
-  const nlohmann::json c = displacement_candidates(record, initial, options, trajectory, truth);
+  DisplacementCandidates candidates(record, initial, options);
+  for (const auto& estimate : trajectory.samples) {
+    candidates.add(estimate.t_s, estimate.orientation, estimate.position_m, Eigen::Matrix3d::Identity(),
+                   Eigen::Vector3d::Zero());
+  }
+  const nlohmann::json c = candidates.finish();
 
   const double as_defined_final_m = trajectory.samples.back().position_m.norm();
   const double t = record.t_s.back();

@@ -20,20 +20,27 @@
 
 namespace hil::harness {
 
-// The true pose at a motion instant: device → world orientation and the origin's position.
-struct TruePoseAt {
-  Eigen::Matrix3d orientation;
-  Eigen::Vector3d position_m;
-};
+// Fed with every compared instant of a reconstruction, in time order; finish() gives each candidate's
+// error over the interval as {final_m, max_m, mean_m, rms_m}, keyed by its name. The true_tilt candidate
+// reconstructs once more from a copy of the record (the cost of one reconstruction).
+class DisplacementCandidates {
+ public:
+  // The record, initial state and options the compared reconstruction runs from.
+  DisplacementCandidates(hil::reconstruction::ImuRecord record, const hil::reconstruction::InitialState& initial,
+                         const hil::reconstruction::ReconstructionOptions& options);
+  // One compared instant: the estimated orientation and position, the true ones (device → world, world).
+  void add(double t_s, const Eigen::Matrix3d& estimated_orientation, const Eigen::Vector3d& estimated_position_m,
+           const Eigen::Matrix3d& true_orientation, const Eigen::Vector3d& true_position_m);
+  nlohmann::json finish() const;
 
-// Each candidate's error over the interval as {final_m, max_m, mean_m, rms_m}, keyed by its name.
-// `record`, `initial` and `options` are the ones `trajectory` was reconstructed from; the true_tilt
-// candidate reconstructs once more (the cost of one reconstruction).
-nlohmann::json displacement_candidates(const hil::reconstruction::ImuRecord& record,
-                                       const hil::reconstruction::InitialState& initial,
-                                       const hil::reconstruction::ReconstructionOptions& options,
-                                       const hil::reconstruction::Trajectory& trajectory,
-                                       const std::function<TruePoseAt(double t_s)>& truth_at);
+ private:
+  hil::reconstruction::ImuRecord record_;
+  hil::reconstruction::InitialState initial_;
+  hil::reconstruction::ReconstructionOptions options_;
+  std::vector<double> t_s_;
+  std::vector<Eigen::Vector3d> error_m_, true_position_m_;
+  std::vector<Eigen::Matrix3d> estimated_orientation_, true_orientation_;
+};
 
 // |e(t) − fit(t)| for the per-axis least-squares polynomial of `degree` (1 or 2) over the samples.
 std::vector<double> detrended_error_m(const std::vector<double>& t_s, const std::vector<Eigen::Vector3d>& error_m,
