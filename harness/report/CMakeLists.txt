@@ -6,6 +6,7 @@ add_library(hil_report STATIC
   src/output_folder.cpp
   src/pcapng.cpp
   src/plot.cpp
+  src/spill_file.cpp
   src/statistics.cpp)
 target_include_directories(hil_report PUBLIC include)
 target_link_libraries(hil_report PUBLIC OpenSSL::Crypto PRIVATE hil_transport)

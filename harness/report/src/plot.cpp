@@ -48,6 +48,88 @@ void open_svg(std::ostringstream& svg, double width, double height, double left,
 
 }  // namespace
 
+void SeriesDecimator::add(double t, double value) {
+  if (!std::isfinite(t) || !std::isfinite(value)) return;
+  if (seen_ == 0) first_t_ = t, first_v_ = value;
+  last_t_ = t, last_v_ = value;
+  ++seen_;
+  if (width_ == 0) {
+    raw_t_.push_back(t);
+    raw_v_.push_back(value);
+    if (raw_t_.size() <= 4 * buckets_) return;
+    // Too many to keep whole: from now on, buckets over the span seen so far.
+    t0_ = raw_t_.front();
+    width_ = (raw_t_.back() - t0_) / static_cast<double>(buckets_);
+    if (!(width_ > 0)) width_ = std::max(std::abs(t0_), 1.0) * 1e-12;
+    std::vector<double> ts, vs;
+    ts.swap(raw_t_);
+    vs.swap(raw_v_);
+    for (size_t i = 0; i < ts.size(); ++i) add_to_grid(ts[i], vs[i]);
+    return;
+  }
+  add_to_grid(t, value);
+}
+
+void SeriesDecimator::add_to_grid(double t, double value) {
+  const double offset = (t - t0_) / width_;
+  double index = offset > 0 ? std::floor(offset) : 0.0;
+  while (index >= static_cast<double>(2 * buckets_)) {
+    merge_pairs();
+    index = std::floor((t - t0_) / width_);
+  }
+  const auto i = static_cast<size_t>(index);
+  if (grid_.size() <= i) grid_.resize(i + 1);
+  Bucket& b = grid_[i];
+  if (!b.used) {
+    b = {t, value, t, value, true};
+    return;
+  }
+  // Ties keep the earlier point.
+  if (value < b.v_lo) b.t_lo = t, b.v_lo = value;
+  if (value > b.v_hi) b.t_hi = t, b.v_hi = value;
+}
+
+void SeriesDecimator::merge_pairs() {
+  std::vector<Bucket> merged((grid_.size() + 1) / 2);
+  for (size_t i = 0; i < grid_.size(); ++i) {
+    const Bucket& b = grid_[i];
+    if (!b.used) continue;
+    Bucket& m = merged[i / 2];
+    if (!m.used) {
+      m = b;
+      continue;
+    }
+    if (b.v_lo < m.v_lo) m.t_lo = b.t_lo, m.v_lo = b.v_lo;
+    if (b.v_hi > m.v_hi) m.t_hi = b.t_hi, m.v_hi = b.v_hi;
+  }
+  grid_.swap(merged);
+  width_ *= 2;
+}
+
+PlotSeries SeriesDecimator::series(const std::string& label, const std::string& colour) const {
+  PlotSeries s{label, colour, {}, {}};
+  if (width_ == 0) {
+    s.t_s = raw_t_;
+    s.value = raw_v_;
+    return s;
+  }
+  // The series' own ends too, so that the plot spans what it spanned.
+  s.t_s.push_back(first_t_);
+  s.value.push_back(first_v_);
+  for (const Bucket& b : grid_) {
+    if (!b.used) continue;
+    const bool low_first = b.t_lo <= b.t_hi;
+    s.t_s.push_back(low_first ? b.t_lo : b.t_hi);
+    s.value.push_back(low_first ? b.v_lo : b.v_hi);
+    if (b.t_lo == b.t_hi && b.v_lo == b.v_hi) continue;  // one point
+    s.t_s.push_back(low_first ? b.t_hi : b.t_lo);
+    s.value.push_back(low_first ? b.v_hi : b.v_lo);
+  }
+  s.t_s.push_back(last_t_);
+  s.value.push_back(last_v_);
+  return s;
+}
+
 std::string svg_number(double x) {
   std::ostringstream s;
   s << std::setprecision(4) << x;
@@ -107,10 +189,19 @@ void write_svg_plot(const std::filesystem::path& file, const std::string& title,
     }
     for (const auto& s : panel.series) {
       if (s.t_s.size() != s.value.size()) throw std::invalid_argument("plot series " + s.label + ": t and value differ in length");
-      const size_t stride = std::max<size_t>(1, s.t_s.size() / 2000);
+      // A long series: the lowest and highest point of each of about a thousand columns.
+      constexpr size_t kMaxPointsDrawn = 4002;
+      const PlotSeries* drawn = &s;
+      PlotSeries thinned;
+      if (s.t_s.size() > kMaxPointsDrawn) {
+        SeriesDecimator decimator(1000);
+        for (size_t i = 0; i < s.t_s.size(); ++i) decimator.add(s.t_s[i], s.value[i]);
+        thinned = decimator.series(s.label, s.colour);
+        drawn = &thinned;
+      }
       svg << "<polyline fill='none' stroke='" << s.colour << "' stroke-width='1.2' points='";
-      for (size_t i = 0; i < s.t_s.size(); i += stride) {
-        svg << std::fixed << std::setprecision(1) << x_of(s.t_s[i]) << ',' << y_of(s.value[i]) << ' ';
+      for (size_t i = 0; i < drawn->t_s.size(); ++i) {
+        svg << std::fixed << std::setprecision(1) << x_of(drawn->t_s[i]) << ',' << y_of(drawn->value[i]) << ' ';
       }
       svg << std::defaultfloat << std::setprecision(6) << "'/>\n";
     }

@@ -2,3 +2,4 @@
 hil_add_test(report_test SOURCES report_test.cpp LIBS hil_report)
 hil_add_test(child_process_test SOURCES child_process_test.cpp LIBS hil_report)
 hil_add_test(pcapng_test SOURCES pcapng_test.cpp LIBS hil_report)
+hil_add_test(long_streams_test SOURCES long_streams_test.cpp LIBS hil_report)

@@ -4,6 +4,8 @@
 // logarithmic axes (Bode, static transfer, Allan deviation).
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -25,13 +27,44 @@ struct PlotPanel {
   std::vector<PlotSeries> series;
 };
 
+// A series of any length thinned, as it arrives point by point, to a bounded number of points that keeps
+// its shape on a screen: the time axis is cut into buckets of equal width, and each bucket keeps the
+// lowest and the highest of its points (in their time order), so that a one-sample spike stays visible.
+// The width doubles (neighbouring buckets merge) whenever the series outgrows 2·buckets of them, so the
+// span need not be known in advance; memory stays O(buckets). Non-finite values are left out.
+class SeriesDecimator {
+ public:
+  explicit SeriesDecimator(size_t buckets = 1000) : buckets_(std::max<size_t>(buckets, 1)) {}
+  // A point; t is expected not to decrease (an earlier t joins the first bucket).
+  void add(double t, double value);
+  size_t points_seen() const { return seen_; }
+  // The kept points in time order: at most 4·buckets + 2 (the first and the
+  // last point are kept too), and every point when there were no more than that.
+  PlotSeries series(const std::string& label, const std::string& colour) const;
+
+ private:
+  struct Bucket {
+    double t_lo = 0, v_lo = 0, t_hi = 0, v_hi = 0;
+    bool used = false;
+  };
+  void add_to_grid(double t, double value);
+  void merge_pairs();
+  size_t buckets_;
+  size_t seen_ = 0;
+  double first_t_ = 0, first_v_ = 0, last_t_ = 0, last_v_ = 0;
+  double t0_ = 0, width_ = 0;           // width 0: still holding the points themselves
+  std::vector<double> raw_t_, raw_v_;   // the first 4·buckets points, kept whole
+  std::vector<Bucket> grid_;
+};
+
 // Text made safe for XML text and attributes (SVG, JUnit), and a number as a short axis label
 // (4 significant digits).
 std::string xml_escape(const std::string& text);
 std::string svg_number(double x);
 
 // Stacked panels sharing the horizontal axis (time unless x_unit says otherwise; PlotSeries::t_s holds
-// the abscissa). Long series are thinned to about one point per pixel column.
+// the abscissa). A series of more than 4000 points is thinned to the lowest and highest point of each
+// pixel column (SeriesDecimator), so that its spikes stay visible.
 void write_svg_plot(const std::filesystem::path& file, const std::string& title, const std::vector<PlotPanel>& panels,
                     const std::string& x_unit = "s");
 
