@@ -57,13 +57,14 @@ nlohmann::json status_json(const StatusPayload& s) {
           {"sample_crc32", s.sample_crc32}};
 }
 
-Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv) {
+Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv)
+    : truth_(1 + kRadioChannels) {
   channels_.reserve(profile.channels_size());
   std::vector<const hil::v1::AnalogChannel*> by_mux(7, nullptr);
   for (const auto& c : profile.channels()) by_mux[c.mux_input()] = &c;
   for (const auto* c : by_mux) {
     Channel channel{c->name(), "", c->kind(), std::max(0, static_cast<int>(c->axis()) - 1), 1.0,
-                    hil::device::NominalConversion(*c, profile), {}, {}};
+                    hil::device::NominalConversion(*c, profile), SeriesDecimator(), SeriesDecimator()};
     switch (c->kind()) {
       case hil::v1::CHANNEL_KIND_ACCELEROMETER: channel.unit = "m_s2"; break;
       case hil::v1::CHANNEL_KIND_GYROSCOPE:
@@ -85,8 +86,10 @@ Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem:
 
 void Receiver::add_truth(const hil::v1::RigStateBatch& batch, uint32_t index) {
   const int i = static_cast<int>(index);
-  truth_t_s_.push_back(static_cast<double>(batch.t_first_ns() + i * batch.sample_period_ns()) * 1e-9);
-  for (auto& channel : channels_) {
+  std::array<double, 1 + kRadioChannels> record;
+  record[0] = static_cast<double>(batch.t_first_ns() + i * batch.sample_period_ns()) * 1e-9;
+  for (size_t m = 0; m < channels_.size(); ++m) {
+    auto& channel = channels_[m];
     double value = 0;
     if (channel.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
       value = batch.specific_force_m_s2(3 * i + channel.axis);
@@ -95,8 +98,12 @@ void Receiver::add_truth(const hil::v1::RigStateBatch& batch, uint32_t index) {
     } else {
       value = batch.temperature_c(i);
     }
-    channel.truth.push_back(value);
+    record[1 + m] = value;
+    channel.truth_plot.add(record[0] + filter_lag_s_, value);
   }
+  if (truth_.size() == 0) truth_first_t_s_ = record[0];
+  truth_last_t_s_ = record[0];
+  truth_.append(record);
 }
 
 void Receiver::on_radio(const hil::v1::RadioChunk& chunk) {
@@ -170,15 +177,16 @@ void Receiver::on_packets() {
     ++sample_packets_;
     for (size_t s = 0; s < samples->scans.size(); ++s) {
       const double t_s = static_cast<double>(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us) * 1e-6;
-      decoded_t_s_.push_back(t_s);
+      decoded_t_us_.push_back(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us);
       const auto& codes = samples->scans[s];
+      decoded_codes_.push_back(codes);
       if (csv_.is_open()) {
         csv_.add(t_s).add(static_cast<int64_t>(packet.sequence));
         for (uint16_t code : codes) csv_.add(static_cast<int64_t>(code));
       }
       for (size_t m = 0; m < channels_.size(); ++m) {
-        const double value = channels_[m].conversion.code_to_unit(codes[m]) * channels_[m].display_scale;
-        channels_[m].decoded.push_back(value);
+        const double value = display_value(m, codes[m]);
+        channels_[m].decoded_plot.add(t_s, value);
         if (csv_.is_open()) csv_.add(value);
       }
       if (csv_.is_open()) csv_.end_row();
@@ -187,40 +195,44 @@ void Receiver::on_packets() {
 }
 
 void Receiver::report(nlohmann::json& summary) const {
-  nlohmann::json channels = nlohmann::json::array();
-  for (const auto& c : channels_) {
-    nlohmann::json entry = {{"name", c.name}, {"unit", c.unit}, {"samples", c.decoded.size()}};
-    if (!c.decoded.empty()) {
-      double sum = 0, lo = c.decoded.front(), hi = c.decoded.front();
-      for (double v : c.decoded) {
-        sum += v;
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-      entry["mean"] = sum / static_cast<double>(c.decoded.size());
-      entry["min"] = lo;
-      entry["max"] = hi;
-    }
-    // Error against the truth delayed by the filter's lag, linearly interpolated on the truth grid.
-    double sum_sq = 0, max_abs = 0;
+  // One pass over the scans for every channel; each channel's sums run in scan order, as they always did.
+  struct Figures {
+    double sum = 0, lo = 0, hi = 0, sum_sq = 0, max_abs = 0;
     size_t compared = 0;
-    for (size_t k = 0; k < c.decoded.size(); ++k) {
-      const double t = decoded_t_s_[k] - filter_lag_s_;
-      if (truth_t_s_.size() < 2 || t < truth_t_s_.front() || t > truth_t_s_.back()) continue;
-      const auto it = std::upper_bound(truth_t_s_.begin(), truth_t_s_.end(), t);
-      const size_t j = std::min<size_t>(static_cast<size_t>(it - truth_t_s_.begin()), truth_t_s_.size() - 1);
-      const size_t i = j - 1;
-      const double u = (t - truth_t_s_[i]) / (truth_t_s_[j] - truth_t_s_[i]);
-      const double truth = c.truth[i] + u * (c.truth[j] - c.truth[i]);
-      const double e = c.decoded[k] - truth;
-      sum_sq += e * e;
-      max_abs = std::max(max_abs, std::abs(e));
-      ++compared;
+  };
+  std::vector<Figures> figures(channels_.size());
+  bool first = true;
+  for_each_scan([&](double, const double* decoded, const double* truth) {
+    for (size_t m = 0; m < channels_.size(); ++m) {
+      Figures& f = figures[m];
+      const double v = decoded[m];
+      if (first) f.lo = f.hi = v;
+      f.sum += v;
+      f.lo = std::min(f.lo, v);
+      f.hi = std::max(f.hi, v);
+      // Error against the truth delayed by the filter's lag, linearly interpolated on the truth grid.
+      if (truth == nullptr) continue;
+      const double e = v - truth[m];
+      f.sum_sq += e * e;
+      f.max_abs = std::max(f.max_abs, std::abs(e));
+      ++f.compared;
     }
-    if (compared > 0) {
-      entry["rms_error"] = std::sqrt(sum_sq / static_cast<double>(compared));
-      entry["max_error"] = max_abs;
-      entry["compared_samples"] = compared;
+    first = false;
+  });
+  nlohmann::json channels = nlohmann::json::array();
+  for (size_t m = 0; m < channels_.size(); ++m) {
+    const auto& c = channels_[m];
+    const Figures& f = figures[m];
+    nlohmann::json entry = {{"name", c.name}, {"unit", c.unit}, {"samples", decoded_codes_.size()}};
+    if (!decoded_codes_.empty()) {
+      entry["mean"] = f.sum / static_cast<double>(decoded_codes_.size());
+      entry["min"] = f.lo;
+      entry["max"] = f.hi;
+    }
+    if (f.compared > 0) {
+      entry["rms_error"] = std::sqrt(f.sum_sq / static_cast<double>(f.compared));
+      entry["max_error"] = f.max_abs;
+      entry["compared_samples"] = f.compared;
     }
     entry["lsb"] = c.conversion.lsb_unit() * c.display_scale;
     channels.push_back(entry);
@@ -254,39 +266,74 @@ void Receiver::report(nlohmann::json& summary) const {
                               {"reboots", reboots}};
 }
 
-std::vector<Receiver::ChannelTrace> Receiver::channel_traces() const {
-  std::vector<ChannelTrace> traces;
-  for (const auto& c : channels_) traces.push_back({c.name, c.unit, &c.decoded, &c.truth});
-  return traces;
+std::vector<std::string> Receiver::channel_names() const {
+  std::vector<std::string> names;
+  for (const auto& c : channels_) names.push_back(c.name);
+  return names;
+}
+
+std::optional<size_t> Receiver::channel_index(const std::string& name) const {
+  for (size_t m = 0; m < channels_.size(); ++m) {
+    if (channels_[m].name == name) return m;
+  }
+  return std::nullopt;
+}
+
+void Receiver::for_each_scan(const std::function<void(double t_s, const double* decoded, const double* truth)>& visit) const {
+  const size_t n = truth_.size();
+  std::array<double, kRadioChannels> decoded{}, truth{};
+  std::array<double, 1 + kRadioChannels> before{};
+  size_t hint = 0;
+  for (size_t k = 0; k < decoded_codes_.size(); ++k) {
+    const double t_s = static_cast<double>(decoded_t_us_[k]) * 1e-6;
+    for (size_t m = 0; m < channels_.size(); ++m) decoded[m] = display_value(m, decoded_codes_[k][m]);
+    const double t = t_s - filter_lag_s_;
+    if (n < 2 || t < truth_first_t_s_ || t > truth_last_t_s_) {
+      visit(t_s, decoded.data(), nullptr);
+      continue;
+    }
+    // The truth sample after t and the one before it (the grid's first and last cover the ends).
+    const size_t j = std::min(truth_.upper_bound(t, 0, hint), n - 1);
+    hint = j;
+    const double* b = truth_.at(j - 1);
+    std::copy(b, b + before.size(), before.begin());
+    const double* after = truth_.at(j);
+    const double u = (t - before[0]) / (after[0] - before[0]);
+    for (size_t m = 0; m < channels_.size(); ++m) truth[m] = before[1 + m] + u * (after[1 + m] - before[1 + m]);
+    visit(t_s, decoded.data(), truth.data());
+  }
 }
 
 void Receiver::write_plot(const std::filesystem::path& file, const std::string& title) const {
   std::vector<PlotPanel> panels;
-  std::vector<double> truth_t(truth_t_s_.size());
-  for (size_t i = 0; i < truth_t.size(); ++i) truth_t[i] = truth_t_s_[i] + filter_lag_s_;
   for (const auto& c : channels_) {
     const std::string unit = c.unit == "m_s2" ? "m/s²" : c.unit == "deg_s" ? "deg/s" : "°C";
     panels.push_back({c.name + " [" + unit + "]",
-                      {{"truth (delayed by the filter lag)", "#999999", truth_t, c.truth},
-                       {"decoded from the radio", "#1f5fbf", decoded_t_s_, c.decoded}}});
+                      {c.truth_plot.series("truth (delayed by the filter lag)", "#999999"),
+                       c.decoded_plot.series("decoded from the radio", "#1f5fbf")}});
   }
   write_svg_plot(file, title, panels);
 }
 
 DecodedImu Receiver::decoded_imu() const {
   DecodedImu imu;
-  imu.t_s = decoded_t_s_;
-  imu.gyro_rad_s.assign(decoded_t_s_.size(), Eigen::Vector3d::Zero());
-  imu.acc_m_s2.assign(decoded_t_s_.size(), Eigen::Vector3d::Zero());
-  for (const auto& c : channels_) {
+  const size_t n = decoded_codes_.size();
+  imu.t_s.resize(n);
+  for (size_t k = 0; k < n; ++k) imu.t_s[k] = static_cast<double>(decoded_t_us_[k]) * 1e-6;
+  imu.gyro_rad_s.assign(n, Eigen::Vector3d::Zero());
+  imu.acc_m_s2.assign(n, Eigen::Vector3d::Zero());
+  for (size_t m = 0; m < channels_.size(); ++m) {
+    const auto& c = channels_[m];
     auto* triad = c.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER ? &imu.acc_m_s2
                   : c.kind == hil::v1::CHANNEL_KIND_GYROSCOPE   ? &imu.gyro_rad_s
                                                                 : nullptr;
     if (triad == nullptr) {
-      imu.temperature_c = c.decoded;
+      imu.temperature_c.resize(n);
+      for (size_t k = 0; k < n; ++k) imu.temperature_c[k] = display_value(m, decoded_codes_[k][m]);
       continue;
     }
-    for (size_t k = 0; k < c.decoded.size() && k < triad->size(); ++k) (*triad)[k][c.axis] = c.decoded[k] / c.display_scale;
+    // The display value back to SI, as the summary's figures see it.
+    for (size_t k = 0; k < n; ++k) (*triad)[k][c.axis] = display_value(m, decoded_codes_[k][m]) / c.display_scale;
   }
   return imu;
 }

@@ -242,24 +242,14 @@ bool holds(const Bound& b, const nlohmann::json& v) {
 // The channel's statistic over its window, as the summary's "channels" computes it over the whole run:
 // the decoded values, and their error against the truth delayed by the filter lag, interpolated linearly.
 std::optional<double> window_statistic(const Expectation& e, const Receiver& receiver) {
-  const auto traces = receiver.channel_traces();
-  const auto trace = std::find_if(traces.begin(), traces.end(), [&](const auto& t) { return t.name == e.channel; });
-  if (trace == traces.end()) return std::nullopt;
-  const auto& t_s = receiver.decoded_t_s();
-  const auto& truth_t = receiver.truth_t_s();
+  const auto channel = receiver.channel_index(e.channel);
+  if (!channel) return std::nullopt;
   std::vector<double> values, errors;
-  for (size_t k = 0; k < t_s.size() && k < trace->decoded->size(); ++k) {
-    if (t_s[k] < e.from_s || t_s[k] > e.to_s) continue;
-    values.push_back((*trace->decoded)[k]);
-    const double t = t_s[k] - receiver.filter_lag_s();
-    if (truth_t.size() < 2 || t < truth_t.front() || t > truth_t.back()) continue;
-    const size_t j = std::min<size_t>(static_cast<size_t>(std::upper_bound(truth_t.begin(), truth_t.end(), t) - truth_t.begin()),
-                                      truth_t.size() - 1);
-    const size_t i = j - 1;
-    const double u = (t - truth_t[i]) / (truth_t[j] - truth_t[i]);
-    const double truth = (*trace->truth)[i] + u * ((*trace->truth)[j] - (*trace->truth)[i]);
-    errors.push_back(values.back() - truth);
-  }
+  receiver.for_each_scan([&](double t_s, const double* decoded, const double* truth) {
+    if (t_s < e.from_s || t_s > e.to_s) return;
+    values.push_back(decoded[*channel]);
+    if (truth != nullptr) errors.push_back(values.back() - truth[*channel]);
+  });
   if (e.statistic == "mean" || e.statistic == "min" || e.statistic == "max") {
     if (values.empty()) return std::nullopt;
     if (e.statistic == "mean") return mean_of(values);

@@ -2,7 +2,9 @@
 // profile, writes samples.csv and compares the decoded signals with the truth.
 #pragma once
 
+#include <array>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -11,6 +13,8 @@
 #include "hil/device/analog_chain.hpp"
 #include "hil/radio/decoded_imu.hpp"
 #include "hil/report/csv.hpp"
+#include "hil/report/plot.hpp"
+#include "hil/report/spill_file.hpp"
 #include "hil/radio/decoder.hpp"
 #include "hil/v1/frames.pb.h"
 
@@ -30,7 +34,7 @@ class Receiver {
   // The sender's last sequence number: the packets after the last one received are counted as missing.
   void count_missing_at_end(std::uint16_t last_sequence_sent) { decoder_.count_missing_at_end(last_sequence_sent); }
   // Scans decoded so far.
-  size_t decoded_scans() const { return decoded_t_s_.size(); }
+  size_t decoded_scans() const { return decoded_t_us_.size(); }
   // Adds "channels" (decoded statistics and error against truth) and "firmware_status" to the summary.
   void report(nlohmann::json& summary) const;
 
@@ -47,16 +51,15 @@ class Receiver {
   // The decoded accelerometer and gyro triads in the nominal conversion's SI units, for the reconstruction.
   DecodedImu decoded_imu() const;
 
-  // One channel as the summary's "channels" compares it: decoded values at decoded_t_s(), truth at
-  // truth_t_s(), both in the display unit; valid while the receiver lives.
-  struct ChannelTrace {
-    std::string name, unit;
-    const std::vector<double>* decoded;
-    const std::vector<double>* truth;
-  };
-  std::vector<ChannelTrace> channel_traces() const;
-  const std::vector<double>& decoded_t_s() const { return decoded_t_s_; }
-  const std::vector<double>& truth_t_s() const { return truth_t_s_; }
+  // The channels in mux order, as the summary's "channels" names them, and the index of one (nullopt:
+  // no such channel).
+  std::vector<std::string> channel_names() const;
+  std::optional<size_t> channel_index(const std::string& name) const;
+  // Every decoded scan in order, as the summary's "channels" compares it: its time, its values in the
+  // display unit (one per channel, mux order) and the truth at t − filter lag, linearly interpolated on
+  // the truth grid, in the same unit (nullptr where the truth does not cover that instant). The
+  // pointers are valid during the call.
+  void for_each_scan(const std::function<void(double t_s, const double* decoded, const double* truth)>& visit) const;
 
  private:
   struct Channel {
@@ -65,15 +68,22 @@ class Receiver {
     int axis;                  // 0..2 for x, y, z
     double display_scale = 1;  // physical unit -> display unit (rad/s -> deg/s)
     hil::device::NominalConversion conversion;
-    std::vector<double> decoded;   // display unit, one per decoded scan
-    std::vector<double> truth;     // display unit, one per truth sample
+    SeriesDecimator decoded_plot, truth_plot;  // channels.svg, bounded whatever the run's length
   };
   void on_packets();
+  double display_value(size_t channel, std::uint16_t code) const {
+    return channels_[channel].conversion.code_to_unit(code) * channels_[channel].display_scale;
+  }
 
   RadioDecoder decoder_;
   std::vector<Channel> channels_;  // in mux order
-  std::vector<double> decoded_t_s_;
-  std::vector<double> truth_t_s_;
+  // The decoded scans, compact (a few bytes each: a long run's record stays small): the values are the
+  // conversion of the codes, recomputed bit for bit when asked.
+  std::vector<std::int64_t> decoded_t_us_;
+  std::vector<std::array<std::uint16_t, kRadioChannels>> decoded_codes_;
+  // The truth at the truth rate (a long run's largest stream): t_s, then one value per channel.
+  SpillFile truth_;
+  double truth_first_t_s_ = 0, truth_last_t_s_ = 0;
   CsvWriter csv_;
   double filter_lag_s_;
   uint64_t sample_packets_ = 0, status_packets_ = 0;
