@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "hil/analysis/displacement_candidates.hpp"
@@ -20,17 +21,18 @@ using hil::reconstruction::rotation_angle_between_rad;
 double wrap_deg(double a) { return std::remainder(a, 360.0); }
 
 // The truth between its samples (1 kHz): slerp for the orientation, linear for the position (its error,
-// h²/8·|a| ≈ 2.5e-6 m on the paper's translation, is far below the device's).
+// h²/8·|a| ≈ 2.5e-6 m on the paper's translation, is far below the device's). Queries come in time
+// order, so each search starts where the previous one ended.
 class TruthInterpolant {
  public:
-  explicit TruthInterpolant(const std::vector<TruthPose>& truth) : truth_(truth) {}
+  explicit TruthInterpolant(const TruthPoses& truth) : truth_(truth), front_(truth.at(0)), back_(truth.at(truth.size() - 1)) {}
   TruthPose at(double t_s) const {
-    if (t_s <= truth_.front().t_s) return with_time(truth_.front(), t_s);
-    if (t_s >= truth_.back().t_s) return with_time(truth_.back(), t_s);
-    const auto it = std::upper_bound(truth_.begin(), truth_.end(), t_s,
-                                     [](double t, const TruthPose& p) { return t < p.t_s; });
-    const TruthPose& b = *it;
-    const TruthPose& a = *(it - 1);
+    if (t_s <= front_.t_s) return with_time(front_, t_s);
+    if (t_s >= back_.t_s) return with_time(back_, t_s);
+    const size_t after = truth_.upper_bound(t_s, hint_);
+    hint_ = after;
+    const TruthPose b = truth_.at(after);
+    const TruthPose a = truth_.at(after - 1);
     const double u = (t_s - a.t_s) / (b.t_s - a.t_s);
     TruthPose p;
     p.t_s = t_s;
@@ -44,7 +46,9 @@ class TruthInterpolant {
     p.t_s = t_s;
     return p;
   }
-  const std::vector<TruthPose>& truth_;
+  const TruthPoses& truth_;
+  TruthPose front_, back_;
+  mutable size_t hint_ = 0;
 };
 
 struct Stats {
@@ -67,18 +71,43 @@ struct Stats {
 
 }  // namespace
 
-PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPose>& truth,
-                            const PoseComparisonOptions& options) {
+size_t HeldTruthPoses::upper_bound(double t_s, size_t) const {
+  return static_cast<size_t>(std::upper_bound(poses_.begin(), poses_.end(), t_s,
+                                              [](double t, const TruthPose& p) { return t < p.t_s; }) -
+                             poses_.begin());
+}
+
+void SpilledTruthPoses::append(const TruthPose& pose) {
+  const auto& q = pose.orientation;
+  const double record[8] = {pose.t_s, q.w(), q.x(), q.y(), q.z(), pose.position_m.x(), pose.position_m.y(), pose.position_m.z()};
+  file_.append(record);
+}
+
+TruthPose SpilledTruthPoses::at(size_t i) const {
+  const double* r = file_.at(i);
+  TruthPose pose;
+  pose.t_s = r[0];
+  pose.orientation = Eigen::Quaterniond(r[1], r[2], r[3], r[4]);
+  pose.position_m = Eigen::Vector3d(r[5], r[6], r[7]);
+  return pose;
+}
+
+nlohmann::json compare_pose(DecodedImu decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
+                            const std::function<void(const ComparedPose&)>& on_pose) {
   if (decoded.t_s.size() < 2) throw std::invalid_argument("pose comparison: fewer than two decoded scans");
-  if (truth.empty()) throw std::invalid_argument("pose comparison: no truth");
+  if (truth.size() == 0) throw std::invalid_argument("pose comparison: no truth");
   const TruthInterpolant true_pose(truth);
 
+  // The decoded scans become the record in place (each held once).
   hil::reconstruction::ImuRecord record;
-  record.t_s.reserve(decoded.t_s.size());
-  for (size_t i = 0; i < decoded.t_s.size(); ++i) {
-    record.t_s.push_back(decoded.t_s[i] - options.lag_s);
-    record.angular_velocity_rad_s.push_back(options.gyroscope.apply(decoded.gyro_rad_s[i]));
-    record.specific_force_m_s2.push_back(options.accelerometer.apply(decoded.acc_m_s2[i]));
+  record.t_s = std::move(decoded.t_s);
+  record.angular_velocity_rad_s = std::move(decoded.gyro_rad_s);
+  record.specific_force_m_s2 = std::move(decoded.acc_m_s2);
+  decoded.temperature_c = {};
+  for (size_t i = 0; i < record.t_s.size(); ++i) {
+    record.t_s[i] = record.t_s[i] - options.lag_s;
+    record.angular_velocity_rad_s[i] = options.gyroscope.apply(record.angular_velocity_rad_s[i]);
+    record.specific_force_m_s2[i] = options.accelerometer.apply(record.specific_force_m_s2[i]);
   }
   const TruthPose start = true_pose.at(record.t_s.front());
   hil::reconstruction::InitialState initial;
@@ -87,11 +116,21 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
   initial.position_m = start.position_m;
   hil::reconstruction::ReconstructionOptions reconstruction = options.reconstruction;
   reconstruction.gravity_m_s2 = options.gravity_m_s2;
-  const auto trajectory = hil::reconstruction::reconstruct(record, initial, reconstruction);
 
-  PoseComparison out;
   Stats angle, displacement, roll, pitch, yaw, anteroposterior, vertical;
-  for (const auto& estimate : trajectory.samples) {
+  size_t samples = 0;
+  double t_first = 0, t_last = 0;
+  Eigen::Vector3d final_position = Eigen::Vector3d::Zero();
+  // A coarse time series of the errors (every 0.25 s of motion time) for campaigns: the growth of the
+  // orientation error against eq. 7 is fitted over trials from it.
+  nlohmann::json series_t = nlohmann::json::array(), series_angle = nlohmann::json::array(),
+                 series_displacement = nlohmann::json::array();
+  constexpr double kSeriesStepS = 0.25;
+  double next_t = 0;
+  // The candidates keep their own copy of the record (they reconstruct once more): only when asked.
+  std::optional<DisplacementCandidates> candidates;
+  if (options.displacement_candidates) candidates.emplace(record, initial, reconstruction);
+  const auto stats = hil::reconstruction::reconstruct(std::move(record), initial, reconstruction, [&](const hil::reconstruction::PoseSample& estimate) {
     const TruthPose t = true_pose.at(estimate.t_s);
     const Eigen::Matrix3d r_true = t.orientation.toRotationMatrix();
     const auto true_angles = nautical_from_rotation(r_true);
@@ -100,12 +139,13 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
                                    wrap_deg((estimate.angles.pitch_rad - true_angles.pitch_rad) * kDeg),
                                    wrap_deg((estimate.angles.yaw_rad - true_angles.yaw_rad) * kDeg));
     const double d_m = (estimate.position_m - t.position_m).norm();
-    out.t_s.push_back(estimate.t_s);
-    out.estimated.push_back(estimate);
-    out.truth.push_back(t);
-    out.angle_error_deg.push_back(angle_deg);
-    out.nautical_error_deg.push_back(nautical);
-    out.displacement_error_m.push_back(d_m);
+    if (samples == 0) {
+      t_first = estimate.t_s;
+      next_t = std::ceil(t_first / kSeriesStepS) * kSeriesStepS;
+    }
+    ++samples;
+    t_last = estimate.t_s;
+    final_position = estimate.position_m;
     angle.add(angle_deg);
     displacement.add(d_m);
     roll.add(std::abs(nautical.x()));
@@ -113,16 +153,24 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
     yaw.add(std::abs(nautical.z()));
     anteroposterior.add(std::abs(estimate.position_m.x() - t.position_m.x()));
     vertical.add(std::abs(estimate.position_m.z() - t.position_m.z()));
-  }
+    if (!(estimate.t_s + 1e-9 < next_t)) {
+      series_t.push_back(next_t);
+      series_angle.push_back(angle_deg);
+      series_displacement.push_back(d_m);
+      next_t += kSeriesStepS;
+    }
+    if (candidates) candidates->add(estimate.t_s, estimate.orientation, estimate.position_m, r_true, t.position_m);
+    if (on_pose) on_pose(ComparedPose{estimate, t, true_angles, angle_deg, nautical, d_m});
+  });
   const char* interpolation = options.reconstruction.interpolation == hil::reconstruction::Interpolation::cubic_spline
                                   ? "cubic_spline"
                                   : options.reconstruction.interpolation == hil::reconstruction::Interpolation::linear
                                         ? "linear"
                                         : "zero_order_hold";
   nlohmann::json s = {
-      {"samples", out.t_s.size()},
-      {"t_first_s", out.t_s.front()},
-      {"t_last_s", out.t_s.back()},
+      {"samples", samples},
+      {"t_first_s", t_first},
+      {"t_last_s", t_last},
       {"lag_s", options.lag_s},
       {"calibration", options.calibration_source},
       {"initial_state", "truth pose at t_first_s, at rest"},
@@ -136,95 +184,72 @@ PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPo
       {"sagittal", {{"pitch_error", pitch.json("deg")},
                     {"anteroposterior_error", anteroposterior.json("m")},
                     {"vertical_error", vertical.json("m")}}},
-      {"final_position_m", {out.estimated.back().position_m.x(), out.estimated.back().position_m.y(),
-                            out.estimated.back().position_m.z()}},
-      {"solver", {{"steps", trajectory.stats.solver_steps},
-                  {"rhs_evaluations", trajectory.stats.solver_rhs_evaluations},
-                  {"quadrature_evaluations", trajectory.stats.quadrature_evaluations},
-                  {"max_orthogonality_error", trajectory.stats.max_orthogonality_error}}}};
-  // A coarse time series of the errors (every 0.25 s of motion time) for campaigns: the growth of the
-  // orientation error against eq. 7 is fitted over trials from it.
-  nlohmann::json series_t = nlohmann::json::array(), series_angle = nlohmann::json::array(),
-                 series_displacement = nlohmann::json::array();
-  constexpr double kSeriesStepS = 0.25;
-  double next_t = std::ceil(out.t_s.front() / kSeriesStepS) * kSeriesStepS;
-  for (size_t i = 0; i < out.t_s.size(); ++i) {
-    if (out.t_s[i] + 1e-9 < next_t) continue;
-    series_t.push_back(next_t);
-    series_angle.push_back(out.angle_error_deg[i]);
-    series_displacement.push_back(out.displacement_error_m[i]);
-    next_t += kSeriesStepS;
-  }
+      {"final_position_m", {final_position.x(), final_position.y(), final_position.z()}},
+      {"solver", {{"steps", stats.solver_steps},
+                  {"rhs_evaluations", stats.solver_rhs_evaluations},
+                  {"quadrature_evaluations", stats.quadrature_evaluations},
+                  {"max_orthogonality_error", stats.max_orthogonality_error}}}};
   s["series"] = {{"t_s", series_t}, {"angle_error_deg", series_angle}, {"displacement_error_m", series_displacement}};
-  if (options.displacement_candidates) {
-    DisplacementCandidates candidates(record, initial, reconstruction);
-    for (size_t i = 0; i < out.t_s.size(); ++i) {
-      candidates.add(out.t_s[i], out.estimated[i].orientation, out.estimated[i].position_m,
-                     out.truth[i].orientation.toRotationMatrix(), out.truth[i].position_m);
-    }
-    s["displacement_candidates"] = candidates.finish();
-  }
-  out.summary = s;
-  return out;
+  if (candidates) s["displacement_candidates"] = candidates->finish();
+  return s;
 }
 
-void write_pose_csv(const std::filesystem::path& file, const PoseComparison& c, const std::function<bool()>& stop_requested) {
-  CsvWriter csv(file, {"t_s", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "true_x_m", "true_y_m",
-                       "true_z_m", "true_roll_deg", "true_pitch_deg", "true_yaw_deg", "angle_error_deg",
-                       "roll_error_deg", "pitch_error_deg", "yaw_error_deg", "displacement_error_m"});
-  for (size_t i = 0; i < c.t_s.size(); ++i) {
-    constexpr size_t kRowsBetweenPolls = 4096;
-    if (stop_requested && i % kRowsBetweenPolls == 0 && stop_requested()) {
-      csv = CsvWriter();
-      std::error_code ignored;
-      std::filesystem::remove(file, ignored);
-      throw hil::reconstruction::ReconstructionInterrupted("pose.csv abandoned at row " + std::to_string(i));
-    }
-    const auto& e = c.estimated[i];
-    const auto true_angles = nautical_from_rotation(c.truth[i].orientation.toRotationMatrix());
-    csv.add(c.t_s[i]);
-    for (int a = 0; a < 3; ++a) csv.add(e.position_m[a]);
-    csv.add(e.angles.roll_rad * kDeg).add(e.angles.pitch_rad * kDeg).add(e.angles.yaw_rad * kDeg);
-    for (int a = 0; a < 3; ++a) csv.add(c.truth[i].position_m[a]);
-    csv.add(true_angles.roll_rad * kDeg).add(true_angles.pitch_rad * kDeg).add(true_angles.yaw_rad * kDeg);
-    csv.add(c.angle_error_deg[i]);
-    for (int a = 0; a < 3; ++a) csv.add(c.nautical_error_deg[i][a]);
-    csv.add(c.displacement_error_m[i]);
-    csv.end_row();
-  }
-  csv.close();
+PoseOutputs::PoseOutputs(const std::filesystem::path& pose_csv)
+    : csv_file_(pose_csv), angle_truth_(3), angle_estimated_(3), position_truth_(3), position_estimated_(3) {
+  if (pose_csv.empty()) return;
+  csv_ = CsvWriter(pose_csv, {"t_s", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "true_x_m", "true_y_m",
+                              "true_z_m", "true_roll_deg", "true_pitch_deg", "true_yaw_deg", "angle_error_deg",
+                              "roll_error_deg", "pitch_error_deg", "yaw_error_deg", "displacement_error_m"});
 }
 
-void write_pose_plot(const std::filesystem::path& svg, const std::string& title, const PoseComparison& c) {
-  const size_t n = c.t_s.size();
-  auto series = [&](const std::string& label, const std::string& colour, auto&& value) {
-    PlotSeries s{label, colour, c.t_s, std::vector<double>(n)};
-    for (size_t i = 0; i < n; ++i) s.value[i] = value(i);
-    return s;
-  };
+void PoseOutputs::add(const ComparedPose& c) {
+  const auto& e = c.estimated;
+  const double t = e.t_s;
+  const double estimated_deg[3] = {e.angles.roll_rad * kDeg, e.angles.pitch_rad * kDeg, e.angles.yaw_rad * kDeg};
+  const double true_deg[3] = {c.true_angles.roll_rad * kDeg, c.true_angles.pitch_rad * kDeg, c.true_angles.yaw_rad * kDeg};
+  for (int a = 0; a < 3; ++a) {
+    angle_truth_[a].add(t, true_deg[a]);
+    angle_estimated_[a].add(t, estimated_deg[a]);
+    position_truth_[a].add(t, c.truth.position_m[a]);
+    position_estimated_[a].add(t, e.position_m[a]);
+  }
+  angle_error_.add(t, c.angle_error_deg);
+  displacement_error_.add(t, c.displacement_error_m);
+  if (!csv_.is_open()) return;
+  csv_.add(t);
+  for (int a = 0; a < 3; ++a) csv_.add(e.position_m[a]);
+  for (int a = 0; a < 3; ++a) csv_.add(estimated_deg[a]);
+  for (int a = 0; a < 3; ++a) csv_.add(c.truth.position_m[a]);
+  for (int a = 0; a < 3; ++a) csv_.add(true_deg[a]);
+  csv_.add(c.angle_error_deg);
+  for (int a = 0; a < 3; ++a) csv_.add(c.nautical_error_deg[a]);
+  csv_.add(c.displacement_error_m);
+  csv_.end_row();
+}
+
+void PoseOutputs::close_csv() { csv_.close(); }
+
+void PoseOutputs::abandon_csv() {
+  if (csv_file_.empty()) return;
+  csv_ = CsvWriter();
+  std::error_code ignored;
+  std::filesystem::remove(csv_file_, ignored);
+}
+
+void PoseOutputs::write_plot(const std::filesystem::path& svg, const std::string& title) const {
   std::vector<PlotPanel> panels;
   const char* angle_names[3] = {"roll", "pitch", "yaw"};
   for (int a = 0; a < 3; ++a) {
     panels.push_back({std::string(angle_names[a]) + " [deg]",
-                      {series("truth", "#999999",
-                              [&](size_t i) {
-                                const auto t = nautical_from_rotation(c.truth[i].orientation.toRotationMatrix());
-                                return (a == 0 ? t.roll_rad : a == 1 ? t.pitch_rad : t.yaw_rad) * kDeg;
-                              }),
-                       series("reconstructed", "#1f5fbf", [&](size_t i) {
-                         const auto& e = c.estimated[i].angles;
-                         return (a == 0 ? e.roll_rad : a == 1 ? e.pitch_rad : e.yaw_rad) * kDeg;
-                       })}});
+                      {angle_truth_[a].series("truth", "#999999"), angle_estimated_[a].series("reconstructed", "#1f5fbf")}});
   }
   const char* axis_names[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
     panels.push_back({std::string(axis_names[a]) + " [m]",
-                      {series("truth", "#999999", [&](size_t i) { return c.truth[i].position_m[a]; }),
-                       series("reconstructed", "#1f5fbf", [&](size_t i) { return c.estimated[i].position_m[a]; })}});
+                      {position_truth_[a].series("truth", "#999999"), position_estimated_[a].series("reconstructed", "#1f5fbf")}});
   }
-  panels.push_back({"orientation error [deg]", {series("angle error", "#c0392b", [&](size_t i) { return c.angle_error_deg[i]; })}});
-  panels.push_back({"displacement error [m]",
-                    {series("displacement error", "#c0392b", [&](size_t i) { return c.displacement_error_m[i]; })}});
+  panels.push_back({"orientation error [deg]", {angle_error_.series("angle error", "#c0392b")}});
+  panels.push_back({"displacement error [m]", {displacement_error_.series("displacement error", "#c0392b")}});
   write_svg_plot(svg, title, panels);
 }
 

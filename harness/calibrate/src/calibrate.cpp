@@ -36,6 +36,7 @@ LoadedRun run_one(LoadedRun r, const std::filesystem::path& file, const std::fil
   run.transport = hil::transport::Kind::inproc;  // the same bits as ipc/tcp, faster
   run.out_dir = dir;
   run.scenario_file_label = file.filename().string();
+  run.keep_decoded = true;  // averaged over the schedule's windows
   r.run = run_scenario(r.scenario, run);
   if (r.run.summary.value("status", "") != "ok") {
     throw std::runtime_error(file.string() + ": the calibration run ended " + r.run.summary.value("status", "?"));

@@ -378,7 +378,7 @@ class TruthRecorder {
     record_poses(batch);
   }
   void close() { csv_.close(); }
-  const std::vector<TruthPose>& poses() const { return poses_; }
+  const TruthPoses& poses() const { return poses_; }
 
  private:
   void record_poses(const hil::v1::RigStateBatch& batch) {
@@ -389,24 +389,25 @@ class TruthRecorder {
       pose.orientation = Eigen::Quaterniond(batch.orientation_wxyz(4 * p), batch.orientation_wxyz(4 * p + 1),
                                             batch.orientation_wxyz(4 * p + 2), batch.orientation_wxyz(4 * p + 3));
       pose.position_m = Eigen::Vector3d(batch.position_m(3 * p), batch.position_m(3 * p + 1), batch.position_m(3 * p + 2));
-      poses_.push_back(pose);
+      poses_.append(pose);
     }
   }
   CsvWriter csv_;
-  std::vector<TruthPose> poses_;
+  SpilledTruthPoses poses_;  // on disk: a long run's truth is far larger than its decoded scans
 };
 
 // The reconstruction from the decoded stream against the truth (summary "pose", pose.csv, pose.svg/png).
 // A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
 using hil::reconstruction::Interpolation;
 
-void report_pose(const Scenario& scenario, const Receiver& receiver, const DecodedImu& imu, const TruthRecorder& truth,
+void report_pose(const Scenario& scenario, const Receiver& receiver, DecodedImu imu, const TruthRecorder& truth,
                  const std::vector<TruthPose>& vicon, const OutputFolder& folder, nlohmann::json& summary,
                  RunPhases& phases) {
   // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
   // with its stereophotogrammetry (II.D); otherwise the rig's truth.
-  const std::vector<TruthPose>& reference = vicon.empty() ? truth.poses() : vicon;
-  if (imu.t_s.size() < 2 || reference.empty()) {
+  const HeldTruthPoses vicon_poses(vicon);
+  const TruthPoses& reference = vicon.empty() ? truth.poses() : vicon_poses;
+  if (imu.t_s.size() < 2 || reference.size() == 0) {
     summary["pose"] = {{"error", "too few decoded scans to reconstruct"}};
     return;
   }
@@ -418,6 +419,7 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
                                                                                         : Interpolation::cubic_spline;
   options.reconstruction.stop_requested = analysis_stop_requested;
   options.displacement_candidates = scenario.displacement_candidates;
+  std::optional<PoseOutputs> outputs;
   try {
     if (!scenario.calibration_file.empty()) {
       const LoadedCalibration calibration = load_calibration_file(scenario.calibration_file);
@@ -425,8 +427,12 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
       options.gyroscope = calibration.gyroscope;
       options.calibration_source = scenario.calibration_file.filename().string();
     }
+    // pose.csv is written row by row as the reconstruction goes (nothing of the trajectory is held);
+    // a reconstruction that does not reach its end removes it.
+    outputs.emplace(folder.enabled() ? folder.file("pose.csv") : std::filesystem::path());
     const auto reconstruction_start = Clock::now();
-    const PoseComparison comparison = compare_pose(imu, reference, options);
+    summary["pose"] = compare_pose(std::move(imu), reference, options, [&](const ComparedPose& p) { outputs->add(p); });
+    outputs->close_csv();
     const auto outputs_start = Clock::now();
     phases.reconstruction_s = std::chrono::duration<double>(outputs_start - reconstruction_start).count();
     // Measured on every way out of the pose's outputs.
@@ -435,21 +441,14 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
       RunPhases::Clock::time_point start;
       ~OutputsClock() { phases.pose_outputs_s = std::chrono::duration<double>(Clock::now() - start).count(); }
     } outputs_clock{phases, outputs_start};
-    summary["pose"] = comparison.summary;
     summary["pose"]["reference"] = vicon.empty() ? "truth" : "vicon";
     if (!folder.enabled()) return;
-    if (analysis_stop_requested()) {
-      summary["pose"]["files"] = "not written: the run was interrupted";
-      return;
-    }
-    write_pose_csv(folder.file("pose.csv"), comparison, analysis_stop_requested);
     if (analysis_stop_requested()) {
       summary["pose"]["files"] = "pose.csv only: the run was interrupted";
       return;
     }
     const auto svg = folder.file("pose.svg");
-    write_pose_plot(svg, scenario.name + ", seed " + std::to_string(scenario.seed) +
-                             ": reconstructed pose against the truth", comparison);
+    outputs->write_plot(svg, scenario.name + ", seed " + std::to_string(scenario.seed) + ": reconstructed pose against the truth");
     if (const auto tool = find_on_path("rsvg-convert")) {
       if (const auto warning = svg_to_png_or_warning(*tool, svg, folder.file("pose.png"))) {
         summary["pose"]["png"] = "not written: " + *warning;
@@ -459,8 +458,10 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
       summary["pose"]["png"] = "not written: rsvg-convert (Debian package librsvg2-bin) not found";
     }
   } catch (const hil::reconstruction::ReconstructionInterrupted& e) {
+    if (outputs) outputs->abandon_csv();
     summary["pose"] = {{"error", std::string("interrupted: ") + e.what()}};
   } catch (const std::exception& e) {
+    if (outputs) outputs->abandon_csv();
     summary["pose"] = {{"error", e.what()}};
   }
 }
@@ -889,8 +890,9 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   record.receiver.report(summary);
   RunResult result;
   result.radio_accounting_failed = radio_defect;
-  result.decoded = record.receiver.decoded_imu();
-  report_pose(scenario, record.receiver, result.decoded, record.truth, record.rig_outputs.vicon_poses(), folder, summary,
+  // The decoded scans once for the reconstruction (moved into it), and a copy only for a caller that asks.
+  if (options.keep_decoded) result.decoded = record.receiver.decoded_imu();
+  report_pose(scenario, record.receiver, record.receiver.decoded_imu(), record.truth, record.rig_outputs.vicon_poses(), folder, summary,
               phases);
   record.rig_outputs.report(summary);
   record.downlink.report(summary);

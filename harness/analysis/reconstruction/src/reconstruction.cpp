@@ -78,9 +78,18 @@ void validate(const ImuRecord& record, const InitialState& initial) {
 }  // namespace
 
 Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, const ReconstructionOptions& options) {
+  Trajectory out;
+  out.samples.reserve(record.t_s.size() + 1);
+  out.stats = reconstruct(record, initial, options, [&](const PoseSample& s) { out.samples.push_back(s); });
+  return out;
+}
+
+ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, const ReconstructionOptions& options,
+                                const std::function<void(const PoseSample&)>& on_sample) {
   validate(record, initial);
-  const SampleInterpolant omega(record.t_s, record.angular_velocity_rad_s, options.interpolation);
-  const SampleInterpolant force(record.t_s, record.specific_force_m_s2, options.interpolation);
+  const SampleInterpolant omega(record.t_s, std::move(record.angular_velocity_rad_s), options.interpolation);
+  const SampleInterpolant force(std::move(record.t_s), std::move(record.specific_force_m_s2), options.interpolation);
+  const std::vector<double>& record_t_s = force.times();
   const Eigen::Vector3d gravity_world(0, 0, -options.gravity_m_s2);
 
   SUNContext raw_ctx = nullptr;
@@ -97,7 +106,7 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
   check(CVodeSetNonlinearSolver(mem.get(), fixed_point.get()), "CVodeSetNonlinearSolver");
   check(CVodeSetMaxNumSteps(mem.get(), options.max_steps_per_sample), "CVodeSetMaxNumSteps");
 
-  Trajectory out;
+  ReconstructionStats stats;
   auto record_sample = [&](double t_s, const Eigen::Matrix3d& r, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
     PoseSample s;
     s.t_s = t_s;
@@ -105,10 +114,10 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
     s.position_m = p;
     s.velocity_m_s = v;
     s.angles = nautical_from_rotation(r);
-    out.stats.max_orthogonality_error = std::max(
-        out.stats.max_orthogonality_error,
+    stats.max_orthogonality_error = std::max(
+        stats.max_orthogonality_error,
         (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().rowwise().sum().maxCoeff());
-    out.samples.push_back(s);
+    on_sample(s);
   };
 
   Eigen::Matrix3d r_prev = initial.orientation;
@@ -117,9 +126,8 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
   record_sample(t_prev, r_prev, p, v);
   using Vector6 = Eigen::Matrix<double, 6, 1>;
   LobattoStats quadrature_stats;
-  const auto first = std::upper_bound(record.t_s.begin(), record.t_s.end(), initial.t_s);
-  out.samples.reserve(static_cast<std::size_t>(record.t_s.end() - first) + 1);
-  for (auto it = first; it != record.t_s.end(); ++it) {
+  const auto first = std::upper_bound(record_t_s.begin(), record_t_s.end(), initial.t_s);
+  for (auto it = first; it != record_t_s.end(); ++it) {
     if (options.stop_requested && options.stop_requested()) {
       throw ReconstructionInterrupted("reconstruction: interrupted at t = " + std::to_string(t_prev) + " s");
     }
@@ -152,7 +160,7 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
       };
       LobattoOptions step_quadrature = options.quadrature;
       // The tolerance is for the whole record: each step gets its share.
-      const double span = std::max(record.t_s.back() - initial.t_s, hi - lo);
+      const double span = std::max(record_t_s.back() - initial.t_s, hi - lo);
       step_quadrature.absolute_tolerance = options.quadrature.absolute_tolerance * (hi - lo) / span;
       const Vector6 integral = integrate_lobatto<Vector6>(integrand, lo, hi, step_quadrature, &quadrature_stats);
       p += v * (hi - lo) + integral.tail<3>();
@@ -165,10 +173,10 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
   long steps = 0, rhs = 0;
   check(CVodeGetNumSteps(mem.get(), &steps), "CVodeGetNumSteps");
   check(CVodeGetNumRhsEvals(mem.get(), &rhs), "CVodeGetNumRhsEvals");
-  out.stats.solver_steps = steps;
-  out.stats.solver_rhs_evaluations = rhs;
-  out.stats.quadrature_evaluations = quadrature_stats.evaluations;
-  return out;
+  stats.solver_steps = steps;
+  stats.solver_rhs_evaluations = rhs;
+  stats.quadrature_evaluations = quadrature_stats.evaluations;
+  return stats;
 }
 
 }  // namespace hil::reconstruction

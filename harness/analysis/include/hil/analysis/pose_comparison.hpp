@@ -17,6 +17,9 @@
 #include <nlohmann/json.hpp>
 
 #include "hil/radio/decoded_imu.hpp"
+#include "hil/report/csv.hpp"
+#include "hil/report/plot.hpp"
+#include "hil/report/spill_file.hpp"
 #include "hil/reconstruction/calibration_fit.hpp"
 #include "hil/reconstruction/reconstruction.hpp"
 
@@ -26,6 +29,41 @@ struct TruthPose {
   double t_s = 0;
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // device → world
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+};
+
+// The reference poses in time order, by index: held (the VICON's frames) or spilled to disk (the rig's
+// truth at 1 kHz, the largest stream of a long run).
+class TruthPoses {
+ public:
+  virtual ~TruthPoses() = default;
+  virtual size_t size() const = 0;
+  virtual TruthPose at(size_t i) const = 0;
+  // The first pose after t_s (size() when none), as std::upper_bound by time; searched from `hint`.
+  virtual size_t upper_bound(double t_s, size_t hint) const = 0;
+};
+
+class HeldTruthPoses : public TruthPoses {
+ public:
+  explicit HeldTruthPoses(const std::vector<TruthPose>& poses) : poses_(poses) {}
+  size_t size() const override { return poses_.size(); }
+  TruthPose at(size_t i) const override { return poses_[i]; }
+  size_t upper_bound(double t_s, size_t hint) const override;
+
+ private:
+  const std::vector<TruthPose>& poses_;
+};
+
+// Poses appended in time order to a scratch file (SpillFile): O(1) memory whatever the run's length.
+class SpilledTruthPoses : public TruthPoses {
+ public:
+  SpilledTruthPoses() : file_(8) {}
+  void append(const TruthPose& pose);
+  size_t size() const override { return file_.size(); }
+  TruthPose at(size_t i) const override;
+  size_t upper_bound(double t_s, size_t hint) const override { return file_.upper_bound(t_s, 0, hint); }
+
+ private:
+  SpillFile file_;
 };
 
 struct PoseComparisonOptions {
@@ -40,25 +78,43 @@ struct PoseComparisonOptions {
   bool displacement_candidates = false;
 };
 
-struct PoseComparison {
-  std::vector<double> t_s;  // motion instants (decoded time − lag)
-  std::vector<hil::reconstruction::PoseSample> estimated;
-  std::vector<TruthPose> truth;           // interpolated at t_s
-  std::vector<double> angle_error_deg;    // geodesic angle between estimated and true orientation
-  std::vector<Eigen::Vector3d> nautical_error_deg;  // roll, pitch, yaw (wrapped to ±180)
-  std::vector<double> displacement_error_m;         // |p_est − p_true|
-  nlohmann::json summary;                           // "pose" in summary.json
+// One compared instant: the reconstructed pose, the truth interpolated there, and the errors.
+struct ComparedPose {
+  const hil::reconstruction::PoseSample& estimated;  // its t_s is the motion instant (decoded time − lag)
+  const TruthPose& truth;
+  hil::reconstruction::NauticalAngles true_angles;
+  double angle_error_deg = 0;          // geodesic angle between estimated and true orientation
+  Eigen::Vector3d nautical_error_deg;  // roll, pitch, yaw (wrapped to ±180)
+  double displacement_error_m = 0;     // |p_est − p_true|
 };
 
-// Throws std::invalid_argument when there is too little to compare (fewer than two scans or no truth).
-PoseComparison compare_pose(const DecodedImu& decoded, const std::vector<TruthPose>& truth,
-                            const PoseComparisonOptions& options);
+// Reconstructs the pose from `decoded` (moved in: the record is held once, by the reconstruction) and
+// compares it with `truth` at every instant, in time order; each compared instant goes to `on_pose` as it
+// is computed (nothing is kept). Returns "pose" of summary.json. Throws std::invalid_argument when there
+// is too little to compare (fewer than two scans or no truth), and what the reconstruction throws.
+nlohmann::json compare_pose(DecodedImu decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
+                            const std::function<void(const ComparedPose&)>& on_pose = {});
 
-// Writes pose.csv. `stop_requested`, polled every few thousand rows, abandons it: the file is removed and
-// hil::reconstruction::ReconstructionInterrupted thrown (no half-written file is left).
-void write_pose_csv(const std::filesystem::path& file, const PoseComparison& comparison,
-                    const std::function<bool()>& stop_requested = {});
-// Reconstructed against true trajectories (angles, positions) and the errors over time.
-void write_pose_plot(const std::filesystem::path& svg, const std::string& title, const PoseComparison& comparison);
+// pose.csv and pose.svg, fed with the compared instants as they come: the CSV row by row, the plot
+// through bounded decimators (a long run's plot costs what a short one's does).
+class PoseOutputs {
+ public:
+  // pose_csv empty: the plot only.
+  explicit PoseOutputs(const std::filesystem::path& pose_csv);
+  void add(const ComparedPose& pose);
+  // Closes pose.csv (throws when a write failed).
+  void close_csv();
+  // Removes pose.csv: a comparison that did not reach its end leaves no half-written file.
+  void abandon_csv();
+  // Reconstructed against true trajectories (angles, positions) and the errors over time.
+  void write_plot(const std::filesystem::path& svg, const std::string& title) const;
+
+ private:
+  std::filesystem::path csv_file_;
+  CsvWriter csv_;
+  // Per axis: truth and reconstructed angle, truth and reconstructed position; then the two errors.
+  std::vector<SeriesDecimator> angle_truth_, angle_estimated_, position_truth_, position_estimated_;
+  SeriesDecimator angle_error_, displacement_error_;
+};
 
 }  // namespace hil::harness

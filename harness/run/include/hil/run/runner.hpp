@@ -61,6 +61,7 @@ struct RunOptions {
   // staged folder; empty when the run writes none).
   std::function<void(nlohmann::json& summary, const Receiver& receiver, const std::filesystem::path& folder)> on_summary;
   std::ostream* progress = nullptr;       // one line as each long phase starts (`hil run` without --quiet: stderr)
+  bool keep_decoded = false;              // fill RunResult::decoded (a long run's scans are tens of MB)
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
@@ -71,7 +72,7 @@ struct RunResult {
   bool interrupted = false;  // request_stop() ended the run early
   nlohmann::json summary;   // also written as DIR/summary.json
   std::string table;        // the result table, also written as DIR/summary.txt
-  DecodedImu decoded;       // the decoded scans in nominal SI units (what `hil calibrate` averages)
+  DecodedImu decoded;       // with RunOptions::keep_decoded: the decoded scans in nominal SI units (what `hil calibrate` averages)
   // The receiver accepted other packets than the channel delivered intact (status radio_accounting_failed).
   bool radio_accounting_failed = false;
 };

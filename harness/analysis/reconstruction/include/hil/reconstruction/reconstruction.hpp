@@ -77,4 +77,10 @@ struct Trajectory {
 // ReconstructionInterrupted when options.stop_requested says so.
 Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, const ReconstructionOptions& options = {});
 
+// The same poses, each handed to `on_sample` as soon as it is computed instead of kept: a long record's
+// trajectory is never held whole, and the record itself is moved into the interpolants (pass it with
+// std::move to hold it once). Returns the solver's figures; throws as above.
+ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, const ReconstructionOptions& options,
+                                const std::function<void(const PoseSample&)>& on_sample);
+
 }  // namespace hil::reconstruction

@@ -27,6 +27,7 @@ class SampleInterpolant {
   Eigen::Vector3d at(double t_s) const;
 
   double t_first_s() const { return t_.front(); }
+  const std::vector<double>& times() const { return t_; }
   double t_last_s() const { return t_.back(); }
   Interpolation kind() const { return kind_; }
 
