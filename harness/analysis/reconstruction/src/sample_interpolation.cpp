@@ -9,39 +9,36 @@ namespace hil::reconstruction {
 namespace {
 
 // Knot slopes of the not-a-knot cubic spline (third derivative continuous across the second and the
-// second-to-last knot), from the tridiagonal system in slopes; solved by the Thomas algorithm.
+// second-to-last knot), from the tridiagonal system in slopes; solved by the Thomas algorithm. The
+// system's bands and the divided differences are recomputed from the knots where they are needed (the
+// same operations on the same operands: the same bits) instead of stored, so that a long record's
+// spline needs two arrays beside its knots, not seven.
 std::vector<Eigen::Vector3d> not_a_knot_slopes(const std::vector<double>& x, const std::vector<Eigen::Vector3d>& y) {
   const std::size_t n = x.size();
-  std::vector<double> h(n - 1);
-  std::vector<Eigen::Vector3d> delta(n - 1);
-  for (std::size_t i = 0; i + 1 < n; ++i) {
-    h[i] = x[i + 1] - x[i];
-    delta[i] = (y[i + 1] - y[i]) / h[i];
-  }
-  std::vector<double> lower(n, 0.0), diag(n, 0.0), upper(n, 0.0);
-  std::vector<Eigen::Vector3d> rhs(n, Eigen::Vector3d::Zero());
-  diag[0] = h[1];
-  upper[0] = h[0] + h[1];
-  rhs[0] = ((h[0] + 2.0 * upper[0]) * h[1] * delta[0] + h[0] * h[0] * delta[1]) / upper[0];
+  const auto h = [&](std::size_t i) { return x[i + 1] - x[i]; };
+  const auto delta = [&](std::size_t i) -> Eigen::Vector3d { return (y[i + 1] - y[i]) / h(i); };
+  const double end_sum = h(n - 2) + h(n - 3);
+  // Sub- and super-diagonal of row i (rows 0 and n − 1 are the not-a-knot conditions).
+  const auto lower = [&](std::size_t i) { return i + 1 == n ? end_sum : h(i); };
+  const auto upper = [&](std::size_t i) { return i == 0 ? h(0) + h(1) : h(i - 1); };
+  std::vector<double> diag(n, 0.0);
+  std::vector<Eigen::Vector3d> slope(n, Eigen::Vector3d::Zero());  // the right-hand side, then the solution
+  diag[0] = h(1);
+  slope[0] = ((h(0) + 2.0 * upper(0)) * h(1) * delta(0) + h(0) * h(0) * delta(1)) / upper(0);
   for (std::size_t i = 1; i + 1 < n; ++i) {
-    lower[i] = h[i];
-    diag[i] = 2.0 * (h[i - 1] + h[i]);
-    upper[i] = h[i - 1];
-    rhs[i] = 3.0 * (h[i] * delta[i - 1] + h[i - 1] * delta[i]);
+    diag[i] = 2.0 * (h(i - 1) + h(i));
+    slope[i] = 3.0 * (h(i) * delta(i - 1) + h(i - 1) * delta(i));
   }
-  const double end_sum = h[n - 2] + h[n - 3];
-  lower[n - 1] = end_sum;
-  diag[n - 1] = h[n - 3];
-  rhs[n - 1] = (h[n - 2] * h[n - 2] * delta[n - 3] + (2.0 * end_sum + h[n - 2]) * h[n - 3] * delta[n - 2]) / end_sum;
+  diag[n - 1] = h(n - 3);
+  slope[n - 1] = (h(n - 2) * h(n - 2) * delta(n - 3) + (2.0 * end_sum + h(n - 2)) * h(n - 3) * delta(n - 2)) / end_sum;
   // Forward elimination, back substitution.
   for (std::size_t i = 1; i < n; ++i) {
-    const double m = lower[i] / diag[i - 1];
-    diag[i] -= m * upper[i - 1];
-    rhs[i] -= m * rhs[i - 1];
+    const double m = lower(i) / diag[i - 1];
+    diag[i] -= m * upper(i - 1);
+    slope[i] -= m * slope[i - 1];
   }
-  std::vector<Eigen::Vector3d> slope(n);
-  slope[n - 1] = rhs[n - 1] / diag[n - 1];
-  for (std::size_t i = n - 1; i-- > 0;) slope[i] = (rhs[i] - upper[i] * slope[i + 1]) / diag[i];
+  slope[n - 1] = slope[n - 1] / diag[n - 1];
+  for (std::size_t i = n - 1; i-- > 0;) slope[i] = (slope[i] - upper(i) * slope[i + 1]) / diag[i];
   return slope;
 }
 
