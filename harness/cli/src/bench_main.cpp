@@ -319,7 +319,7 @@ struct BenchArgs {
   std::string rig_scenario = "scenarios/bench_rotation_60deg_1hz.yaml";
   bool rig_only = false;
   bool long_runs = false;
-  std::vector<double> long_durations_s = {60, 3600};
+  std::vector<double> long_durations_s = {60, 3600, 10000};
 };
 
 // The models alone in one thread, no frames: the floor of the closed loop.
@@ -437,7 +437,7 @@ int main(int argc, char** argv) {
   app.add_flag("--rig-only", args.rig_only, "measure only the rig's cost");
   app.add_flag("--long", args.long_runs,
                "only the whole run's cost per device second and peak RSS at --long-durations");
-  app.add_option("--long-durations", args.long_durations_s, "device seconds of the --long runs (default 60 3600)")
+  app.add_option("--long-durations", args.long_durations_s, "device seconds of the --long runs (default 60 3600 10000)")
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
