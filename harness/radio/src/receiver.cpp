@@ -58,7 +58,7 @@ nlohmann::json status_json(const StatusPayload& s) {
 }
 
 Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv)
-    : truth_(1 + kRadioChannels) {
+    : scans_(1 + kRadioChannels), truth_(1 + kRadioChannels) {
   channels_.reserve(profile.channels_size());
   std::vector<const hil::v1::AnalogChannel*> by_mux(7, nullptr);
   for (const auto& c : profile.channels()) by_mux[c.mux_input()] = &c;
@@ -177,9 +177,12 @@ void Receiver::on_packets() {
     ++sample_packets_;
     for (size_t s = 0; s < samples->scans.size(); ++s) {
       const double t_s = static_cast<double>(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us) * 1e-6;
-      decoded_t_us_.push_back(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us);
       const auto& codes = samples->scans[s];
-      decoded_codes_.push_back(codes);
+      // Exact as doubles: times below 2^53 µs, 12-bit codes.
+      std::array<double, 1 + kRadioChannels> scan;
+      scan[0] = static_cast<double>(packet.device_time_us + static_cast<int64_t>(s) * samples->scan_period_us);
+      for (size_t m = 0; m < kRadioChannels; ++m) scan[1 + m] = codes[m];
+      scans_.append(scan);
       if (csv_.is_open()) {
         csv_.add(t_s).add(static_cast<int64_t>(packet.sequence));
         for (uint16_t code : codes) csv_.add(static_cast<int64_t>(code));
@@ -223,9 +226,9 @@ void Receiver::report(nlohmann::json& summary) const {
   for (size_t m = 0; m < channels_.size(); ++m) {
     const auto& c = channels_[m];
     const Figures& f = figures[m];
-    nlohmann::json entry = {{"name", c.name}, {"unit", c.unit}, {"samples", decoded_codes_.size()}};
-    if (!decoded_codes_.empty()) {
-      entry["mean"] = f.sum / static_cast<double>(decoded_codes_.size());
+    nlohmann::json entry = {{"name", c.name}, {"unit", c.unit}, {"samples", scans_.size()}};
+    if (scans_.size() > 0) {
+      entry["mean"] = f.sum / static_cast<double>(scans_.size());
       entry["min"] = f.lo;
       entry["max"] = f.hi;
     }
@@ -284,9 +287,10 @@ void Receiver::for_each_scan(const std::function<void(double t_s, const double* 
   std::array<double, kRadioChannels> decoded{}, truth{};
   std::array<double, 1 + kRadioChannels> before{};
   size_t hint = 0;
-  for (size_t k = 0; k < decoded_codes_.size(); ++k) {
-    const double t_s = static_cast<double>(decoded_t_us_[k]) * 1e-6;
-    for (size_t m = 0; m < channels_.size(); ++m) decoded[m] = display_value(m, decoded_codes_[k][m]);
+  for (size_t k = 0; k < scans_.size(); ++k) {
+    const double* scan = scans_.at(k);
+    const double t_s = scan_t_s(scan);
+    for (size_t m = 0; m < channels_.size(); ++m) decoded[m] = display_value(m, scan_code(scan, m));
     const double t = t_s - filter_lag_s_;
     if (n < 2 || t < truth_first_t_s_ || t > truth_last_t_s_) {
       visit(t_s, decoded.data(), nullptr);
@@ -317,23 +321,28 @@ void Receiver::write_plot(const std::filesystem::path& file, const std::string& 
 
 DecodedImu Receiver::decoded_imu() const {
   DecodedImu imu;
-  const size_t n = decoded_codes_.size();
+  const size_t n = scans_.size();
   imu.t_s.resize(n);
-  for (size_t k = 0; k < n; ++k) imu.t_s[k] = static_cast<double>(decoded_t_us_[k]) * 1e-6;
   imu.gyro_rad_s.assign(n, Eigen::Vector3d::Zero());
   imu.acc_m_s2.assign(n, Eigen::Vector3d::Zero());
-  for (size_t m = 0; m < channels_.size(); ++m) {
-    const auto& c = channels_[m];
-    auto* triad = c.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER ? &imu.acc_m_s2
-                  : c.kind == hil::v1::CHANNEL_KIND_GYROSCOPE   ? &imu.gyro_rad_s
-                                                                : nullptr;
-    if (triad == nullptr) {
-      imu.temperature_c.resize(n);
-      for (size_t k = 0; k < n; ++k) imu.temperature_c[k] = display_value(m, decoded_codes_[k][m]);
-      continue;
+  const bool thermal = std::any_of(channels_.begin(), channels_.end(), [](const Channel& c) {
+    return c.kind != hil::v1::CHANNEL_KIND_ACCELEROMETER && c.kind != hil::v1::CHANNEL_KIND_GYROSCOPE;
+  });
+  if (thermal) imu.temperature_c.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const double* scan = scans_.at(k);
+    imu.t_s[k] = scan_t_s(scan);
+    for (size_t m = 0; m < channels_.size(); ++m) {
+      const auto& c = channels_[m];
+      const double value = display_value(m, scan_code(scan, m));
+      if (c.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
+        imu.acc_m_s2[k][c.axis] = value / c.display_scale;  // the display value back to SI
+      } else if (c.kind == hil::v1::CHANNEL_KIND_GYROSCOPE) {
+        imu.gyro_rad_s[k][c.axis] = value / c.display_scale;
+      } else {
+        imu.temperature_c[k] = value;
+      }
     }
-    // The display value back to SI, as the summary's figures see it.
-    for (size_t k = 0; k < n; ++k) (*triad)[k][c.axis] = display_value(m, decoded_codes_[k][m]) / c.display_scale;
   }
   return imu;
 }

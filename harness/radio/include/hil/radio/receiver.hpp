@@ -34,7 +34,7 @@ class Receiver {
   // The sender's last sequence number: the packets after the last one received are counted as missing.
   void count_missing_at_end(std::uint16_t last_sequence_sent) { decoder_.count_missing_at_end(last_sequence_sent); }
   // Scans decoded so far.
-  size_t decoded_scans() const { return decoded_t_us_.size(); }
+  size_t decoded_scans() const { return scans_.size(); }
   // Adds "channels" (decoded statistics and error against truth) and "firmware_status" to the summary.
   void report(nlohmann::json& summary) const;
 
@@ -77,10 +77,12 @@ class Receiver {
 
   RadioDecoder decoder_;
   std::vector<Channel> channels_;  // in mux order
-  // The decoded scans, compact (a few bytes each: a long run's record stays small): the values are the
-  // conversion of the codes, recomputed bit for bit when asked.
-  std::vector<std::int64_t> decoded_t_us_;
-  std::vector<std::array<std::uint16_t, kRadioChannels>> decoded_codes_;
+  // The decoded scans as their device time (µs) and codes, on disk (a long run's record is not held):
+  // the values are the conversion of the codes, recomputed bit for bit when asked.
+  SpillFile scans_;
+  // Scan k's time (s) and codes, from the record scans_ holds.
+  static double scan_t_s(const double* scan) { return static_cast<double>(static_cast<std::int64_t>(scan[0])) * 1e-6; }
+  static std::uint16_t scan_code(const double* scan, size_t channel) { return static_cast<std::uint16_t>(scan[1 + channel]); }
   // The truth at the truth rate (a long run's largest stream): t_s, then one value per channel.
   SpillFile truth_;
   double truth_first_t_s_ = 0, truth_last_t_s_ = 0;
