@@ -2,6 +2,7 @@
 // and SIGTERM during the analysis that follows the loop.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/resource.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -21,6 +22,7 @@ using hil::test::scratch;
 using hil::test::summary;
 
 constexpr double kWrapS = 4294.967296;
+constexpr double kPeakRssBoundMb = 200;  // measured figure: docs/performance.md, "Long runs: the streams not held"
 
 // Every row of a CSV file ends in a newline and has the header's number of fields.
 void expect_whole_csv(const std::filesystem::path& file) {
@@ -54,8 +56,16 @@ TEST(LongRun, StaticRunPastTheClockWrapEndsWithEveryOutput) {
   for (const char* csv : {"samples.csv", "truth.csv", "pose.csv"}) expect_whole_csv(dir / csv);
   EXPECT_EQ(hil::test::line_count(dir / "pose.csv"), s["pose"]["samples"].get<size_t>() + 1);
   EXPECT_TRUE(std::filesystem::exists(dir / "pose.svg"));
-  std::cout << "4400-s run: whole run " << r.wall_s << " s wall, loop " << s["wall_time_s"] << " s, phases "
-            << s["phases"].dump() << "\n";
+  // Peak memory is deterministic enough for a bound (time is not): the largest resident set of the
+  // children this test process waited for, i.e. of `hil run` (the shell that started it is smaller).
+  rusage children{};
+  ASSERT_EQ(::getrusage(RUSAGE_CHILDREN, &children), 0);
+  const double peak_rss_mb = static_cast<double>(children.ru_maxrss) / 1024.0;  // ru_maxrss is in kB
+  std::cout << "4400-s run: whole run " << r.wall_s << " s wall, loop " << s["wall_time_s"] << " s, peak RSS "
+            << peak_rss_mb << " MB, phases " << s["phases"].dump() << "\n";
+  // Streamed: the truth, the trajectory and the comparison are not held; the decoded record held once
+  // by the reconstruction's interpolants (docs/performance.md, "Memory"). It was 1.5 GB when all was held.
+  EXPECT_LT(peak_rss_mb, kPeakRssBoundMb);
   if (!HasFailure()) std::filesystem::remove_all(dir);  // about 650 MB of data files
 }
 
