@@ -22,7 +22,7 @@ using hil::test::scratch;
 using hil::test::summary;
 
 constexpr double kWrapS = 4294.967296;
-constexpr double kPeakRssBoundMb = 200;  // measured figure: docs/performance.md, "Long runs: the streams not held"
+constexpr double kPeakRssBoundMb = 200;  // measured 160 MB (docs/performance.md, "Long runs: the streams not held")
 
 // Every row of a CSV file ends in a newline and has the header's number of fields.
 void expect_whole_csv(const std::filesystem::path& file) {
