@@ -38,3 +38,26 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     set_target_properties(hil_adc_rtl hil_sar_adc PROPERTIES INTERPROCEDURAL_OPTIMIZATION ON)
   endif()
 endif()
+
+# The traced model, for `hil run --trace` (docs/waveforms.md): the same RTL under a wrapper that adds
+# the analog voltages as real-valued ports, Verilated a second time with Verilator's FST writer. It is
+# its own target so that the untraced model above keeps its speed (no trace code in its eval) and its
+# bits; hil_adc_waveform drives it as a copy of the untraced model, with the same inputs.
+add_library(hil_adc_rtl_waveform STATIC)
+verilate(hil_adc_rtl_waveform
+  PREFIX Vsar_adc_waveform
+  TOP_MODULE sar_adc_waveform
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sar_adc_waveform.vlt
+          ${CMAKE_CURRENT_SOURCE_DIR}/sar_adc.sv
+          ${CMAKE_CURRENT_SOURCE_DIR}/sar_adc_waveform.sv
+  TRACE_FST
+  VERILATOR_ARGS -Wall -O3 --x-assign fast --x-initial fast --noassert --timescale 1ns/1ns)
+target_compile_options(hil_adc_rtl_waveform PRIVATE -w)
+set_target_properties(hil_adc_rtl_waveform PROPERTIES SYSTEM ON)
+target_link_libraries(hil_adc_rtl_waveform PUBLIC Threads::Threads)
+
+add_library(hil_adc_waveform STATIC src/adc_waveform.cpp)
+target_include_directories(hil_adc_waveform PUBLIC include)
+target_link_libraries(hil_adc_waveform PUBLIC hil_sar_adc PRIVATE hil_adc_rtl_waveform)
+target_compile_definitions(hil_adc_waveform PRIVATE
+  VM_COVERAGE=0 VM_SC=0 VM_TRACE=1 VM_TRACE_VCD=0 VM_TRACE_FST=1)

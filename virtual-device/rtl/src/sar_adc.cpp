@@ -92,6 +92,12 @@ struct SarAdc::Impl {
 
   bool has_pending() const { return pending_head < pending.size(); }
 
+  void report(int64_t t_ns) const {
+    const Vsar_adc& m = *model;
+    params.observer->evaluated({t_ns, m.clk != 0, m.rst_n != 0, m.trigger != 0, m.comparator != 0, m.last_channel,
+                                held_v, m.trial});
+  }
+
   void reset() {
     Vsar_adc& m = *model;
     m.clk = 0;
@@ -99,12 +105,11 @@ struct SarAdc::Impl {
     m.comparator = 0;
     m.last_channel = static_cast<uint8_t>(params.channels - 1);
     // Drive a real falling edge on rst_n: the reset is edge-sensitive.
-    m.rst_n = 1;
-    m.eval();
-    m.rst_n = 0;
-    m.eval();
-    m.rst_n = 1;
-    m.eval();
+    for (const uint8_t rst_n : {1, 0, 1}) {
+      m.rst_n = rst_n;
+      m.eval();
+      if (params.observer) report(0);
+    }
     rtl_busy = m.busy;
     was_sampling = m.sample;
   }
@@ -139,6 +144,8 @@ struct SarAdc::Impl {
       scan.sample_t_ns[mux_input] = t_ns;
     }
     was_sampling = sampling;
+    // After the hold: the traced voltage steps at the hold edge.
+    if (params.observer) report(edge_time_ns(k));
 
     if (m.result_valid) scan.codes[m.result_channel] = m.result_code;
     if (m.scan_done) {
@@ -152,6 +159,7 @@ struct SarAdc::Impl {
     m.trigger = 0;
     m.clk = 0;
     m.eval();
+    if (params.observer) report(edge_time_ns(k) + (edge_time_ns(k + 1) - edge_time_ns(k)) / 2);
   }
 };
 

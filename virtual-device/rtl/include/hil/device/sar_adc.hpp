@@ -20,6 +20,25 @@ class SarAdc {
   static constexpr unsigned kCyclesPerChannel = kAcquireCycles + kCodeBits;  // 14
   static constexpr uint16_t kMaxCode = (1u << kCodeBits) - 1;                // 4095
 
+  // The RTL's inputs at one evaluation of the model, reported to an Observer (the traced copy of the
+  // model that writes waveforms, adc_waveform.hpp, is driven from these).
+  struct Evaluation {
+    int64_t t_ns = 0;         // a rising edge at its time; the falling half of a clock half a period later
+    bool clk = false;
+    bool rst_n = true;
+    bool trigger = false;
+    bool comparator = false;
+    uint8_t last_channel = 0;
+    double held_v = 0.0;      // the sample-and-hold's output, volts
+    uint16_t trial = 0;       // the model's trial code after this evaluation (a copy must agree)
+  };
+  class Observer {
+   public:
+    virtual ~Observer() = default;
+    // Called after each evaluation of the model, in order, from the constructor's reset on.
+    virtual void evaluated(const Evaluation& evaluation) = 0;
+  };
+
   struct Params {
     double clock_hz = 1.0e6;   // ADC clock; a whole number of Hz, 1 Hz .. 1 GHz
     double reference_v = 5.0;  // Vref
@@ -31,6 +50,9 @@ class SarAdc {
     int64_t aperture_delay_ns = 0;       // the sample-and-hold opens this long after its clock edge
     double aperture_jitter_rms_ns = 0;   // plus a Gaussian jitter of this RMS
     uint64_t jitter_seed = 0;            // seed of the jitter draws
+    // Told of every evaluation of the model when set (it must outlive the SarAdc); without one the
+    // clock loop only tests this pointer.
+    Observer* observer = nullptr;
   };
 
   // Analog value at mux input `mux_input` at virtual time t_ns (called at the sample-and-hold
