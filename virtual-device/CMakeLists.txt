@@ -16,7 +16,7 @@ add_library(hil_device STATIC
   src/radio_modem.cpp
   src/device_node.cpp)
 target_include_directories(hil_device PUBLIC include)
-target_link_libraries(hil_device PUBLIC hil_analog hil_sar_adc hil_transport)
+target_link_libraries(hil_device PUBLIC hil_analog hil_sar_adc hil_adc_waveform hil_transport)
 
 add_executable(hil-device src/main.cpp)
 target_link_libraries(hil-device PRIVATE hil_device)

@@ -192,6 +192,8 @@ double AnalogChain::step(double input_unit) {
     ++saturated_steps_;
   }
   ++steps_;
+  last_sensor_v_ = v_sensor;
+  last_amplifier_v_ = v_amp;
   return filter_.step(v_amp);
 }
 

@@ -53,6 +53,16 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   adc_params.aperture_delay_ns = static_cast<int64_t>(std::llround(profile_.adc_aperture_delay_ns()));
   adc_params.aperture_jitter_rms_ns = profile_.adc_aperture_jitter_rms_ns();
   adc_params.jitter_seed = seed;
+  adc_.reset();
+  waveform_.reset();
+  // One executable for traced and untraced runs (and the same code in-process for inproc runs): the traced
+  // model is a separate library that only draws, driven beside the untraced one, so an untraced run pays a
+  // null-pointer test per ADC clock and its codes come from the same model either way.
+  if (configure.device().has_waveform_trace()) {
+    const auto& trace = configure.device().waveform_trace();
+    waveform_ = std::make_unique<AdcWaveform>(trace.fst_file(), trace.t_begin_ns(), trace.t_end_ns());
+    adc_params.observer = waveform_.get();
+  }
   adc_ = std::make_unique<SarAdc>(adc_params);
   modem_.emplace(profile_.uart_baud(), profile_.radio_bit_rate_bps(), profile_.modem_buffer_bytes());
   history_v_.assign(chains_.size(), {});
@@ -178,7 +188,13 @@ void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
   }
   for (size_t c = 0; c < chains_.size(); ++c) {
     auto& history = history_v_[c];
-    for (uint32_t i = first; i < rig.sample_count(); ++i) history.push_back(chains_[c].step(input_of(c, i)));
+    for (uint32_t i = first; i < rig.sample_count(); ++i) {
+      history.push_back(chains_[c].step(input_of(c, i)));
+      if (waveform_) {
+        waveform_->analog_point(profile_.channels(static_cast<int>(c)).mux_input(), rig.t_first_ns() + i * step_ns,
+                                {chains_[c].last_sensor_v(), chains_[c].last_amplifier_v(), history.back()});
+      }
+    }
   }
   analog_steps_ += rig.sample_count() - first;
 }
@@ -203,6 +219,7 @@ void DeviceNode::run_adc(int64_t t_end_ns, hil::v1::DeviceOutput& out) {
     }
   }
   adc_->run_until(t_end_ns, input, completed);
+  if (waveform_) waveform_->advance_to(t_end_ns);
   for (const auto& scan : completed) {
     auto* s = out.add_scans();
     s->set_trigger_t_ns(scan.trigger_t_ns);
@@ -258,6 +275,7 @@ hil::v1::Frame DeviceNode::step(const hil::v1::Frame& frame) {
   if (frame.has_drain()) {
     // After the last quantum: the firmware's last bytes go through the modem and onto the air.
     apply_firmware(frame.drain().firmware(), frame.drain().t_ns(), *out);
+    if (waveform_) waveform_->close();  // the file is complete when the harness has the answer
     time_ns_ = frame.drain().t_ns();
     out->set_t_end_ns(time_ns_);
     fill_counters(*out);

@@ -54,6 +54,9 @@ class AnalogChain {
   std::uint64_t steps() const { return steps_; }
 
   double output_v() const { return filter_.output(); }
+  // The sensor output (with its noise) and the gain stage's output (after the rails) of the last step, volts.
+  double last_sensor_v() const { return last_sensor_v_; }
+  double last_amplifier_v() const { return last_amplifier_v_; }
 
   // Noise-free pieces of the chain, as step() evaluates them.
   double sensor_v(double input_unit) const;     // with the sensor's range clamp
@@ -82,6 +85,8 @@ class AnalogChain {
   double noise_sigma_per_step_v_;
   double dac_trim_v_ = 0.0;
   double sensor_offset_v_ = 0.0;
+  double last_sensor_v_ = 0.0;
+  double last_amplifier_v_ = 0.0;
   std::uint64_t saturated_steps_ = 0;
   std::uint64_t steps_ = 0;
   hil::v1::ChainErrors chain_errors_;  // before the filter and the offset: both come from it

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hil/device/adc_errors.hpp"
+#include "hil/device/adc_waveform.hpp"
 #include "hil/device/analog_chain.hpp"
 #include "hil/device/radio_modem.hpp"
 #include "hil/device/sar_adc.hpp"
@@ -46,6 +47,8 @@ class DeviceNode : public hil::transport::NodeHandler {
   std::vector<SensorModel> sensors_;            // in profile order: what each sensor senses
   std::vector<AnalogChain> chains_;             // in profile order
   std::vector<int> chain_of_mux_;               // mux input -> index in chains_
+  // Before adc_, which reports to it: destroyed after it. Null unless DeviceConfig.waveform_trace asks.
+  std::unique_ptr<AdcWaveform> waveform_;
   std::unique_ptr<SarAdc> adc_;
   std::optional<RadioModem> modem_;
   bool adc_enabled_ = false;
