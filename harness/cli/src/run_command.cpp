@@ -33,6 +33,7 @@ struct RunArgs {
   std::vector<std::string> faults;
   std::vector<std::string> node_commands;  // NAME=COMMAND
   std::string firmware;                    // --firmware PATH: node_commands' firmware=PATH
+  std::string trace_file, trace_window;    // --trace FILE.fst, --trace-window T1:T2 (checked by parse_waveform_trace)
 };
 
 void on_interrupt(int) { hil::harness::request_stop(); }
@@ -99,6 +100,9 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
   std::vector<std::string> node_specs = args.node_commands;
   if (!args.firmware.empty()) node_specs.push_back("firmware=" + args.firmware);
   options.node_commands = parse_node_commands(node_specs, options.transport);
+  if (!args.trace_file.empty() || !args.trace_window.empty()) {
+    options.trace = hil::harness::parse_waveform_trace(args.trace_file, args.trace_window, scenario.duration_s, args.force);
+  }
   if (options.transport == hil::transport::Kind::inproc) {
     for (const auto& f : options.faults) {
       if (f.fault.kind() == hil::v1::NodeFault::KIND_CRASH) {
@@ -218,6 +222,9 @@ Command add_run_command(CLI::App& hil) {
                          "NAME=COMMAND: run node rig, device or firmware as COMMAND (split at spaces) instead of hil-NAME");
   run_parser->add_option("--firmware", args->firmware,
                          "PATH: run this firmware executable (another release, a branch's build) instead of hil-firmware");
+  run_parser->add_option("--trace", args->trace_file,
+                         "FILE.fst: the ADC's signals and the analog chains' voltages as an FST waveform (docs/waveforms.md)");
+  run_parser->add_option("--trace-window", args->trace_window, "T1:T2: trace only virtual seconds T1 to T2 (default the whole run)");
   run_parser->add_option("--rig-cache", args->rig_cache_dir, "folder where servo trajectories are kept and reused across runs");
   run_parser->add_option("--golden", args->golden_dir, "compare the run's streams with DIR/<scenario>.json (exit 1 if they differ)");
   run_parser->add_flag("--bless", args->bless, "with --golden: write the run's golden into DIR instead of comparing");

@@ -722,6 +722,7 @@ void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOption
   *device.mutable_configure()->mutable_device()->mutable_profile() = scenario.profile;
   device.mutable_configure()->mutable_device()->set_seed(scenario.seed);
   device.mutable_configure()->mutable_device()->set_input_bind_endpoint(run.fresh_endpoint("device-input"));
+  if (options.trace) *device.mutable_configure()->mutable_device()->mutable_waveform_trace() = waveform_trace_config(*options.trace);
   configure(run.device(), device);
   const hil::v1::Frame device_ready = run.await(run.device(), hil::v1::Frame::kReady);
   report_drawn_errors(device_ready.ready(), summary);
@@ -861,7 +862,9 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   nlohmann::json summary;
   const NvmFile nvm_file(scenario, folder, summary);
   summary.update(summary_head(scenario, options));
+  WaveformTraceFile trace_file(options.trace);
   const std::optional<NodeFailure> failure = run_the_nodes(scenario, options, folder, nvm_file, record, summary);
+  if (options.trace) summary["trace"] = trace_file.finish(!failure);
 
   google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> last_received;  // still on the uplink at the end
   record.link.finish(record.t_ns, last_received);

@@ -1,6 +1,6 @@
 // summary.json's schema (hil/run/summary_schema.hpp) against real runs: every leaf of the summaries of
 // runs that exercise every section (commands, a watchdog reset, the bench with VICON and the servo, a
-// recorded motion, a crashed node, faults raised) is a path of the schema, so an expectation on any
+// recorded motion, a crashed node, faults raised, a waveform trace written and one not) is a path of the schema, so an expectation on any
 // figure a run reports is accepted, and one on a figure no run reports is refused.
 #include <gtest/gtest.h>
 
@@ -54,12 +54,15 @@ TEST(SummarySchema, EveryLeafOfRealRunsIsInTheSchemaWithItsType) {
       {"recorded", "tests/harness/run/recorded/recorded_rotation.yaml --duration 1.5"},
       {"faults", "tests/harness/regression/expect_pass.yaml"},
       {"crash", "scenarios/static_level.yaml --inject-node-fault firmware:crash@0.5"},
+      {"trace", "scenarios/static_level.yaml --duration 0.3 --trace " + scratch("schema-trace").string() + ".fst"},
+      {"trace-crash", "scenarios/static_level.yaml --inject-node-fault firmware:crash@0.2 --trace " +
+                          scratch("schema-trace-crash").string() + ".fst"},
   };
   size_t checked = 0;
   for (const auto& [name, args] : runs) {
     const auto dir = scratch("schema-" + name);
     const auto r = hil(args + " --quiet --out " + dir.string(), dir);
-    ASSERT_TRUE(r.exit_code == 0 || (name == "crash" && r.exit_code == 3)) << name << ": " << r.err;
+    ASSERT_TRUE(r.exit_code == 0 || (name.ends_with("crash") && r.exit_code == 3)) << name << ": " << r.err;
     std::vector<std::pair<std::string, nlohmann::json>> all;
     leaves(summary(dir), "", all);
     for (const auto& [path, value] : all) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "hil/run/scenario.hpp"
+#include "hil/run/waveform_trace.hpp"
 #include "hil/analysis/pose_comparison.hpp"
 #include "hil/transport/link.hpp"
 
@@ -61,6 +63,7 @@ struct RunOptions {
   // staged folder; empty when the run writes none).
   std::function<void(nlohmann::json& summary, const Receiver& receiver, const std::filesystem::path& folder)> on_summary;
   std::ostream* progress = nullptr;       // one line as each long phase starts (`hil run` without --quiet: stderr)
+  std::optional<WaveformTraceRequest> trace;  // --trace: the device's waveforms into an FST file
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
