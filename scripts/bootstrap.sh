@@ -32,6 +32,7 @@ packages=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi   # the firmware's Cortex-M4 build (scripts/build-firmware-target.sh)
   librsvg2-bin                                # rsvg-convert: the PNG plots of `hil characterize`
   tshark                                      # reads radio.pcapng in the capture tests (docs/radio-channel.md)
+  gtkwave                                     # fst2vcd: the waveform test reads `hil run --trace` files (docs/waveforms.md)
   python3-numpy python3-zmq python3-protobuf python3-matplotlib   # the Python package (docs/python.md)
   tshark                                      # the Wireshark dissector's test (tests/harness/radio)
 )

@@ -27,3 +27,7 @@ set_tests_properties(soak.short PROPERTIES TIMEOUT 300)
 # summary.json's schema held to real runs' summaries.
 hil_add_test(summary_schema_test SOURCES summary_schema_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(summary_schema_test hil)
+
+# `hil run --trace`: the FST read back with fst2vcd (gtkwave) and each conversion's bits checked.
+hil_add_test(waveform_test SOURCES waveform_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(waveform_test hil)
