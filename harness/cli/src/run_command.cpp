@@ -101,7 +101,8 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
   if (!args.firmware.empty()) node_specs.push_back("firmware=" + args.firmware);
   options.node_commands = parse_node_commands(node_specs, options.transport);
   if (!args.trace_file.empty() || !args.trace_window.empty()) {
-    options.trace = hil::harness::parse_waveform_trace(args.trace_file, args.trace_window, scenario.duration_s, args.force);
+    options.trace = hil::harness::parse_waveform_trace(args.trace_file, args.trace_window, scenario.duration_s, args.force,
+                                                       options.out_dir);
   }
   if (options.transport == hil::transport::Kind::inproc) {
     for (const auto& f : options.faults) {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -31,7 +32,7 @@ double window_end_s(const std::string& text, const std::string& window) {
 }  // namespace
 
 WaveformTraceRequest parse_waveform_trace(const std::string& fst_file, const std::string& window, double duration_s,
-                                          bool force) {
+                                          bool force, const fs::path& out_dir) {
   if (fst_file.empty()) {
     if (!window.empty()) throw UsageError("--trace-window: needs --trace FILE.fst");
     throw UsageError("--trace: needs a file name");
@@ -42,6 +43,12 @@ WaveformTraceRequest parse_waveform_trace(const std::string& fst_file, const std
     throw UsageError("--trace: " + fst_file + ": the waveforms are written as FST; name the file *.fst");
   }
   const fs::path folder = request.fst_file.parent_path();
+  const fs::path run_dir = fs::absolute(out_dir).lexically_normal();
+  const auto inside = std::mismatch(run_dir.begin(), run_dir.end(), request.fst_file.begin(), request.fst_file.end());
+  if (!out_dir.empty() && inside.first == run_dir.end()) {
+    throw UsageError("--trace: " + fst_file + " is inside the run's folder " + out_dir.string() +
+                     ", which the run writes whole or replaces; put the trace beside it");
+  }
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw UsageError("--trace: " + fst_file + ": folder " + folder.string() + " does not exist");
   if (::access(folder.c_str(), W_OK | X_OK) != 0) throw UsageError("--trace: " + fst_file + ": folder " + folder.string() + " is not writable");

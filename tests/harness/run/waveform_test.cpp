@@ -264,6 +264,7 @@ TEST(Waveform, BadTraceOptionsAreBadInputBeforeTheRun) {
       {"--trace " + (dir / "no-such-folder" / "t.fst").string(), "does not exist"},
       {"--trace " + (dir / "t.vcd").string(), "*.fst"},
       {"--trace " + existing, "exists"},
+      {"--trace " + (dir / "run" / "t.fst").string(), "inside the run's folder"},
   };
   for (const auto& [options, expected] : cases) {
     const auto out = dir / "run";

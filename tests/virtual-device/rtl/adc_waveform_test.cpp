@@ -17,10 +17,18 @@ namespace {
 using hil::device::AdcWaveform;
 using hil::device::SarAdc;
 
+// A file in this process's scratch folder, removed when the process ends.
 std::filesystem::path scratch_file(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("hil-adc-waveform-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir / name;
+  struct Scratch {
+    std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hil-adc-waveform-" + std::to_string(::getpid()));
+    ~Scratch() {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  };
+  static const Scratch scratch;
+  std::filesystem::create_directories(scratch.dir);
+  return scratch.dir / name;
 }
 
 // 40 scans of slowly moving inputs every 50 us (overruns included: a scan takes 98 us).

@@ -22,9 +22,9 @@ struct WaveformTraceRequest {
 // Checks --trace and --trace-window (empty: the whole run) against a run of `duration_s` virtual seconds;
 // throws UsageError naming the option: a window that is not T1:T2 in seconds, T1 >= T2, T2 past the run's
 // end, a window without --trace, a file not named *.fst, a folder that does not exist or is not writable,
-// a file that exists without `force`.
+// a file that exists without `force`, a file inside the run's folder `out_dir` (which the run replaces).
 WaveformTraceRequest parse_waveform_trace(const std::string& fst_file, const std::string& window, double duration_s,
-                                          bool force);
+                                          bool force, const std::filesystem::path& out_dir);
 
 // The staging file the device node writes for `request` (beside the final file, named after this process).
 std::filesystem::path waveform_staging_file(const WaveformTraceRequest& request);
