@@ -103,8 +103,8 @@ nlohmann::json WaveformTraceFile::finish(bool nodes_ok) {
   if (!request_) return nullptr;
   const fs::path staged = waveform_staging_file(*request_);
   nlohmann::json trace = {{"file", request_->fst_file.string()},
-                          {"window_s", {{"begin", static_cast<double>(request_->t_begin_ns) * 1e-9},
-                                        {"end", static_cast<double>(request_->t_end_ns) * 1e-9}}},
+                          {"window_s", {{"begin", static_cast<double>(request_->t_begin_ns) / 1e9},
+                                        {"end", static_cast<double>(request_->t_end_ns) / 1e9}}},
                           {"signal_count", hil::device::waveform_signals().size()},
                           {"written", false}};
   std::error_code ec;
