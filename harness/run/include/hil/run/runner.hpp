@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "hil/run/scenario.hpp"
+#include "hil/run/waveform_trace.hpp"
 #include "hil/analysis/pose_comparison.hpp"
 #include "hil/transport/link.hpp"
 
@@ -62,6 +64,7 @@ struct RunOptions {
   std::function<void(nlohmann::json& summary, const Receiver& receiver, const std::filesystem::path& folder)> on_summary;
   std::ostream* progress = nullptr;       // one line as each long phase starts (`hil run` without --quiet: stderr)
   bool keep_decoded = false;              // fill RunResult::decoded (a long run's scans are tens of MB)
+  std::optional<WaveformTraceRequest> trace;  // --trace: the device's waveforms into an FST file
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
