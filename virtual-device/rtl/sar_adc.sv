@@ -12,6 +12,12 @@
 // A trigger that arrives while busy is not queued: it sets `overrun`, which stays high until
 // the cycle after the scan's `scan_done` pulse, so it is read together with scan_done.
 //
+// Fault port (fault injection, docs/fault-injection.md; all inactive at 0, so a wrapper that leaves them
+// unconnected gets the fault-free converter): fault_stuck0_mask / fault_stuck1_mask force bits of the SAR
+// register (the trial code the reference DAC sees and the decided code that becomes result_code) to 0 / 1;
+// fault_no_eoc holds a conversion at its last bit cycle, so its end (result_valid, scan_done) never comes
+// while it is high: the controller stays busy and a trigger in that time sets overrun.
+//
 // The analog parts (mux, sample-and-hold, comparator, reference DAC) are outside this module.
 module sar_adc #(
     parameter int unsigned ACQUIRE_CYCLES = 2
@@ -29,7 +35,10 @@ module sar_adc #(
     output logic [2:0]  result_channel,
     output logic [11:0] result_code,
     output logic        scan_done,       // one-cycle pulse after the last channel's result
-    output logic        overrun          // a trigger was ignored during this scan
+    output logic        overrun,         // a trigger was ignored during this scan
+    input  logic [11:0] fault_stuck0_mask,  // SAR register bits stuck at 0 (0: none)
+    input  logic [11:0] fault_stuck1_mask,  // SAR register bits stuck at 1 (0: none)
+    input  logic        fault_no_eoc        // 1: the conversion does not end
 );
 
   localparam int unsigned CODE_BITS = 12;
@@ -49,16 +58,18 @@ module sar_adc #(
   logic [ACQUIRE_COUNT_BITS-1:0] acquire_count;
   logic [CODE_BITS-1:0]          decided_code;  // bits above the current trial bit
   logic [CODE_BITS-1:0]          trial_bit;     // one-hot: the bit under test (0 outside convert)
+  logic [CODE_BITS-1:0]          decided_bits;  // decided_code as the SAR register's flip-flops read
   logic [CODE_BITS-1:0]          next_code;
   logic                          scan_ends;
 
   assign mux_sel = channel;
   assign sample  = (state == StateAcquire);
   assign busy    = (state != StateIdle);
-  assign trial   = decided_code | trial_bit;
+  assign trial   = ((decided_code | trial_bit) & ~fault_stuck0_mask) | fault_stuck1_mask;
+  assign decided_bits = (decided_code & ~fault_stuck0_mask) | fault_stuck1_mask;
 
   // Keep the trial bit when the held voltage is at or above the trial DAC voltage.
-  assign next_code = comparator ? trial : decided_code;
+  assign next_code = comparator ? trial : decided_bits;
   // An out-of-range last_channel still stops after the highest mux input.
   assign scan_ends = (channel == last_channel) || (channel == HIGHEST_MUX_INPUT);
 
@@ -104,7 +115,9 @@ module sar_adc #(
 
         StateConvert: begin
           if (trigger) overrun <= 1'b1;
-          if (trial_bit[0]) begin
+          if (trial_bit[0] && fault_no_eoc) begin
+            // The end of conversion does not come: hold the last bit cycle.
+          end else if (trial_bit[0]) begin
             result_valid   <= 1'b1;
             result_channel <= channel;
             result_code    <= next_code;

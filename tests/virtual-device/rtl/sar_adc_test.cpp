@@ -374,3 +374,121 @@ TEST(SarAdc, ThroughputIsReported) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The fault port (docs/adc.md, "Fault port").
+
+// The SAR algorithm with register bits stuck: the trial the reference DAC sees and the decided code are
+// the register's flip-flops, so a stuck bit is in both (it steers the search as well as the result).
+int64_t sar_code_with_stuck_bits(double v, uint16_t stuck0, uint16_t stuck1) {
+  int64_t code = 0;
+  for (int b = 11; b >= 0; --b) {
+    const int64_t trial = ((code | (int64_t{1} << b)) & ~int64_t{stuck0}) | stuck1;
+    code = v >= static_cast<double>(trial) * kLsb_v ? trial : ((code & ~int64_t{stuck0}) | stuck1);
+  }
+  return code;
+}
+
+// Converts `volts` (seven per scan) on one ADC with `faults` driven from the start.
+std::vector<SarAdc::Scan> convert_with_faults(const std::vector<double>& volts, const SarAdc::Faults& faults) {
+  SarAdc adc(default_params());
+  adc.set_faults(faults);
+  size_t scan_index = 0;
+  auto input = [&](unsigned mux, int64_t) { return volts.at(scan_index * 7 + mux); };
+  std::vector<SarAdc::Scan> completed;
+  for (scan_index = 0; scan_index < volts.size() / 7; ++scan_index) {
+    const int64_t t_ns = static_cast<int64_t>(scan_index + 1) * 200'000;
+    adc.run_until(t_ns, input, completed);
+    adc.trigger(t_ns);
+    adc.run_until(t_ns + 100'000, input, completed);
+  }
+  return completed;
+}
+
+std::vector<double> sweep_volts() {
+  std::vector<double> volts;
+  for (int k = 0; k < 4096; k += 3) volts.push_back((k + 0.5) * kLsb_v);
+  while (volts.size() % 7 != 0) volts.push_back(kVref_v / 3);
+  return volts;
+}
+
+TEST(SarAdcFaultPort, StuckBitsAreInEveryCodeAndSteerTheSearch) {
+  const auto volts = sweep_volts();
+  for (const auto& [stuck0, stuck1] : {std::pair<uint16_t, uint16_t>{0, 1u << 7}, {1u << 7, 0}, {1u << 11, 0},
+                                       {0, 1u << 0}, {1u << 2, 1u << 9}}) {
+    SarAdc::Faults faults;
+    faults.stuck0_mask = stuck0;
+    faults.stuck1_mask = stuck1;
+    const auto scans = convert_with_faults(volts, faults);
+    ASSERT_EQ(scans.size(), volts.size() / 7);
+    size_t differs_from_ideal = 0;
+    for (size_t n = 0; n < scans.size(); ++n) {
+      for (unsigned mux = 0; mux < 7; ++mux) {
+        const double v = volts[n * 7 + mux];
+        const uint16_t code = scans[n].codes[mux];
+        EXPECT_EQ(code & stuck1, stuck1) << "v=" << v;
+        EXPECT_EQ(code & stuck0, 0) << "v=" << v;
+        EXPECT_EQ(code, sar_code_with_stuck_bits(v, stuck0, stuck1)) << "v=" << v;
+        if (code != SarAdc::ideal_code(v, kVref_v)) ++differs_from_ideal;
+      }
+    }
+    EXPECT_GT(differs_from_ideal, volts.size() / 4) << "a stuck bit corrupts a good share of the codes";
+  }
+}
+
+TEST(SarAdcFaultPort, InactivePortGivesTheFaultFreeConverter) {
+  const auto volts = sweep_volts();
+  const auto scans = convert_with_faults(volts, SarAdc::Faults{});
+  for (size_t n = 0; n < scans.size(); ++n) {
+    for (unsigned mux = 0; mux < 7; ++mux) {
+      EXPECT_EQ(scans[n].codes[mux], SarAdc::ideal_code(volts[n * 7 + mux], kVref_v));
+    }
+  }
+  SarAdc adc(default_params());
+  EXPECT_EQ(adc.faults(), SarAdc::Faults{});
+  EXPECT_THROW(adc.set_faults(SarAdc::Faults{.stuck0_mask = 0x1000}), std::invalid_argument);
+  EXPECT_THROW(adc.set_faults(SarAdc::Faults{.reference_drop_v = kVref_v}), std::invalid_argument);
+}
+
+TEST(SarAdcFaultPort, NoEndOfConversionHoldsTheScanBusyAndTriggersOverrunIt) {
+  auto input = [](unsigned mux, int64_t) { return 0.5 + 0.5 * mux; };
+  SarAdc reference(default_params());
+  const auto clean = scan_once(reference, 1'000'000, input);
+  ASSERT_EQ(clean.size(), 1u);
+
+  SarAdc adc(default_params());
+  adc.set_faults(SarAdc::Faults{.no_end_of_conversion = true});
+  std::vector<SarAdc::Scan> completed;
+  adc.run_until(1'000'000, input, completed);
+  adc.trigger(1'000'000);
+  for (int64_t t = 2'000'000; t <= 10'000'000; t += 1'000'000) {
+    adc.run_until(t, input, completed);
+    adc.trigger(t);  // the timer keeps firing: every one finds the controller busy
+  }
+  adc.run_until(10'500'000, input, completed);
+  EXPECT_TRUE(completed.empty());
+  EXPECT_TRUE(adc.busy());
+  // Released: the held conversion ends at the next edge, the scan goes on and reports the overrun.
+  adc.set_faults(SarAdc::Faults{});
+  adc.run_until(11'000'000, input, completed);
+  ASSERT_EQ(completed.size(), 1u);
+  EXPECT_TRUE(completed[0].overrun);
+  EXPECT_EQ(completed[0].codes[0], clean[0].codes[0]);  // the held conversion kept its bits
+  EXPECT_EQ(completed[0].codes, clean[0].codes);        // and the later channels are converted as ever
+  EXPECT_FALSE(adc.busy());
+}
+
+TEST(SarAdcFaultPort, ComparatorOffsetAndReferenceDropMoveTheCodes) {
+  const std::vector<double> volts = {1.0, 2.0, 2.5, 3.0, 4.0, 0.2, 4.4};
+  const double offset_v = 10 * kLsb_v;
+  const auto shifted = convert_with_faults(volts, SarAdc::Faults{.comparator_offset_v = offset_v});
+  const auto dropped = convert_with_faults(volts, SarAdc::Faults{.reference_drop_v = 0.5});
+  ASSERT_EQ(shifted.size(), 1u);
+  ASSERT_EQ(dropped.size(), 1u);
+  for (unsigned mux = 0; mux < 7; ++mux) {
+    // It trips 10 LSB later: the same as converting v − 10 LSB.
+    EXPECT_EQ(shifted[0].codes[mux], SarAdc::ideal_code(volts[mux] - offset_v, kVref_v));
+    // Against a 4.5 V reference: floor(v / 4.5 · 4096), full scale from 4.5 V on.
+    EXPECT_EQ(dropped[0].codes[mux], SarAdc::ideal_code(volts[mux] * kVref_v / 4.5, kVref_v));
+  }
+}

@@ -57,6 +57,9 @@ struct SarAdc::Impl {
   Scan scan{};
 
   std::vector<double> thresholds_v;  // comparator threshold of each trial code
+  std::vector<double> faulted_thresholds_v;  // the same with a comparator or reference fault
+  const double* comparator_thresholds_v = nullptr;  // the thresholds in use: one of the two
+  Faults faults{};
   hil::device::Rng jitter_rng;
 
   Impl(const Params& p, int64_t hz)
@@ -66,6 +69,7 @@ struct SarAdc::Impl {
     for (size_t k = 0; k < thresholds_v.size(); ++k) {
       thresholds_v[k] = p.threshold_v.empty() ? static_cast<double>(k) * lsb_v : p.threshold_v[k];
     }
+    comparator_thresholds_v = thresholds_v.data();
   }
 
   int64_t edge_time_ns(int64_t k) const {
@@ -98,6 +102,9 @@ struct SarAdc::Impl {
     m.trigger = 0;
     m.comparator = 0;
     m.last_channel = static_cast<uint8_t>(params.channels - 1);
+    m.fault_stuck0_mask = 0;
+    m.fault_stuck1_mask = 0;
+    m.fault_no_eoc = 0;
     // Drive a real falling edge on rst_n: the reset is edge-sensitive.
     m.rst_n = 1;
     m.eval();
@@ -148,7 +155,7 @@ struct SarAdc::Impl {
     }
 
     // Comparator: held voltage against the reference DAC at the current trial code.
-    m.comparator = held_v >= thresholds_v[m.trial];
+    m.comparator = held_v >= comparator_thresholds_v[m.trial];
     m.trigger = 0;
     m.clk = 0;
     m.eval();
@@ -222,6 +229,42 @@ void SarAdc::trigger(int64_t t_ns) {
   }
   s.pending.push_back({t_ns, edge});
 }
+
+void SarAdc::set_faults(const Faults& faults) {
+  Impl& s = *impl_;
+  if (faults.stuck0_mask > kMaxCode || faults.stuck1_mask > kMaxCode) {
+    throw std::invalid_argument("SarAdc: fault masks must fit the 12-bit SAR register");
+  }
+  if (!std::isfinite(faults.comparator_offset_v) || !std::isfinite(faults.reference_drop_v) ||
+      !(faults.reference_drop_v < s.params.reference_v)) {
+    throw std::invalid_argument("SarAdc: comparator offset and reference drop must be finite, the drop below reference_v");
+  }
+  if (faults.comparator_offset_v != 0 || faults.reference_drop_v != 0) {
+    // The reference DAC's levels (with their gain and INL errors) scale with its reference; the
+    // comparator's own offset does not, and a comparator fault adds to it.
+    const double scale = (s.params.reference_v - faults.reference_drop_v) / s.params.reference_v;
+    const double offset_v = s.params.threshold_offset_v;
+    s.faulted_thresholds_v.resize(s.thresholds_v.size());
+    for (size_t k = 0; k < s.thresholds_v.size(); ++k) {
+      s.faulted_thresholds_v[k] = offset_v + (s.thresholds_v[k] - offset_v) * scale + faults.comparator_offset_v;
+    }
+    s.comparator_thresholds_v = s.faulted_thresholds_v.data();
+  } else {
+    s.comparator_thresholds_v = s.thresholds_v.data();
+  }
+  s.faults = faults;
+  Vsar_adc& m = *s.model;
+  m.fault_stuck0_mask = faults.stuck0_mask;
+  m.fault_stuck1_mask = faults.stuck1_mask;
+  m.fault_no_eoc = faults.no_end_of_conversion;
+  m.eval();  // the masks reach `trial` combinationally; the comparator answers the new trial
+  m.comparator = s.held_v >= s.comparator_thresholds_v[m.trial];
+  m.eval();
+}
+
+const SarAdc::Faults& SarAdc::faults() const { return impl_->faults; }
+
+uint16_t SarAdc::last_result_code() const { return impl_->model->result_code; }
 
 bool SarAdc::busy() const { return impl_->rtl_busy || impl_->has_pending(); }
 

@@ -28,6 +28,8 @@ class SarAdc {
     // Otherwise 4096 values: the comparator's threshold for each trial code (offset, gain, reference
     // error, INL and DNL folded in).
     std::vector<double> threshold_v;
+    double threshold_offset_v = 0;       // the comparator's own offset folded into threshold_v (it does
+                                         // not scale with the reference; the rest of each threshold does)
     int64_t aperture_delay_ns = 0;       // the sample-and-hold opens this long after its clock edge
     double aperture_jitter_rms_ns = 0;   // plus a Gaussian jitter of this RMS
     uint64_t jitter_seed = 0;            // seed of the jitter draws
@@ -45,6 +47,17 @@ class SarAdc {
     bool overrun = false;                   // a trigger was ignored while this scan converted
   };
 
+  // Faults of the converter (docs/fault-injection.md, "Device"): the RTL's fault port (stuck SAR register
+  // bits, a conversion that never ends) and the analog half's comparator and reference. All zero: none.
+  struct Faults {
+    uint16_t stuck0_mask = 0;           // SAR register bits stuck at 0
+    uint16_t stuck1_mask = 0;           // SAR register bits stuck at 1
+    bool no_end_of_conversion = false;  // the conversion under way does not end while set
+    double comparator_offset_v = 0;     // the comparator trips at its threshold + this
+    double reference_drop_v = 0;        // the reference DAC's reference is reference_v − this
+    bool operator==(const Faults&) const = default;
+  };
+
   // Throws std::invalid_argument for parameters outside the ranges above.
   explicit SarAdc(const Params& params);
   ~SarAdc();
@@ -60,6 +73,13 @@ class SarAdc {
   // the first rising edge at or after t_ns that has not been clocked yet. If a scan is still
   // converting there, the RTL ignores it and flags overrun on the scan being converted.
   void trigger(int64_t t_ns);
+
+  // Drives `faults` from the next clocked edge on (between run_until calls). Throws std::invalid_argument
+  // for masks beyond 12 bits, a non-finite value or a drop that leaves no positive reference.
+  void set_faults(const Faults& faults);
+  const Faults& faults() const;
+  // The RTL's result register: the code of the last channel converted (0 before any).
+  uint16_t last_result_code() const;
 
   // True while a scan converts, or when a trigger is waiting for its edge (the scan will start).
   bool busy() const;
