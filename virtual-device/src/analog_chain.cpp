@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -150,6 +151,7 @@ AnalogChain::AnalogChain(const hil::v1::AnalogChannel& channel, const hil::v1::D
       output_mid_v_(profile.amplifier_output_mid_v()),
       rail_low_v_(profile.amplifier_rail_low_v()),
       rail_high_v_(profile.amplifier_rail_high_v()),
+      supply_v_(profile.supply_v()),
       chain_errors_(draw_chain_errors(channel, profile, seed)),
       amplifier_offset_v_(chain_errors_.amplifier_offset_v()),
       filter_(make_filter(channel, profile, chain_errors_)),
@@ -183,6 +185,7 @@ double AnalogChain::step(double input_unit) {
   double v_sensor = sensor_v(input_unit);
   // A noiseless chain draws nothing, so that it costs nothing.
   if (noise_sigma_per_step_v_ > 0.0) v_sensor += noise_sigma_per_step_v_ * rng_.normal();
+  last_sensor_v_ = v_sensor;
   double v_amp = output_mid_v_ + gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_) + amplifier_offset_v_);
   if (v_amp > rail_high_v_) {
     v_amp = rail_high_v_;
@@ -191,8 +194,82 @@ double AnalogChain::step(double input_unit) {
     v_amp = rail_low_v_;
     ++saturated_steps_;
   }
+  last_amplifier_v_ = v_amp;
   ++steps_;
   return filter_.step(v_amp);
+}
+
+double AnalogChain::step(double input_unit, const ChainFaultEffects& f) {
+  if (f == ChainFaultEffects{} && capacitor_factor_ == 1.0) return step(input_unit);
+  if (!std::isfinite(input_unit)) {
+    throw std::invalid_argument("channel " + name_ + ": input is not finite");
+  }
+  if (f.capacitor_factor != capacitor_factor_) set_capacitor_factor(f.capacitor_factor);
+  // The sensor's own noise is drawn whatever the fault, so that its stream stays in step with the
+  // fault-free run's and a transient fault's aftermath is that run's again.
+  const double noise_v = noise_sigma_per_step_v_ > 0.0 ? noise_sigma_per_step_v_ * rng_.normal() : 0.0;
+  double v_sensor = 0.0;
+  switch (f.sensor_output) {
+    case ChainFaultEffects::SensorOutput::kSensor: {
+      const double clamped = std::clamp(input_unit, range_min_unit_, range_max_unit_);
+      v_sensor = null_v_ + sensitivity_v_per_unit_ * f.sensitivity_factor * (clamped - input_at_null_) + sensor_offset_v_ +
+                 sensitivity_v_per_unit_ * f.sensor_offset_unit + noise_v + f.sensor_noise_v;
+      break;
+    }
+    case ChainFaultEffects::SensorOutput::kHeld: v_sensor = f.held_sensor_v; break;
+    // docs/fault-injection.md: the difference amplifier's non-inverting divider ends at the output mid
+    // reference, so with nothing driving its input the stage sees exactly that voltage there.
+    case ChainFaultEffects::SensorOutput::kFloating: v_sensor = output_mid_v_; break;
+    case ChainFaultEffects::SensorOutput::kPulledToSupply: v_sensor = supply_v_; break;
+  }
+  last_sensor_v_ = v_sensor;
+  double v_amp = 0.0;
+  switch (f.amplifier_output) {
+    case ChainFaultEffects::AmplifierOutput::kAmplified:
+      v_amp = output_mid_v_ +
+              gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_) + amplifier_offset_v_ + f.amplifier_offset_v);
+      if (v_amp > rail_high_v_) {
+        v_amp = rail_high_v_;
+        ++saturated_steps_;
+      } else if (v_amp < rail_low_v_) {
+        v_amp = rail_low_v_;
+        ++saturated_steps_;
+      }
+      break;
+    // A short forces the node: the op-amp is not clipping, so these steps are not counted as saturated.
+    case ChainFaultEffects::AmplifierOutput::kShortedToGround: v_amp = 0.0; break;
+    case ChainFaultEffects::AmplifierOutput::kShortedToSupply: v_amp = supply_v_; break;
+    case ChainFaultEffects::AmplifierOutput::kInputOpen:
+      v_amp = rail_high_v_;
+      ++saturated_steps_;
+      break;
+  }
+  last_amplifier_v_ = v_amp;
+  ++steps_;
+  return filter_.step(v_amp);
+}
+
+double AnalogChain::per_step_sigma_v(double rms_unit) const {
+  // In the band of this trial's parts, whatever a capacitor fault does to the filter meanwhile.
+  const double step_rate_hz = 1.0 / filter_.step_s();
+  const double noise_bandwidth_hz = std::numbers::pi * chain_errors_.filter_q() * chain_errors_.filter_cutoff_hz() / 2.0;
+  return rms_unit * sensitivity_v_per_unit_ * std::sqrt(step_rate_hz / (2.0 * noise_bandwidth_hz));
+}
+
+double AnalogChain::reading_v(double input_unit) const {
+  const double clamped = std::clamp(input_unit, range_min_unit_, range_max_unit_);
+  return null_v_ + sensitivity_v_per_unit_ * (clamped - input_at_null_);
+}
+
+void AnalogChain::set_capacitor_factor(double factor) {
+  if (!std::isfinite(factor) || factor <= 0.0) {
+    throw std::invalid_argument("channel " + name_ + ": capacitor factor must be finite and > 0");
+  }
+  // Both capacitors × k: w0 = 1/sqrt(R1 R2 C1 C2) ÷ k, Q = sqrt(R1 R2 C1 C2)/((R1 + R2) C2) unchanged.
+  SallenKeyLowPass shifted(chain_errors_.filter_cutoff_hz() / factor, chain_errors_.filter_q(), filter_.step_ns());
+  shifted.continue_from(filter_);
+  filter_ = shifted;
+  capacitor_factor_ = factor;
 }
 
 void AnalogChain::reset_steady(double input_unit) {

@@ -54,6 +54,13 @@ void SallenKeyLowPass::reset_at_rest(double rest_u, double first_u) {
   y_ = rest_u;
 }
 
+void SallenKeyLowPass::continue_from(const SallenKeyLowPass& other) {
+  e_ = other.e_;
+  v_ = other.v_ * (other.w0_rad_s_ / w0_rad_s_);
+  u_prev_ = other.u_prev_;
+  y_ = other.y_;
+}
+
 std::complex<double> SallenKeyLowPass::analytic_response(double f_hz) const {
   const std::complex<double> s(0.0, 2.0 * std::numbers::pi * f_hz);
   const double w0_sq = w0_rad_s_ * w0_rad_s_;

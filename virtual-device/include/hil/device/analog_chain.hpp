@@ -25,6 +25,33 @@ inline constexpr std::uint64_t kChainToleranceStreamBase = 0x454C'4543'0000'0000
 hil::v1::ChainErrors draw_chain_errors(const hil::v1::AnalogChannel& channel, const hil::v1::DeviceProfile& profile,
                                        std::uint64_t seed);
 
+// What the active faults do to one chain at a grid point (docs/fault-injection.md, "Device"): composed by
+// the device's fault set (device_faults.hpp), applied by AnalogChain::step(input, effects). The default
+// value is the fault-free chain.
+struct ChainFaultEffects {
+  enum class SensorOutput {
+    kSensor,          // what the sensor senses (with the changes below)
+    kHeld,            // a fixed voltage: held_sensor_v (stuck sensors)
+    kFloating,        // the sensor's pin disconnected: the amplifier input rests where its divider pulls it
+    kPulledToSupply,  // the LM335 open: its bias resistor pulls the node to the supply
+  };
+  enum class AmplifierOutput {
+    kAmplified,        // the gain stage works (with amplifier_offset_v)
+    kShortedToGround,  // its output node at 0 V
+    kShortedToSupply,  // at supply_v
+    kInputOpen,        // its non-inverting input floats up: the output at its high rail
+  };
+  SensorOutput sensor_output = SensorOutput::kSensor;
+  double held_sensor_v = 0.0;        // kHeld: the sensor output, V
+  double sensitivity_factor = 1.0;   // on the sensor's sensitivity
+  double sensor_offset_unit = 0.0;   // added to the sensor's output after its range clamp, input unit
+  double sensor_noise_v = 0.0;       // extra noise at the sensor output in this step, V
+  AmplifierOutput amplifier_output = AmplifierOutput::kAmplified;
+  double amplifier_offset_v = 0.0;   // input-referred, on top of the trial's own offset
+  double capacitor_factor = 1.0;     // on both filter capacitors: the cut-off ÷ this, Q unchanged
+  bool operator==(const ChainFaultEffects&) const = default;
+};
+
 class AnalogChain {
  public:
   // Validates every parameter it uses; throws std::invalid_argument naming the channel and the field.
@@ -34,6 +61,8 @@ class AnalogChain {
   // rad/s or °C). Returns the low-pass output at that grid point, in volts at the ADC mux input.
   // Throws std::invalid_argument if the input is not finite.
   double step(double input_unit);
+  // The same step with faults acting (a default `effects` gives step(input_unit), bit for bit).
+  double step(double input_unit, const ChainFaultEffects& effects);
 
   // Noise-free DC steady state for a constant input (no start transient). Counts nothing.
   void reset_steady(double input_unit);
@@ -62,6 +91,21 @@ class AnalogChain {
 
   // Standard deviation of the white noise added to the sensor output at each step, in volts.
   double noise_sigma_per_step_v() const { return noise_sigma_per_step_v_; }
+  // The per-step standard deviation, in volts at the sensor output, of a noise of RMS rms_unit in the
+  // chain's band (the meaning of noise_rms_unit, docs/analog-chain.md).
+  double per_step_sigma_v(double rms_unit) const;
+
+  // The sensor output and the amplifier output of the last step (V), and a sensor output read back in
+  // the input unit (the inverse of the sensor's nominal transfer, its offset included).
+  double last_sensor_v() const { return last_sensor_v_; }
+  double last_amplifier_v() const { return last_amplifier_v_; }
+  double sensor_v_to_unit(double sensor_v) const { return (sensor_v - null_v_) / sensitivity_v_per_unit_ + input_at_null_; }
+  // The sensor output of a sensor that reads exactly input_unit (its range clamp, no offset), V.
+  double reading_v(double input_unit) const;
+  double supply_v() const { return supply_v_; }
+  double amplifier_gain() const { return gain_; }
+  double output_mid_v() const { return output_mid_v_; }
+  double capacitor_factor() const { return capacitor_factor_; }
 
   const std::string& name() const { return name_; }
   const hil::v1::ChainErrors& chain_errors() const { return chain_errors_; }
@@ -79,7 +123,11 @@ class AnalogChain {
   double output_mid_v_;
   double rail_low_v_;
   double rail_high_v_;
+  double supply_v_;
   double noise_sigma_per_step_v_;
+  double last_sensor_v_ = 0.0;
+  double last_amplifier_v_ = 0.0;
+  double capacitor_factor_ = 1.0;  // the filter's capacitors relative to this trial's parts
   double dac_trim_v_ = 0.0;
   double sensor_offset_v_ = 0.0;
   std::uint64_t saturated_steps_ = 0;
@@ -88,6 +136,8 @@ class AnalogChain {
   double amplifier_offset_v_;
   SallenKeyLowPass filter_;
   Rng rng_;
+
+  void set_capacitor_factor(double factor);
 };
 
 // The noise-free chain inverted at DC with a profile's nominal values, for decoding ADC codes:

@@ -48,6 +48,11 @@ class SallenKeyLowPass {
 
   double output() const { return y_; }
 
+  // Takes over `other`'s state for a cell whose parts changed (a capacitor drifting): the output y and its
+  // slope y' stay continuous (the state v = y'/w0 is rescaled by the ratio of the cut-offs), the
+  // coefficients are this cell's.
+  void continue_from(const SallenKeyLowPass& other);
+
   // The continuous H(j 2π f_hz).
   std::complex<double> analytic_response(double f_hz) const;
 
