@@ -14,6 +14,8 @@ add_library(hil_device STATIC
   src/sensor_model.cpp
   src/adc_errors.cpp
   src/radio_modem.cpp
+  src/fault_schedule.cpp
+  src/device_faults.cpp
   src/device_node.cpp)
 target_include_directories(hil_device PUBLIC include)
 target_link_libraries(hil_device PUBLIC hil_analog hil_sar_adc hil_transport)

@@ -50,6 +50,7 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   adc_params.channels = 7;
   AdcErrorModel adc_errors = draw_adc_errors(profile_, seed);
   adc_params.threshold_v = std::move(adc_errors.threshold_v);
+  adc_params.threshold_offset_v = adc_errors.record.offset_lsb() * profile_.adc_reference_v() / 4096.0;
   adc_params.aperture_delay_ns = static_cast<int64_t>(std::llround(profile_.adc_aperture_delay_ns()));
   adc_params.aperture_jitter_rms_ns = profile_.adc_aperture_jitter_rms_ns();
   adc_params.jitter_seed = seed;
@@ -69,6 +70,8 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   for (const auto& sensor : sensors_) *ready.mutable_ready()->add_sensor_errors() = sensor.errors();
   for (const auto& chain : chains_) *ready.mutable_ready()->add_chain_errors() = chain.chain_errors();
   *ready.mutable_ready()->mutable_adc_errors() = adc_errors.record;
+  faults_ = DeviceFaults(configure.injected_faults(), profile_, ready.mutable_ready()->mutable_rejected_faults());
+  adc_faults_sampled_ns_ = -1;
   input_link_.reset();
   if (!configure.device().input_bind_endpoint().empty()) {
     if (context_ == nullptr) throw std::logic_error("device node: an input endpoint needs a transport context");
@@ -178,7 +181,15 @@ void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
   }
   for (size_t c = 0; c < chains_.size(); ++c) {
     auto& history = history_v_[c];
-    for (uint32_t i = first; i < rig.sample_count(); ++i) history.push_back(chains_[c].step(input_of(c, i)));
+    if (!faults_.acts_on_chain(c)) {
+      for (uint32_t i = first; i < rig.sample_count(); ++i) history.push_back(chains_[c].step(input_of(c, i)));
+      continue;
+    }
+    for (uint32_t i = first; i < rig.sample_count(); ++i) {
+      const double input = input_of(c, i);
+      const int64_t t_ns = rig.t_first_ns() + static_cast<int64_t>(i) * step_ns;
+      history.push_back(chains_[c].step(input, faults_.chain_effects(c, t_ns, chains_[c])));
+    }
   }
   analog_steps_ += rig.sample_count() - first;
 }
@@ -198,11 +209,11 @@ void DeviceNode::run_adc(int64_t t_end_ns, hil::v1::DeviceOutput& out) {
   const SarAdc::InputFn input = [this](unsigned mux_input, int64_t t_ns) { return input_voltage(mux_input, t_ns); };
   if (adc_enabled_) {
     for (; next_trigger_ns_ <= t_end_ns; next_trigger_ns_ += adc_period_ns_) {
-      adc_->run_until(next_trigger_ns_, input, completed);
+      run_adc_until(next_trigger_ns_, input, completed);
       adc_->trigger(next_trigger_ns_);
     }
   }
-  adc_->run_until(t_end_ns, input, completed);
+  run_adc_until(t_end_ns, input, completed);
   for (const auto& scan : completed) {
     auto* s = out.add_scans();
     s->set_trigger_t_ns(scan.trigger_t_ns);
@@ -212,6 +223,20 @@ void DeviceNode::run_adc(int64_t t_end_ns, hil::v1::DeviceOutput& out) {
     ++adc_scans_;
     if (scan.overrun) ++adc_overruns_;
   }
+}
+
+void DeviceNode::run_adc_until(int64_t t_ns, const SarAdc::InputFn& input, std::vector<SarAdc::Scan>& completed) {
+  if (faults_.has_adc_faults()) {
+    // Each clock edge at time e sees the faults as they are at e: drive a change at c after the edges
+    // before c and before the first edge at or after it.
+    for (int64_t change_ns = faults_.next_adc_change_ns(adc_faults_sampled_ns_); change_ns <= t_ns;
+         change_ns = faults_.next_adc_change_ns(adc_faults_sampled_ns_)) {
+      adc_->run_until(change_ns - 1, input, completed);
+      adc_->set_faults(faults_.adc_faults_at(change_ns, *adc_));
+      adc_faults_sampled_ns_ = change_ns;
+    }
+  }
+  adc_->run_until(t_ns, input, completed);
 }
 
 void DeviceNode::fill_counters(hil::v1::DeviceOutput& out) const {
@@ -269,6 +294,7 @@ hil::v1::Frame DeviceNode::step(const hil::v1::Frame& frame) {
   for (const auto& chunk : step.downlink()) modem_->on_air(chunk, *out->mutable_uart_rx());
   step_analog(inputs_for(step));
   run_adc(step.t_end_ns(), *out);
+  faults_.take_records(*out->mutable_faults_applied());
   time_ns_ = step.t_end_ns();
   out->set_t_end_ns(time_ns_);
   fill_counters(*out);

@@ -11,6 +11,7 @@
 
 #include "hil/device/adc_errors.hpp"
 #include "hil/device/analog_chain.hpp"
+#include "hil/device/device_faults.hpp"
 #include "hil/device/radio_modem.hpp"
 #include "hil/device/sar_adc.hpp"
 #include "hil/device/sensor_model.hpp"
@@ -36,6 +37,8 @@ class DeviceNode : public hil::transport::NodeHandler {
   void apply_firmware(const hil::v1::FirmwareOutput& firmware, int64_t t_begin_ns, hil::v1::DeviceOutput& out);
   void step_analog(const hil::v1::RigStateBatch& rig);
   void run_adc(int64_t t_end_ns, hil::v1::DeviceOutput& out);
+  // Clocks the ADC up to t_ns, driving its faults into it at each time they turn on or off.
+  void run_adc_until(int64_t t_ns, const SarAdc::InputFn& input, std::vector<SarAdc::Scan>& completed);
   double input_voltage(unsigned mux_input, int64_t t_ns) const;
   void fill_counters(hil::v1::DeviceOutput& out) const;
 
@@ -48,6 +51,8 @@ class DeviceNode : public hil::transport::NodeHandler {
   std::vector<int> chain_of_mux_;               // mux input -> index in chains_
   std::unique_ptr<SarAdc> adc_;
   std::optional<RadioModem> modem_;
+  DeviceFaults faults_;                         // Configure.injected_faults of the device's kinds
+  int64_t adc_faults_sampled_ns_ = -1;          // the ADC faults are driven as they were at this time
   bool adc_enabled_ = false;
   int64_t adc_period_ns_ = 0;
   int64_t next_trigger_ns_ = 0;
