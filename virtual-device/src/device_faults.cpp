@@ -222,9 +222,11 @@ int64_t DeviceFaults::next_adc_change_ns(int64_t t_ns) const {
 
 SarAdc::Faults DeviceFaults::adc_faults_at(int64_t t_ns, const SarAdc& adc) {
   SarAdc::Faults out;
+  // The records carry the clock edge from which the converter runs with the change.
+  const int64_t edge_ns = adc.edge_time_ns(adc.first_edge_at_or_after(t_ns));
   for (size_t i : adc_faults_) {
-    if (schedule_.evaluate(i, t_ns) == FaultSchedule::Change::kStarted && !schedule_.confirmed(i)) {
-      confirm_adc_fault(i, adc.edge_time_ns(adc.first_edge_at_or_after(t_ns)), adc);
+    if (schedule_.evaluate(i, t_ns, edge_ns) == FaultSchedule::Change::kStarted && !schedule_.confirmed(i)) {
+      confirm_adc_fault(i, edge_ns, adc);
     }
     if (!schedule_.active(i)) continue;
     const Fault& f = schedule_.fault(i);

@@ -59,7 +59,7 @@ FaultSchedule::FaultSchedule(std::vector<hil::v1::Fault> faults) {
   for (auto& f : faults) faults_.push_back(Entry{std::move(f)});
 }
 
-FaultSchedule::Change FaultSchedule::evaluate(size_t i, int64_t t_ns) {
+FaultSchedule::Change FaultSchedule::evaluate(size_t i, int64_t t_ns, int64_t record_t_ns) {
   Entry& e = faults_[i];
   const bool now = fault_window_active(e.fault, t_ns);
   if (now == e.active) return Change::kNone;
@@ -79,7 +79,7 @@ FaultSchedule::Change FaultSchedule::evaluate(size_t i, int64_t t_ns) {
   if (!another && e.confirmed) {
     hil::v1::FaultApplied r;
     r.set_id(e.fault.id());
-    r.set_t_ns(t_ns);
+    r.set_t_ns(record_t_ns);
     r.set_ended(true);
     r.set_location(e.location);
     r.set_what("ended after " + std::to_string(e.activations) + (e.activations == 1 ? " activation" : " activations"));

@@ -320,5 +320,24 @@ TEST(SallenKeyLowPass, StepCostIsRecorded) {
   EXPECT_TRUE(std::isfinite(sink));
 }
 
+TEST(SallenKeyLowPass, ContinueFromKeepsOutputAndSlopeAcrossAChangeOfParts) {
+  constexpr std::int64_t kStepNs = 100'000;
+  SallenKeyLowPass nominal(14.0, 1.0 / std::sqrt(2.0), kStepNs);
+  nominal.reset_steady(0.0);
+  for (int k = 0; k < 200; ++k) nominal.step(1.0);  // 20 ms into a 1-V step: rising fast
+  SallenKeyLowPass drifted(7.0, 1.0 / std::sqrt(2.0), kStepNs);  // both capacitors × 2
+  drifted.continue_from(nominal);
+  EXPECT_EQ(drifted.output(), nominal.output());
+  // One more step of each: the first-order change y' h is the same (v = y'/w0 rescaled), only the
+  // second-order term differs with w0.
+  const double y = nominal.output();
+  const double rise_nominal = nominal.step(1.0) - y, rise_drifted = drifted.step(1.0) - y;
+  ASSERT_GT(rise_nominal, 1e-3);
+  EXPECT_NEAR(rise_drifted / rise_nominal, 1.0, 0.01);
+  // And from there on it settles at the new cell's pace, to the same DC value.
+  for (int k = 0; k < 20'000; ++k) drifted.step(1.0);
+  EXPECT_NEAR(drifted.output(), 1.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace hil::device

@@ -38,8 +38,9 @@ class FaultSchedule {
   const hil::v1::Fault& fault(size_t i) const { return faults_[i].fault; }
 
   // Samples fault i at t_ns (non-decreasing for each fault): whether it turned on or off there. The
-  // stop of its last activation writes the `ended` record.
-  Change evaluate(size_t i, int64_t t_ns);
+  // stop of its last activation writes the `ended` record, at record_t_ns (where the owner acted on it).
+  Change evaluate(size_t i, int64_t t_ns, int64_t record_t_ns);
+  Change evaluate(size_t i, int64_t t_ns) { return evaluate(i, t_ns, t_ns); }
   bool active(size_t i) const { return faults_[i].active; }
   // True from the first activation on: the owner confirms it (confirm) at that activation.
   bool confirmed(size_t i) const { return faults_[i].confirmed; }
