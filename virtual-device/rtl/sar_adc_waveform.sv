@@ -13,6 +13,9 @@ module sar_adc_waveform (
     input  logic        trigger,
     input  logic [2:0]  last_channel,
     input  logic        comparator,
+    input  logic [11:0] fault_stuck0_mask,  // the fault port, as sar_adc's (traced: a fault shows in the file)
+    input  logic [11:0] fault_stuck1_mask,
+    input  logic        fault_no_eoc,
     output logic [2:0]  mux_sel,
     output logic        sample,
     output logic [11:0] trial,

@@ -97,7 +97,7 @@ TEST(AdcWaveform, SignalTableNamesEachSignalOnce) {
     EXPECT_TRUE(names.insert(s.name).second) << s.name;
     EXPECT_EQ(s.bits == 0, s.unit == "V") << s.name << ": the real signals are the voltages";
   }
-  EXPECT_EQ(names.size(), 38u);
+  EXPECT_EQ(names.size(), 41u);
 }
 
 }  // namespace

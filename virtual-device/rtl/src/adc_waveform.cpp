@@ -123,6 +123,9 @@ void AdcWaveform::evaluated(const SarAdc::Evaluation& e) {
   t.comparator = e.comparator;
   t.last_channel = e.last_channel;
   t.held_v = e.held_v;
+  t.fault_stuck0_mask = e.fault_stuck0_mask;
+  t.fault_stuck1_mask = e.fault_stuck1_mask;
+  t.fault_no_eoc = e.fault_no_eoc;
   t.eval();
   if (t.trial != e.trial) {
     throw std::logic_error("waveform: the traced ADC model's trial code " + std::to_string(t.trial) +
