@@ -5,7 +5,8 @@ add_library(hil_run STATIC
   src/radio_section.cpp
   src/runner.cpp
   src/scenario.cpp
-  src/summary_schema.cpp)
+  src/summary_schema.cpp
+  src/run_streams.cpp)
 target_include_directories(hil_run PUBLIC include)
 target_link_libraries(hil_run
   PUBLIC hil_analysis hil_radio hil_report hil_rig hil_device hil_transport yaml-cpp nlohmann_json::nlohmann_json

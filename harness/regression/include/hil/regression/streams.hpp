@@ -1,5 +1,5 @@
-// A run folder's outputs as streams of records in virtual time, and the comparison of two runs stream by
-// stream down to the first divergence (`hil diff`, docs/testing.md "Golden runs and the first divergence").
+// The comparison of two runs' streams (hil/run/run_streams.hpp) stream by stream down to the first
+// divergence (`hil diff`, docs/testing.md "Golden runs and the first divergence").
 #pragma once
 
 #include <cstdint>
@@ -11,26 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hil/run/run_streams.hpp"
+
 namespace hil::harness {
-
-struct StreamRecord {
-  double t_s = 0;             // virtual time of the record
-  int64_t sequence = -1;      // the radio packet's sequence number; -1 for records not from a packet
-  std::vector<double> values; // one per field (radio: the packet's bytes)
-};
-
-struct Stream {
-  std::string name;
-  std::vector<std::string> fields;  // empty: the values are bytes, named "byte[i]"
-  std::vector<StreamRecord> records;
-  std::string field_name(size_t i) const { return i < fields.size() ? fields[i] : "byte[" + std::to_string(i) + "]"; }
-};
-
-// The streams of a run folder, in this order: radio (every CRC-valid packet's bytes, from radio.bin),
-// scans (the packet's scan period and the 7 codes of every scan of the sample packets), status (the status packets' fields), acks
-// (acknowledgements), truth (truth.csv), pose (pose.csv). A file the run did not write gives an empty
-// stream; a malformed one throws std::runtime_error naming the file and line.
-std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir);
 
 // Where two runs first differ in one stream, and how much they differ over all of it.
 struct StreamDiff {
