@@ -77,6 +77,28 @@ TEST(Statistics, AConstantRecordHasExactlyItsValueAndNoSpread) {
   EXPECT_EQ(sample_sd_of(constant), 0.0);
 }
 
+// Reference values: Wilson's formula evaluated independently (Newcombe 1998, table I, method 3: 81/263
+// gives 0.2553 to 0.3662).
+TEST(Statistics, WilsonIntervalsOfKnownCounts) {
+  const Proportion p = wilson_interval(8, 10);
+  EXPECT_DOUBLE_EQ(p.share, 0.8);
+  EXPECT_NEAR(p.low, 0.4901624715366418, 1e-12);
+  EXPECT_NEAR(p.high, 0.9433178485456248, 1e-12);
+  const Proportion newcombe = wilson_interval(81, 263);
+  EXPECT_NEAR(newcombe.low, 0.2553, 5e-5);
+  EXPECT_NEAR(newcombe.high, 0.3662, 5e-5);
+  // The ends: exactly 0 and 1, never outside [0, 1].
+  EXPECT_EQ(wilson_interval(0, 10).low, 0.0);
+  EXPECT_NEAR(wilson_interval(0, 10).high, 0.2775327998628892, 1e-12);
+  EXPECT_EQ(wilson_interval(10, 10).high, 1.0);
+  EXPECT_NEAR(wilson_interval(10, 10).low, 0.7224672001371107, 1e-12);
+  const Proportion none = wilson_interval(0, 0);
+  EXPECT_EQ(none.low, 0.0);
+  EXPECT_EQ(none.high, 1.0);
+  // A wider confidence gives a wider interval.
+  EXPECT_LT(wilson_interval(8, 10, 2.5758).low, p.low);
+}
+
 TEST(Junit, CountsFailuresAndEscapesText) {
   JunitSuite suite{"campaign <a>", {{"c.x", "ok", std::nullopt}, {"c.y", "bad & worse", "value = 3 > 2"}}};
   EXPECT_EQ(suite.failures(), 1u);

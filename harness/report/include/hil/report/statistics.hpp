@@ -20,4 +20,13 @@ struct Statistics {
 };
 Statistics statistics_of(const std::vector<double>& values);
 
+// A share of trials with its Wilson score interval (Wilson 1927), which stays inside [0, 1] and keeps its
+// coverage for small counts and shares near 0 or 1, where the normal approximation does not.
+struct Proportion {
+  size_t successes = 0, trials = 0;
+  double share = 0, low = 0, high = 0;  // no trials: share 0, interval [0, 1]
+};
+// z: the normal quantile of the confidence, 1.959963984540054 for 95 %.
+Proportion wilson_interval(size_t successes, size_t trials, double z = 1.959963984540054);
+
 }  // namespace hil::harness
