@@ -22,6 +22,7 @@ set(module_dirs
   "analysis=harness/analysis"
   "run=harness/run"
   "calibrate=harness/calibrate"
+  "faults=harness/faults"
   "campaign=harness/campaign"
   "regression=harness/regression"
   "cli=harness/cli")
@@ -31,7 +32,7 @@ set(header_owner
   "v1=proto" "transport=proto"
   "rig=rig" "device=device" "firmware_host=firmware_host"
   "report=report" "radio=radio" "reconstruction=reconstruction" "analysis=analysis"
-  "run=run" "calibrate=calibrate" "campaign=campaign" "regression=regression")
+  "run=run" "calibrate=calibrate" "faults=faults" "campaign=campaign" "regression=regression")
 
 # What each module may include besides itself: the modules below it.
 set(allowed_proto "")
@@ -45,9 +46,10 @@ set(allowed_reconstruction "")
 set(allowed_analysis "reconstruction;radio;report;rig;device;proto")
 set(allowed_run "analysis;reconstruction;radio;report;rig;device;firmware_host;proto")
 set(allowed_calibrate "run;analysis;reconstruction;radio;report;rig;device;proto")
-set(allowed_campaign "calibrate;run;analysis;reconstruction;radio;report;rig;device;proto")
-set(allowed_regression "campaign;calibrate;run;analysis;reconstruction;radio;report;rig;device;proto")
-set(allowed_cli "regression;campaign;calibrate;run;analysis;reconstruction;radio;report;rig;device;firmware_host;proto")
+set(allowed_faults "calibrate;run;analysis;reconstruction;radio;report;rig;device;proto")
+set(allowed_campaign "faults;calibrate;run;analysis;reconstruction;radio;report;rig;device;proto")
+set(allowed_regression "campaign;faults;calibrate;run;analysis;reconstruction;radio;report;rig;device;proto")
+set(allowed_cli "regression;campaign;faults;calibrate;run;analysis;reconstruction;radio;report;rig;device;firmware_host;proto")
 
 function(lookup list key out)
   set(value "")
