@@ -10,7 +10,7 @@ add_executable(hil
   src/test_command.cpp
   src/diff_command.cpp
   src/radio_replay_command.cpp)
-target_link_libraries(hil PRIVATE hil_regression hil_campaign hil_calibrate hil_run hil_analysis CLI11::CLI11)
+target_link_libraries(hil PRIVATE hil_regression hil_campaign hil_faults hil_calibrate hil_run hil_analysis CLI11::CLI11)
 # `hil run` starts the nodes from its own folder: build them with it.
 add_dependencies(hil hil-rig hil-device hil-firmware hil-firmware-scan4ms)
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "hil/faults/golden_twin.hpp"
 #include "hil/regression/expectations.hpp"
 #include "hil/regression/golden.hpp"
 #include "hil/report/file_io.hpp"
@@ -33,6 +34,7 @@ struct RunArgs {
   std::vector<std::string> faults;
   std::vector<std::string> node_commands;  // NAME=COMMAND
   std::string firmware;                    // --firmware PATH: node_commands' firmware=PATH
+  std::string twin_dir;                    // --twin DIR: the golden twin the faulty run is classified against
 };
 
 void on_interrupt(int) { hil::harness::request_stop(); }
@@ -159,6 +161,32 @@ std::function<void(nlohmann::json&, const hil::harness::Receiver&, const std::fi
   };
 }
 
+// --twin DIR: summary.json gains `outcome`, the run classified against its golden twin (run into DIR
+// first when DIR holds none); the hook runs after the verdicts' hook.
+void add_outcome_hook(const RunArgs& args, const hil::harness::Scenario& scenario, hil::harness::RunOptions& options,
+                      std::shared_ptr<nlohmann::json> outcome) {
+  if (args.twin_dir.empty()) return;
+  if (scenario.faults.empty()) throw hil::harness::UsageError("--twin: the scenario has no faults to classify (faults: or --fault)");
+  auto twin = std::make_shared<hil::harness::RunOutputs>(hil::harness::ensure_golden_twin(scenario, args.twin_dir, options));
+  auto before = options.on_summary;
+  options.on_summary = [before, twin, outcome, &scenario, dir = std::filesystem::path(args.twin_dir)](
+                           nlohmann::json& summary, const hil::harness::Receiver& receiver, const std::filesystem::path& folder) {
+    if (before) before(summary, receiver, folder);
+    if (folder.empty()) return;
+    summary["outcome"] = hil::harness::outcome_of_run(summary, folder, *twin, dir, scenario);
+    *outcome = summary["outcome"];
+  };
+}
+
+std::string outcome_line(const nlohmann::json& o) {
+  std::ostringstream line;
+  line << "outcome: " << o.value("class", "") << " (" << o.value("reason", "") << ")";
+  if (o.contains("detection_latency_s") && o["detection_latency_s"].is_number()) {
+    line << "; detection latency " << o["detection_latency_s"].get<double>() << " s";
+  }
+  return line.str() + "\n";
+}
+
 int run(const RunArgs& args) {
   const hil::harness::Scenario scenario =
       hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.overrides);
@@ -171,6 +199,8 @@ int run(const RunArgs& args) {
   hil::harness::RunOptions options = run_options(args, scenario);
   Verdicts verdicts;
   if (!expectations.empty() || golden) options.on_summary = verdict_hook(scenario, expectations, golden, args.bless, verdicts);
+  auto outcome = std::make_shared<nlohmann::json>();
+  add_outcome_hook(args, scenario, options, outcome);
   if (!args.quiet) options.progress = &std::cerr;
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
@@ -185,6 +215,7 @@ int run(const RunArgs& args) {
     // A failed verdict is always printed: the run ended fine, its verdict did not.
     if (!args.quiet || failed) std::cout << hil::harness::format_expectations(e);
     if (!args.quiet || golden_differs) std::cout << verdicts.golden_report;
+    if (!args.quiet && !outcome->is_null()) std::cout << outcome_line(*outcome);
     if (result.radio_accounting_failed) {
       std::cerr << "error: the receiver accepted other packets than the channel delivered intact "
                    "(summary.json radio_channel.accounting)\n";
@@ -220,6 +251,8 @@ Command add_run_command(CLI::App& hil) {
                          "PATH: run this firmware executable (another release, a branch's build) instead of hil-firmware");
   run_parser->add_option("--rig-cache", args->rig_cache_dir, "folder where servo trajectories are kept and reused across runs");
   run_parser->add_option("--golden", args->golden_dir, "compare the run's streams with DIR/<scenario>.json (exit 1 if they differ)");
+  run_parser->add_option("--twin", args->twin_dir,
+                         "DIR: classify the faulty run against its golden twin in DIR (run there first when DIR holds none)");
   run_parser->add_flag("--bless", args->bless, "with --golden: write the run's golden into DIR instead of comparing");
   run_parser->add_flag("--force", args->force, "replace the output folder if it exists");
   run_parser->add_flag("--quiet", args->quiet, "print nothing on success");

@@ -402,7 +402,7 @@ using hil::reconstruction::Interpolation;
 
 void report_pose(const Scenario& scenario, const Receiver& receiver, const DecodedImu& imu, const TruthRecorder& truth,
                  const std::vector<TruthPose>& vicon, const OutputFolder& folder, nlohmann::json& summary,
-                 RunPhases& phases) {
+                 RunPhases& phases, bool plots) {
   // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
   // with its stereophotogrammetry (II.D); otherwise the rig's truth.
   const std::vector<TruthPose>& reference = vicon.empty() ? truth.poses() : vicon;
@@ -446,6 +446,7 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Decod
       summary["pose"]["files"] = "pose.csv only: the run was interrupted";
       return;
     }
+    if (!plots) return;
     const auto svg = folder.file("pose.svg");
     write_pose_plot(svg, scenario.name + ", seed " + std::to_string(scenario.seed) +
                              ": reconstructed pose against the truth", comparison);
@@ -890,7 +891,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   result.radio_accounting_failed = radio_defect;
   result.decoded = record.receiver.decoded_imu();
   report_pose(scenario, record.receiver, result.decoded, record.truth, record.rig_outputs.vicon_poses(), folder, summary,
-              phases);
+              phases, options.plots);
   record.rig_outputs.report(summary);
   record.downlink.report(summary);
   record.uart.report_resets(summary);
@@ -902,7 +903,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
                         {"what", failure->what()}};
   }
-  if (folder.enabled()) {
+  if (folder.enabled() && options.plots) {
     record.receiver.write_plot(folder.file("channels.svg"), scenario.name + ", seed " + std::to_string(scenario.seed) +
                                                                ": decoded channels against the truth");
   }

@@ -7,7 +7,7 @@ namespace hil::harness {
 const std::vector<SummaryPath>& summary_schema() {
   // Written by runner.cpp (head, status, radio, device, links), the receiver (channels, firmware_status,
   // status_stream), the pose comparison (pose), the rig outputs (rig, vicon), the downlink (commands) and
-  // the regression layer (expectations).
+  // the regression layer (expectations) and the fault outcome against a golden twin (outcome).
   static const std::vector<SummaryPath> schema = {
       {"adc_errors.gain_error", SummaryValue::number},
       {"adc_errors.inl_bow_lsb", SummaryValue::number},
@@ -283,6 +283,28 @@ const std::vector<SummaryPath>& summary_schema() {
       {"commands.retransmissions", SummaryValue::number},
       {"commands.retries", SummaryValue::number},
       // The whole run's phases and figures (runner.cpp report_phases).
+      {"outcome.alarms", SummaryValue::number},
+      {"outcome.class", SummaryValue::text},
+      {"outcome.detection_latency_s", SummaryValue::number},
+      {"outcome.fault_start_s", SummaryValue::number},
+      {"outcome.first_alarm.kind", SummaryValue::text},
+      {"outcome.first_alarm.t_s", SummaryValue::number},
+      {"outcome.first_alarm.what", SummaryValue::text},
+      {"outcome.first_deviation_t_s", SummaryValue::number},
+      {"outcome.last_deviation_t_s", SummaryValue::number},
+      {"outcome.max_code_difference_lsb", SummaryValue::number},
+      {"outcome.pose_angle_bound_deg", SummaryValue::number},
+      {"outcome.pose_angle_difference_deg", SummaryValue::number},
+      {"outcome.pose_displacement_bound_m", SummaryValue::number},
+      {"outcome.pose_displacement_difference_m", SummaryValue::number},
+      {"outcome.reason", SummaryValue::text},
+      {"outcome.recovered", SummaryValue::boolean},
+      {"outcome.samples_compared", SummaryValue::number},
+      {"outcome.samples_deviating", SummaryValue::number},
+      {"outcome.samples_missing", SummaryValue::number},
+      {"outcome.twin", SummaryValue::text},
+      {"outcome.twin_seed", SummaryValue::number},
+      {"outcome.within_tolerance", SummaryValue::boolean},
       {"phases.loop_s", SummaryValue::number},
       {"phases.other_analysis_and_outputs_s", SummaryValue::number},
       {"phases.pose_outputs_s", SummaryValue::number},

@@ -1,7 +1,8 @@
 // summary.json's schema (hil/run/summary_schema.hpp) against real runs: every leaf of the summaries of
 // runs that exercise every section (commands, a watchdog reset, the bench with VICON and the servo, a
-// recorded motion, a crashed node, faults raised) is a path of the schema, so an expectation on any
-// figure a run reports is accepted, and one on a figure no run reports is refused.
+// recorded motion, a crashed node, faults raised, a faulty run's outcome against its twin) is a path of
+// the schema, so an expectation on any figure a run reports is accepted, and one on a figure no run
+// reports is refused.
 #include <gtest/gtest.h>
 
 #include "../run_helpers.hpp"
@@ -54,6 +55,9 @@ TEST(SummarySchema, EveryLeafOfRealRunsIsInTheSchemaWithItsType) {
       {"recorded", "tests/harness/run/recorded/recorded_rotation.yaml --duration 1.5"},
       {"faults", "tests/harness/regression/expect_pass.yaml"},
       {"crash", "scenarios/static_level.yaml --inject-node-fault firmware:crash@0.5"},
+      {"outcome", "scenarios/rotation_60deg_1hz.yaml --duration 1.5 --transport inproc "
+                  "--fault 'kind=radio_fade,target=uplink,start_s=0.5,duration_s=0.2' --twin " +
+                      scratch("schema-outcome-twin").string()},
   };
   size_t checked = 0;
   for (const auto& [name, args] : runs) {

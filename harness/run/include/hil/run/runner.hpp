@@ -61,6 +61,8 @@ struct RunOptions {
   // staged folder; empty when the run writes none).
   std::function<void(nlohmann::json& summary, const Receiver& receiver, const std::filesystem::path& folder)> on_summary;
   std::ostream* progress = nullptr;       // one line as each long phase starts (`hil run` without --quiet: stderr)
+  bool plots = true;                      // false: the folder's data files without pose.svg/png, channels.svg
+                                          // (campaign trials that are read, not looked at)
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
