@@ -25,6 +25,7 @@
 #include <utility>
 
 #include "campaign_files.hpp"
+#include "fault_trial.hpp"
 #include "trial_calibration.hpp"
 #include "hil/campaign/campaign_report.hpp"
 #include "hil/run/runner.hpp"
@@ -145,14 +146,16 @@ struct Worker {
   std::optional<size_t> trial;  // the trial it is running
 };
 
-Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, const std::filesystem::path& profiles_dir) {
+Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, const std::filesystem::path& profiles_dir,
+                    const std::filesystem::path& campaign_dir) {
   int in_pipe[2], out_pipe[2];
   if (::pipe2(in_pipe, O_CLOEXEC) != 0 || ::pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, in_pipe[0], STDIN_FILENO);
   posix_spawn_file_actions_adddup2(&actions, out_pipe[1], STDOUT_FILENO);
-  std::vector<std::string> args = {exe.string(), "campaign-worker", spec.file.string(), "--fingerprint", spec.fingerprint};
+  std::vector<std::string> args = {exe.string(), "campaign-worker", spec.file.string(), "--fingerprint", spec.fingerprint,
+                                   "--out", campaign_dir.string()};
   if (!profiles_dir.empty()) {
     args.push_back("--profiles");
     args.push_back(profiles_dir.string());
@@ -213,6 +216,21 @@ nlohmann::json crashed_result(const CampaignSpec& spec, Worker& w) {
   w.pid = -1;
   w.trial.reset();
   w.buffer.clear();
+  if (trial >= spec.total_trials()) return {{"twin", trial - spec.total_trials()}, {"status", "crashed"}, {"error", "worker " + describe_status(status)}};
+  if (spec.faults) {
+    // An in-process firmware that dies takes its worker with it: the trial's outcome is a crash.
+    const std::string fault = trial_fault_text(*spec.faults, spec.seed, trial, trial % spec.trials);
+    return {{"trial", trial},
+            {"row", spec.rows[trial / spec.trials].name},
+            {"seed", seed_of_trial(spec, trial)},
+            {"status", "ok"},
+            {"run_status", "failed"},
+            {"fault", fault},
+            {"fault_kind", fault.substr(5, fault.find(',') - 5)},
+            {"reproduce", reproduction_command(spec, trial, fault)},
+            {"outcome", {{"class", "crash"}, {"reason", "the worker running the trial " + describe_status(status)},
+                         {"detection_latency_s", nullptr}, {"first_alarm", nullptr}}}};
+  }
   return {{"trial", trial},
           {"row", spec.rows[trial / spec.trials].name},
           {"seed", trial_seed(spec.seed, trial)},
@@ -403,6 +421,46 @@ std::optional<std::string> changed_input(const CampaignSpec& spec, size_t row, c
   return std::nullopt;
 }
 
+// `faults:` of a fault campaign, checked against every row's scenario; an exhaustive list sets the trials.
+void read_campaign_faults(Fields& top, CampaignSpec& spec) {
+  for (const auto& row : spec.rows) spec.faults = read_fault_space(top, row.scenario);
+  const YAML::Node at = top.raw("faults");
+  if (spec.faults->exhaustive) {
+    const uint64_t all = spec.faults->combinations.size() * uint64_t{spec.faults->seeds};
+    if (spec.trials != 0 && spec.trials != all) {
+      top.fail(top.raw("trials"), "trials", "an exhaustive fault list runs every combination on every seed: " +
+                                                std::to_string(all) + " trials (leave trials out)");
+    }
+    if (all > 10'000'000) top.fail(at, "faults.exhaustive", "more than 10,000,000 trials");
+    spec.trials = static_cast<uint32_t>(all);
+  } else if (spec.faults->seeds > spec.trials) {
+    top.fail(at["seeds"], "faults.seeds", "more seeds than trials per row (" + std::to_string(spec.trials) + ")");
+  }
+}
+
+// A fault campaign's pass criterion: {kinds: K or PREFIX*, sdc_at_most: N} or {kinds: ..., coverage_at_least: X}.
+PassCriterion read_fault_criterion(Fields& c, const CampaignSpec& spec) {
+  PassCriterion criterion;
+  criterion.line = c.line();
+  const YAML::Node at = c.raw("kinds");
+  criterion.kinds = c.required<std::string>("kinds");
+  if (!spec.faults) c.fail(at, c.name("kinds"), "a criterion on fault kinds needs a faults: section");
+  const std::string prefix = criterion.kinds.ends_with("*") ? criterion.kinds.substr(0, criterion.kinds.size() - 1) : "";
+  bool matches = false;
+  auto match = [&](const std::string& kind) {
+    matches = matches || (criterion.kinds.ends_with("*") ? kind.rfind(prefix, 0) == 0 : kind == criterion.kinds);
+  };
+  for (const auto& e : spec.faults->entries) match(e.kind);
+  if (!matches) c.fail(at, c.name("kinds"), "no fault kind of the campaign matches '" + criterion.kinds + "'");
+  if (c.has("sdc_at_most") == c.has("coverage_at_least")) {
+    c.fail(at, c.name("kinds"), "give one of sdc_at_most (a count) and coverage_at_least (0 to 1)");
+  }
+  if (c.has("sdc_at_most")) criterion.sdc_at_most = static_cast<double>(whole_number(c, "sdc_at_most", 0, 1e9));
+  if (c.has("coverage_at_least")) criterion.coverage_at_least = c.number("coverage_at_least", 0, 1);
+  c.finish();
+  return criterion;
+}
+
 }  // namespace
 
 // ---- The spec. ----
@@ -417,7 +475,9 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   check_name(top, "name", spec.name);
   spec.title = top.optional<std::string>("title", spec.name);
   spec.seed = whole_number(top, "seed", 0, 9.0e15);
-  spec.trials = static_cast<uint32_t>(whole_number(top, "trials", 1, 1e7));
+  // An exhaustive fault list sets the trials itself (every combination on every seed).
+  const bool exhaustive_faults = top.has("faults") && top.raw("faults").IsMap() && top.raw("faults")["exhaustive"];
+  if (!exhaustive_faults || top.has("trials")) spec.trials = static_cast<uint32_t>(whole_number(top, "trials", 1, 1e7));
   spec.transport = top.choice("transport", {"inproc", "ipc", "tcp"}, "inproc");
   spec.error_statistic = top.choice("error_statistic", {"max", "final"}, "max");
   const std::optional<double> duration_s =
@@ -469,11 +529,17 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
     }
     spec.rows.push_back(std::move(row));
   }
+  if (top.has("faults")) read_campaign_faults(top, spec);
   if (top.has("pass")) {
     const YAML::Node pass = top.raw("pass");
     if (!pass.IsSequence()) top.fail(pass, "pass", "must be a list of {row, statistic, below}");
     for (size_t i = 0; i < pass.size(); ++i) {
       Fields c(pass[i], "pass[" + std::to_string(i) + "]", file);
+      if (c.has("kinds")) {
+        spec.pass.push_back(read_fault_criterion(c, spec));
+        continue;
+      }
+      if (spec.faults) c.fail(pass[i], c.name("kinds"), "a fault campaign's criteria are on fault kinds (kinds: ...)");
       PassCriterion criterion;
       const YAML::Node row_at = c.raw("row");
       criterion.row = c.required<std::string>("row");
@@ -490,6 +556,12 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   return spec;
 }
 
+uint64_t seed_of_trial(const CampaignSpec& spec, size_t trial_index) {
+  if (!spec.faults) return trial_seed(spec.seed, trial_index);
+  const size_t row = trial_index / spec.trials, in_row = trial_index % spec.trials;
+  return trial_seed(spec.seed, row * spec.trials + in_row % spec.faults->seeds);
+}
+
 uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index) {
   // splitmix64 (Steele, Lea, Flood 2014) of the pair: well mixed, and the same on every machine.
   uint64_t z = campaign_seed + 0x9E3779B97F4A7C15ULL * (trial_index + 1);
@@ -498,14 +570,18 @@ uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index) {
   return z ^ (z >> 31);
 }
 
-nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
+nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir) {
+  RunOptions options;
+  options.transport = transport_of(spec.transport);
+  if (spec.faults && trial_index >= spec.total_trials() && trial_index < spec.total_trials() + spec.rows.size() * spec.faults->seeds) {
+    options.plots = false;
+    return run_twin_task(spec, trial_index - spec.total_trials(), campaign_dir, options);
+  }
   const size_t row_index = trial_index / spec.trials;
   if (row_index >= spec.rows.size()) throw std::out_of_range("trial " + std::to_string(trial_index) + " is not in the campaign");
   const CampaignRow& row = spec.rows[row_index];
-  const uint64_t seed = trial_seed(spec.seed, trial_index);
+  const uint64_t seed = seed_of_trial(spec, trial_index);
   nlohmann::json result = {{"trial", trial_index}, {"row", row.name}, {"seed", seed}};
-  RunOptions options;
-  options.transport = transport_of(spec.transport);
   options.scenario_file_label = row.scenario_file.filename().string();
   try {
     // Loaded again with the trial's seed: what the file draws while loading (a locomotion subject, the
@@ -525,6 +601,11 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index) {
       }
     } calibration_dir;
     if (row.calibration) calibration_dir.dir = calibrate_trial_unit(*row.calibration, spec.profiles_dir, seed, trial_index, scenario, result);
+    if (spec.faults) {
+      options.plots = false;
+      run_fault_trial(spec, trial_index, std::move(scenario), options, campaign_dir, result);
+      return result;
+    }
     const RunResult run = run_scenario(scenario, options);
     const auto& s = run.summary;
     result["status"] = s.value("status", "unknown");
@@ -620,7 +701,7 @@ PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options
                         const std::function<void(nlohmann::json)>& record) {
   std::vector<Worker> workers;
   PoolOutcome pool;
-  auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir); };
+  auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir, options.out_dir); };
   auto hand_out = [&](Worker& w) {
     if (!campaign_stop && pool.input_changed.empty() && pool.handed_out < pending.size()) send_trial(w, pending[pool.handed_out++]);
   };
@@ -676,6 +757,19 @@ PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options
   }
   for (auto& w : workers) close_worker(w);
   return pool;
+}
+
+// A fault campaign's golden twins that the pending trials need and the folder lacks, each run once by the
+// workers before the trials (which would otherwise each run their own).
+void run_missing_twins(const CampaignSpec& spec, const CampaignOptions& options, const std::vector<size_t>& pending) {
+  std::vector<size_t> tasks;
+  for (size_t i : missing_twins(spec, pending, options.out_dir)) tasks.push_back(spec.total_trials() + i);
+  if (tasks.empty()) return;
+  std::cerr << "campaign: " << tasks.size() << " golden twin" << (tasks.size() == 1 ? "" : "s") << " first\n";
+  run_pending(spec, options, tasks, [](const nlohmann::json& twin) {
+    // Not fatal: a trial whose twin is missing runs it itself, and fails there if it fails again.
+    if (twin.value("status", "") != "ok") std::cerr << "campaign: golden twin " << twin.dump() << "\n";
+  });
 }
 
 // SIGINT and SIGTERM stop handing out trials while this lives.
@@ -734,6 +828,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
   PoolOutcome pool;
   {
     const InterruptGuard interrupts;
+    if (spec.faults) run_missing_twins(spec, options, pending);
     ResultsLog log(results_file);
     Progress progress(mine.size(), outcome.trials_skipped, options.progress_bar);
     pool = run_pending(spec, options, pending, [&](nlohmann::json result) {
@@ -750,6 +845,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
     throw UsageError("campaign stopped: " + pool.input_changed + "; the trials recorded so far are kept, and --resume "
                      "refuses the folder until the file is restored (or --force starts again)");
   }
+  std::error_code ignored;  // the fault trials' scratch folders, empty once every trial is classified
+  std::filesystem::remove(dir / "trials-scratch", ignored);
   timing.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   timing.trials_run = outcome.trials_run;
   timing.jobs = options.jobs;
@@ -759,7 +856,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
   return outcome;
 }
 
-int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint) {
+int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint,
+                    const std::filesystem::path& campaign_dir) {
   // The parent decides when to stop: a Ctrl-C reaches the whole process group, and the trial under way
   // must still end and be reported.
   std::signal(SIGINT, SIG_IGN);
@@ -773,7 +871,7 @@ int campaign_worker(const CampaignSpec& spec, const std::string& expected_finger
     const nlohmann::json result =
         changed ? nlohmann::json{{"trial", trial}, {"status", "input_changed"},
                                  {"error", "the spec or an input file of " + spec.file.string() + " changed"}}
-                : run_trial(spec, trial);
+                : run_trial(spec, trial, campaign_dir);
     std::cout << result.dump() << "\n" << std::flush;
   }
   return 0;

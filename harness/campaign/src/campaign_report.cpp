@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "campaign_files.hpp"
+#include "campaign_plot.hpp"
 #include "hil/report/csv.hpp"
 #include "hil/report/junit.hpp"
 #include "hil/report/plot.hpp"
@@ -35,6 +36,8 @@ std::string format(double x, int precision = 3) {
 }
 std::string format(const std::optional<double>& x) { return x ? format(*x) : "–"; }
 
+}  // namespace
+
 // An SVG plot drawn by `draw` and its PNG copy (when rsvg-convert is installed), each staged and renamed.
 // The tables are the report: a PNG that cannot be made is said on stderr, not fatal.
 void write_plot(const std::filesystem::path& svg, const std::function<void(const std::filesystem::path&)>& draw) {
@@ -49,7 +52,6 @@ void write_plot(const std::filesystem::path& svg, const std::function<void(const
   }
 }
 
-}  // namespace
 
 Eigen::Vector3d fit_quadratic(const std::vector<double>& t, const std::vector<double>& y) {
   std::set<double> distinct(t.begin(), t.end());
@@ -66,6 +68,7 @@ Eigen::Vector3d fit_quadratic(const std::vector<double>& t, const std::vector<do
 bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json> results,
                            const std::vector<size_t>& expected, const std::filesystem::path& dir,
                            const ReportTiming& timing, bool interrupted) {
+  if (spec.faults) return write_fault_campaign_report(spec, std::move(results), expected, dir, timing, interrupted);
   std::sort(results.begin(), results.end(),
             [](const auto& a, const auto& b) { return a.at("trial").template get<size_t>() < b.at("trial").template get<size_t>(); });
   std::set<size_t> present;
@@ -292,6 +295,7 @@ std::string read_campaign_table(const std::filesystem::path& dir) {
   std::ifstream in(dir / "summary.json");
   const auto s = nlohmann::json::parse(in, nullptr, false);
   if (s.is_discarded()) return "(no summary.json in " + dir.string() + ")\n";
+  if (s.contains("outcomes")) return fault_campaign_table(s);
   std::ostringstream out;
   out << s.value("title", "") << "\n"
       << s.value("trials_with_result", 0) << " of " << s.value("trials_expected", 0) << " trials, "

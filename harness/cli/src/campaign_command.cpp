@@ -72,10 +72,11 @@ Command add_campaign_worker_command(CLI::App& hil) {
   p->add_option("spec", args->spec_file)->required();
   p->add_option("--profiles", args->profiles_dir);
   p->add_option("--fingerprint", args->fingerprint);  // the parent's: refuse trials of a changed spec
+  p->add_option("--out", args->out_dir);              // the campaign folder: a fault campaign's twins
   return {p, [args] {
             return hil::harness::campaign_worker(
                 hil::harness::load_campaign_spec(args->spec_file, profiles_or_default(args->profiles_dir)),
-                args->fingerprint);
+                args->fingerprint, args->out_dir);
           }};
 }
 

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hil/campaign/fault_space.hpp"
 #include "hil/run/scenario.hpp"
 
 namespace hil::harness {
@@ -39,11 +40,16 @@ struct CampaignRow {
   std::optional<TrialCalibration> calibration;  // each trial's unit calibrated first
 };
 
-// A pass criterion for JUnit: the row's statistic must stay below a bound.
+// A pass criterion for JUnit: the row's statistic must stay below a bound; or, in a fault campaign, the
+// kinds matching `kinds` ("sensor_stuck_at", "adc_sar_bit_stuck_*") must have at most `sdc_at_most` SDC
+// trials or a diagnostic coverage of at least `coverage_at_least`.
 struct PassCriterion {
   std::string row;
   std::string statistic;  // me_angle_deg, max_angle_deg, sd_angle_deg, me_displacement_m, ...
   double below = 0;
+  std::string kinds;      // fault criteria: a kind, or a prefix ending in '*'
+  std::optional<double> sdc_at_most, coverage_at_least;
+  int line = 0;
 };
 
 // One file the campaign reads: the spec, or one its rows' scenarios read (Scenario::input_files).
@@ -65,6 +71,7 @@ struct CampaignSpec {
   std::vector<InputHash> inputs;   // every file a trial reads, hashed (what --resume and merge check)
   std::string fingerprint;         // SHA-256 of the inputs' hashes and the rows' overrides
   std::filesystem::path profiles_dir;  // where the scenarios' named profiles are
+  std::optional<FaultSpace> faults;    // a fault campaign: each trial draws a fault (docs/fault-injection.md)
 
   size_t total_trials() const { return rows.size() * trials; }
 };
@@ -76,10 +83,17 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
 // seed and k, so that a trial's seed depends on nothing but the two.
 uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index);
 
+// The seed trial k runs with: trial_seed(seed, k), or in a fault campaign the seed of the row's trial
+// (k mod trials) mod faults.seeds, which its golden twin shares with every trial of that seed.
+uint64_t seed_of_trial(const CampaignSpec& spec, size_t trial_index);
+
 // Runs one trial in this process and returns its result line (row, trial, seed, status, errors, radio
 // counters, the error series). Never throws for a failed run: the failure is the result. An input file
 // that no longer has the spec's hash gives status "input_changed" (and no run).
-nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index);
+// A fault campaign's trials classify against golden twins kept in campaign_dir/twins (a temporary folder
+// when campaign_dir is empty); an index past the trials, total_trials() + i, runs twin i alone and answers
+// {"twin": i, "status": ...}.
+nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir = {});
 
 // --shard I/N (0-based I < N); or the environment: SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_COUNT, or
 // JOB_COMPLETION_INDEX (Kubernetes indexed Jobs) with HIL_SHARD_COUNT. Shard I runs trials k ≡ I mod N.
@@ -114,7 +128,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
 
 // `hil campaign-worker SPEC`: reads trial indices from stdin, one per line, answers one JSON line each;
 // every answer is "input_changed" when the spec's fingerprint is not the parent's `expected_fingerprint`.
-int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint);
+int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint,
+                    const std::filesystem::path& campaign_dir = {});
 
 // Reads every results.jsonl of the shard folders and writes the report of their union into out_dir;
 // refuses folders of different specs or inputs, running ones, and two different results for a trial;

@@ -31,6 +31,17 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                            const std::vector<size_t>& expected, const std::filesystem::path& dir,
                            const ReportTiming& timing, bool interrupted);
 
+// The report of a fault campaign (docs/fault-injection.md, "Campaigns"), written by write_campaign_report
+// for a spec with faults: the outcome matrix kind × class, diagnostic coverage per kind with 95 % Wilson
+// intervals, the detection latency per kind, every SDC and hang trial with its reproduction command, the
+// pass criteria on kinds.
+bool write_fault_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json> results,
+                                 const std::vector<size_t>& expected, const std::filesystem::path& dir,
+                                 const ReportTiming& timing, bool interrupted);
+
+// A fault campaign's summary.json as text: the outcome matrix and the coverage per kind.
+std::string fault_campaign_table(const nlohmann::json& summary);
+
 // The tables of a campaign folder's summary.json as text (what `hil campaign` prints).
 std::string read_campaign_table(const std::filesystem::path& dir);
 

@@ -1,0 +1,150 @@
+#include "fault_trial.hpp"
+
+#include <unistd.h>
+
+#include <set>
+
+#include "hil/faults/golden_twin.hpp"
+#include "hil/run/fault_section.hpp"
+
+namespace hil::harness {
+namespace {
+
+std::string twin_name(const CampaignSpec& spec, size_t row, uint64_t seed) {
+  return spec.rows[row].name + "-seed" + std::to_string(seed);
+}
+
+size_t twin_number_of(const CampaignSpec& spec, size_t trial_index) {
+  const size_t row = trial_index / spec.trials, in_row = trial_index % spec.trials;
+  return row * spec.faults->seeds + in_row % spec.faults->seeds;
+}
+
+std::filesystem::path twins_dir(const std::filesystem::path& campaign_dir) {
+  if (!campaign_dir.empty()) return campaign_dir / "twins";
+  return std::filesystem::temp_directory_path() / ("hil-campaign-twins-" + std::to_string(::getpid()));
+}
+
+// Twin i's folder: twins/<row>-seed<N>.
+std::filesystem::path twin_folder(const CampaignSpec& spec, size_t twin_number, const std::filesystem::path& campaign_dir) {
+  const size_t row = twin_number / spec.faults->seeds;
+  const uint64_t seed = seed_of_trial(spec, row * spec.trials + twin_number % spec.faults->seeds);
+  return twins_dir(campaign_dir) / twin_name(spec, row, seed);
+}
+
+// The row's scenario at the twin's seed and the campaign's duration, without faults.
+Scenario twin_scenario(const CampaignSpec& spec, size_t twin_number) {
+  const size_t row_index = twin_number / spec.faults->seeds;
+  const CampaignRow& row = spec.rows[row_index];
+  Scenario s = load_scenario(row.scenario_file, spec.profiles_dir,
+                             seed_of_trial(spec, row_index * spec.trials + twin_number % spec.faults->seeds));
+  if (row.duration_s) s.duration_s = *row.duration_s;
+  return golden_twin_of(s);
+}
+
+// Runs the twin into a folder of its own beside its final name and renames it into place: two workers
+// that run the same twin at once (a twin phase that failed) both finish, and one folder stays.
+void run_twin_into(const Scenario& twin, const std::filesystem::path& dir, RunOptions options) {
+  std::filesystem::create_directories(dir.parent_path());
+  const auto staged = dir.parent_path() / ("." + dir.filename().string() + ".run-" + std::to_string(::getpid()));
+  std::error_code ignored;
+  std::filesystem::remove_all(staged, ignored);
+  options.out_dir = staged;
+  options.force = false;
+  options.on_summary = nullptr;
+  options.progress = nullptr;
+  run_scenario(twin, options);
+  std::error_code renamed;
+  std::filesystem::rename(staged, dir, renamed);
+  if (renamed) std::filesystem::remove_all(staged, ignored);  // another worker's is there: the same bits
+}
+
+}  // namespace
+
+std::vector<size_t> missing_twins(const CampaignSpec& spec, const std::vector<size_t>& trials,
+                                  const std::filesystem::path& campaign_dir) {
+  std::set<size_t> needed;
+  for (size_t k : trials) needed.insert(twin_number_of(spec, k));
+  std::vector<size_t> missing;
+  for (size_t i : needed) {
+    if (!std::filesystem::exists(twin_folder(spec, i, campaign_dir) / "summary.json")) missing.push_back(i);
+  }
+  return missing;
+}
+
+nlohmann::json run_twin_task(const CampaignSpec& spec, size_t twin_number, const std::filesystem::path& campaign_dir,
+                             const RunOptions& options) {
+  nlohmann::json answer = {{"twin", twin_number}};
+  try {
+    const auto dir = twin_folder(spec, twin_number, campaign_dir);
+    if (!std::filesystem::exists(dir / "summary.json")) run_twin_into(twin_scenario(spec, twin_number), dir, options);
+    answer["status"] = "ok";
+  } catch (const std::exception& e) {
+    answer["status"] = "failed";
+    answer["error"] = e.what();
+  }
+  return answer;
+}
+
+std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, const std::string& fault_text) {
+  const size_t row_index = trial_index / spec.trials;
+  const CampaignRow& row = spec.rows[row_index];
+  const uint64_t seed = seed_of_trial(spec, trial_index);
+  std::string command = "hil run " + row.scenario_file.lexically_normal().string() + " --seed " + std::to_string(seed);
+  if (row.duration_s) command += " --duration " + format_number(*row.duration_s);
+  command += " --transport " + spec.transport + " --fault '" + fault_text + "' --twin runs/twin-" +
+             twin_name(spec, row_index, seed);
+  return command;
+}
+
+void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scenario, const RunOptions& options,
+                     const std::filesystem::path& campaign_dir, nlohmann::json& result) {
+  const size_t in_row = trial_index % spec.trials;
+  const std::string fault = trial_fault_text(*spec.faults, spec.seed, trial_index, in_row);
+  result["fault"] = fault;
+  result["fault_kind"] = fault.substr(5, fault.find(',') - 5);  // "kind=K,..."
+  result["seed_index"] = in_row % spec.faults->seeds;
+  result["fault_draw"] = spec.faults->exhaustive ? nlohmann::json({{"exhaustive_index", in_row / spec.faults->seeds}})
+                                                 : nlohmann::json({{"stream", fault_draw_stream(trial_index)}});
+  result["reproduce"] = reproduction_command(spec, trial_index, fault);
+  add_fault_text(scenario, fault);
+
+  const size_t twin_number = twin_number_of(spec, trial_index);
+  const auto twin_dir = twin_folder(spec, twin_number, campaign_dir);
+  if (!std::filesystem::exists(twin_dir / "summary.json")) run_twin_into(golden_twin_of(scenario), twin_dir, options);
+  const RunOutputs twin = read_run_outputs(twin_dir);
+  result["twin"] = "twins/" + twin_dir.filename().string();
+
+  // The faulty run's folder lives only until it is classified.
+  const auto scratch = campaign_dir.empty()
+                           ? std::filesystem::temp_directory_path() / ("hil-campaign-trials-" + std::to_string(::getpid()))
+                           : campaign_dir / "trials-scratch";
+  const auto run_dir = scratch / ("trial-" + std::to_string(trial_index));
+  std::error_code ignored;
+  std::filesystem::remove_all(run_dir, ignored);
+  std::filesystem::create_directories(run_dir.parent_path());
+  RunOptions faulty = options;
+  faulty.out_dir = run_dir;
+  faulty.force = false;
+  try {
+    run_scenario(scenario, faulty);
+  } catch (const NodeFailure&) {
+    // The folder is written (status "failed"): a crash or a hang, classified below.
+  }
+  const RunOutputs mine = read_run_outputs(run_dir);
+  nlohmann::json outcome = outcome_json(classify_outcome(mine, twin, earliest_fault_start_s(scenario)));
+  outcome["fault_start_s"] = earliest_fault_start_s(scenario);
+  result["outcome"] = outcome;
+  result["run_status"] = mine.summary.value("status", "unknown");
+  result["device_time_s"] = mine.summary.value("device_time_s", 0.0);
+  result["faults_applied"] = mine.summary.value("faults", nlohmann::json::array());
+  const auto& r = mine.summary.value("radio", nlohmann::json::object());
+  result["radio"] = {{"packets_sent", r.value("packets_sent", 0)},
+                     {"packets_received", r.value("packets_received", 0)},
+                     {"crc_rejected", r.value("crc_rejected", 0)},
+                     {"sequence_gaps", r.value("sequence_gaps", 0)},
+                     {"accounted", r.value("accounted", false)}};
+  result["status"] = "ok";  // classified: the outcome is the trial's result, a crash among them
+  std::filesystem::remove_all(run_dir, ignored);
+}
+
+}  // namespace hil::harness
