@@ -1,5 +1,6 @@
 # hil_run: scenario files, the lockstep coordinator of the three nodes and the run's outputs.
 add_library(hil_run STATIC
+  src/fault_section.cpp
   src/rig_outputs.cpp
   src/run_phases.cpp
   src/radio_section.cpp

@@ -18,6 +18,7 @@
 #include "hil/regression/golden.hpp"
 #include "hil/report/file_io.hpp"
 #include "hil/report/junit.hpp"
+#include "hil/run/fault_section.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/run/scenario.hpp"
 
@@ -31,6 +32,7 @@ struct RunArgs {
   double node_timeout_s = 10.0;
   bool force = false, quiet = false;
   std::vector<std::string> faults;
+  std::vector<std::string> unit_faults;    // --fault TEXT: a `faults:` entry (docs/fault-injection.md)
   std::vector<std::string> node_commands;  // NAME=COMMAND
   std::string firmware;                    // --firmware PATH: node_commands' firmware=PATH
 };
@@ -159,9 +161,18 @@ std::function<void(nlohmann::json&, const hil::harness::Receiver&, const std::fi
   };
 }
 
-int run(const RunArgs& args) {
-  const hil::harness::Scenario scenario =
+// The scenario with the command line's --fault entries after the file's (OptionError: exit 2).
+hil::harness::Scenario load_with_faults(const RunArgs& args) {
+  hil::harness::Scenario scenario =
       hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.overrides);
+  std::vector<hil::harness::ScenarioFault> faults;
+  for (const auto& text : args.unit_faults) faults.push_back(hil::harness::parse_fault_option(text));
+  hil::harness::add_faults(scenario, faults);
+  return scenario;
+}
+
+int run(const RunArgs& args) {
+  const hil::harness::Scenario scenario = load_with_faults(args);
   // A bad expectation is bad input, found before anything runs.
   const auto expectations = hil::harness::load_expectations(scenario);
   if (!args.rig_cache_dir.empty()) check_rig_cache(args.rig_cache_dir);
@@ -214,6 +225,9 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--node-timeout-s", args->node_timeout_s, "wall seconds a node may take to answer a frame")
       ->check(CLI::Range(0.1, 3600.0));
   run_parser->add_option("--inject-node-fault", args->faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests");
+  run_parser->add_option("--fault", args->unit_faults,
+                         "KEY=VALUE,...: a fault of the unit, as a faults: entry (kind=sensor_stuck_at,target=gyro_y,"
+                         "start_s=1.3,value=1.5); repeatable");
   run_parser->add_option("--node", args->node_commands,
                          "NAME=COMMAND: run node rig, device or firmware as COMMAND (split at spaces) instead of hil-NAME");
   run_parser->add_option("--firmware", args->firmware,

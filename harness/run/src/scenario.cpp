@@ -14,6 +14,7 @@
 #include "hil/device/device_node.hpp"
 #include "hil/device/rng.hpp"
 #include "hil/analysis/calibration.hpp"
+#include "hil/run/fault_section.hpp"
 #include "hil/run/radio_section.hpp"
 #include "hil/run/yaml_fields.hpp"
 #include "hil/rig/motion_law.hpp"
@@ -803,6 +804,7 @@ Scenario load_scenario(const std::filesystem::path& file, const std::filesystem:
   s.has_expectations = top.has("expect");
   if (s.has_expectations) top.raw("expect");  // read by the regression layer (harness/regression)
   read_radio_section(top, s);
+  read_fault_section(top, s);
   top.finish();
   check_across_sections(top, motion_line, rig_line, output_line, s);
   return s;

@@ -27,3 +27,5 @@ set_tests_properties(soak.short PROPERTIES TIMEOUT 300)
 # summary.json's schema held to real runs' summaries.
 hil_add_test(summary_schema_test SOURCES summary_schema_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(summary_schema_test hil)
+# The faults: list and --fault (docs/fault-injection.md).
+hil_add_test(fault_section_test SOURCES fault_section_test.cpp LIBS hil_run)

@@ -254,4 +254,36 @@ TEST(BadInput, ARigCacheThatDoesNotExistYetIsCreated) {
   EXPECT_TRUE(std::filesystem::is_directory(dir / "a" / "b"));
 }
 
+
+// ---- issue 16: a fault the harness cannot apply is bad input (docs/fault-injection.md) ----
+
+TEST(BadInput, FaultsNameTheFileTheLineAndTheField) {
+  // kStatic's 7 lines, then faults: at 8 and the entry at 9.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{kind: sensor_melts, target: gyro_y, start_s: 0.1}", "faults[0].kind: unknown fault kind 'sensor_melts'"},
+      {"{kind: sensor_stuck_at, target: gyro_w, start_s: 0.1, value: 1}",
+       "faults[0].target: no accelerometer or gyroscope channel 'gyro_w' in profile paper"},
+      {"{kind: radio_fade, target: uplink, start_s: 0.5}", "faults[0].start_s: must be inside the run (before its end at 0.5 s)"},
+      {"{kind: sensor_stuck_at, target: gyro_y, start_s: 0.1}", "faults[0].value: required field is missing"},
+      {"{kind: sensor_stuck_at, target: gyro_y, start_s: 0.1, value: 1, bit: 3}", "faults[0].bit: kind sensor_stuck_at takes no bit"},
+      {"{kind: radio_fade, target: uplink, start_s: 0.1, period_s: 0.1, duty: 2}", "faults[0].duty: must be in (0, 1], got 2"},
+      {"{kind: nvm_bit_flip, target: nvm, start_s: 0.1, bit: 0, offset: -4}", "faults[0].offset: must be a byte offset"},
+  };
+  for (const auto& [entry, expected] : cases) {
+    const auto dir = folder("fault", {{"s.yaml", kStatic + "faults:\n  - " + entry + "\n"}});
+    expect_refused((dir / "s.yaml").string(), dir, (dir / "s.yaml").string() + ":9: " + expected);
+  }
+}
+
+TEST(BadInput, FaultOptionNamesTheOptionAndTheField) {
+  const auto dir = folder("fault-option");
+  expect_refused(kDefault + " --fault kind=sensor_stuck_at,target=gyro_y,start_s=1", dir,
+                 "--fault 'kind=sensor_stuck_at,target=gyro_y,start_s=1': value: required field is missing");
+  expect_refused(kDefault + " --fault kind=radio_fade,target=uplink,start_s=5", dir,
+                 "--fault 'kind=radio_fade,target=uplink,start_s=5': start_s: must be inside the run (before its end at 4 s)");
+  expect_refused(kDefault + " --duration 1 --fault kind=radio_fade,target=uplink,start_s=2", dir, "start_s: must be inside the run");
+  expect_refused(kDefault + " --fault gyro_y", dir, "--fault 'gyro_y': expected KEY=VALUE items");
+  expect_refused(kDefault + " --fault kind=thermal_open,target=temp,start_s=1,value=3", dir, "value: kind thermal_open takes no value");
+}
+
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -47,6 +48,9 @@ struct ScenarioFault {
   hil::v1::Fault fault;    // its id is its index in Scenario::faults; offset -1 when drawn ("random")
   std::string node;        // node faults only: "rig", "device" or "firmware"
   int line = 0;            // the entry's line in the scenario file; 0 when given on a command line
+  // The line of each field of the entry as written ("target" -> 14), for errors found after loading
+  // (a node's FaultRejected); empty for a command line's fault.
+  std::map<std::string, int> field_lines;
 };
 
 // A file a scenario reads, with the field that named it ("scenario", "device.profile", ...).
