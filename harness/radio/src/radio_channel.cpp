@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "hil/radio/decoder.hpp"
@@ -29,7 +30,31 @@ std::string range_text(uint64_t first, uint64_t last) {
   return first == last ? "byte " + std::to_string(first) : "bytes " + std::to_string(first) + "-" + std::to_string(last);
 }
 
+const char* direction_name(LinkDirection d) { return d == LinkDirection::uplink ? "uplink" : "downlink"; }
+
+std::string number_text(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 }  // namespace
+
+bool ChannelFault::active_at(int64_t t_ns) const {
+  if (t_ns < start_ns) return false;
+  if (duration_ns > 0 && t_ns - start_ns >= duration_ns) return false;
+  if (period_ns > 0) return static_cast<double>((t_ns - start_ns) % period_ns) < duty * static_cast<double>(period_ns);
+  return true;
+}
+
+std::pair<int64_t, uint64_t> ChannelFault::last_activation_end() const {
+  if (duration_ns <= 0) return {-1, 0};
+  if (period_ns <= 0) return {start_ns + duration_ns, 1};
+  // Offsets r in a period with r < duty · period: the first ceil(duty · period) nanoseconds.
+  const auto on_ns = static_cast<int64_t>(std::ceil(duty * static_cast<double>(period_ns)));
+  const int64_t last = (duration_ns - 1) / period_ns;
+  return {std::min(start_ns + last * period_ns + on_ns, start_ns + duration_ns), static_cast<uint64_t>(last + 1)};
+}
 
 std::string flipped_bits_text(const std::vector<std::pair<uint64_t, uint8_t>>& masks, size_t limit) {
   std::string list;
@@ -174,13 +199,24 @@ void RadioChannel::send(const hil::v1::RadioChunk& chunk) {
       }
       // Every data bit draws, lost or not, so that each stream is a function of the bit's index alone.
       const uint8_t mask = flip_mask();
+      int fault_fade = 0;
+      const uint8_t fault_flips = faults_.empty() ? 0 : fault_mask(t, fault_fade);
       const auto& fades = impairments_.fades;
       while (fade_cursor_ < fades.size() && fades[fade_cursor_].end_ns <= t) ++fade_cursor_;
       if (fade_cursor_ < fades.size() && fades[fade_cursor_].start_ns <= t) {
         b.fade = static_cast<int>(fade_cursor_) + 1;
+      } else if (fault_fade != 0) {
+        b.fade = fault_fade;
+        ++fault_truth_[static_cast<size_t>(-fault_fade - 1)].bytes_dropped;
+        note_fault_effect(static_cast<size_t>(-fault_fade - 1), t);
       } else {
-        b.value_received = static_cast<uint8_t>(b.value_sent ^ mask);
+        b.value_received = static_cast<uint8_t>(b.value_sent ^ (mask | fault_flips));
         b.t_received_ns = deliver_at(t + burst_delay_ns_);
+        for (size_t k = 0; k < faults_.size() && fault_flips; ++k) {
+          if (!fault_masks_[k]) continue;
+          fault_truth_[k].bits_flipped += static_cast<uint64_t>(std::popcount(fault_masks_[k]));
+          note_fault_effect(k, t);
+        }
       }
     }
     air_free_ns_ = t + byte_period_ns_;
@@ -345,7 +381,7 @@ void RadioChannel::emit_block(const Block& block) {
   auto close_run = [&] {
     if (!in_run) return;
     notes.push_back(range_text(run_first, run_last) +
-                    (run_in_flight ? " still in flight at the end of the run" : " lost in fade " + std::to_string(run_fade)));
+                    (run_in_flight ? " still in flight at the end of the run" : " lost in " + fade_name(run_fade)));
     in_run = false;
   };
   const uint64_t offset_first = received_offset_;
@@ -383,7 +419,7 @@ void RadioChannel::emit_block(const Block& block) {
         ++in_flight;
       } else {
         ++dropped;
-        ++truth_.bytes_dropped_by_fade[static_cast<size_t>(b.fade - 1)];
+        if (b.fade > 0) ++truth_.bytes_dropped_by_fade[static_cast<size_t>(b.fade - 1)];
       }
       continue;
     }
@@ -412,7 +448,7 @@ void RadioChannel::emit_block(const Block& block) {
   truth_.bytes_corrupted += corrupted;
   // One note for a packet lost whole in one fade, or never received.
   if (delivered == 0 && notes.size() == 1) {
-    notes[0] = in_flight ? "still in flight at the end of the run" : "lost whole in fade " + std::to_string(run_fade);
+    notes[0] = in_flight ? "still in flight at the end of the run" : "lost whole in " + fade_name(run_fade);
   }
   if (const std::string f = flipped_bits_text(flips); !f.empty()) notes.insert(notes.begin(), f);
   std::string comment;
@@ -448,6 +484,128 @@ void RadioChannel::emit_block(const Block& block) {
     air_.pop_front();
     ++air_base_;
   }
+}
+
+}  // namespace hil::harness
+
+namespace hil::harness {
+
+void RadioChannel::add_faults(const std::vector<ChannelFault>& faults) {
+  if (truth_.bytes_sent > 0 || !air_.empty()) throw std::logic_error("RadioChannel::add_faults: after the first byte");
+  for (const ChannelFault& f : faults) {
+    const std::string name = "fault " + std::to_string(f.id);
+    if (f.start_ns < 0 || f.duration_ns < 0 || f.period_ns < 0) throw std::invalid_argument(name + ": negative time");
+    if (f.period_ns > 0 && !(f.duty > 0 && f.duty <= 1)) throw std::invalid_argument(name + ": duty must be in (0, 1]");
+    if (f.kind == ChannelFault::Kind::bit_errors && !(f.bit_error_rate > 0 && f.bit_error_rate <= 1)) {
+      throw std::invalid_argument(name + ": bit error rate must be in (0, 1]");
+    }
+    if (f.kind == ChannelFault::Kind::burst_errors) {
+      check_probability(f.burst.p_good_to_bad, "p_good_to_bad");
+      check_probability(f.burst.ber_bad, "ber_bad");
+      if (!(f.burst.p_bad_to_good > 0 && f.burst.p_bad_to_good <= 1)) throw std::invalid_argument(name + ": p_bad_to_good must be in (0, 1]");
+    }
+    faults_.push_back(f);
+    fault_rngs_.push_back(hil::device::Rng::for_stream(f.draw_seed, 0));
+    fault_ge_bad_.push_back(false);
+    fault_activation_.push_back(-1);
+    ChannelFaultTruth truth;
+    truth.id = f.id;
+    fault_truth_.push_back(truth);
+    fault_reported_.push_back(0);
+    fault_masks_.push_back(0);
+  }
+  if (!faults_.empty()) pass_through_ = false;
+}
+
+uint8_t RadioChannel::fault_mask(int64_t t_ns, int& faded_by) {
+  uint8_t all = 0;
+  for (size_t k = 0; k < faults_.size(); ++k) {
+    const ChannelFault& f = faults_[k];
+    fault_masks_[k] = 0;
+    if (!f.active_at(t_ns)) continue;
+    fault_truth_[k].bits_in_window += 8;
+    if (f.kind == ChannelFault::Kind::fade) {
+      if (faded_by == 0) faded_by = -static_cast<int>(k) - 1;
+      continue;
+    }
+    auto& rng = fault_rngs_[k];
+    uint8_t mask = 0;
+    if (f.kind == ChannelFault::Kind::bit_errors) {
+      for (int bit = 0; bit < 8; ++bit) {
+        if (rng.uniform() < f.bit_error_rate) mask = static_cast<uint8_t>(mask | (1u << bit));
+      }
+    } else {
+      // Each activation starts in the good state.
+      const int64_t activation = f.period_ns > 0 ? (t_ns - f.start_ns) / f.period_ns : 0;
+      if (activation != fault_activation_[k]) {
+        fault_activation_[k] = activation;
+        fault_ge_bad_[k] = false;
+      }
+      for (int bit = 0; bit < 8; ++bit) {
+        const bool bad = fault_ge_bad_[k];
+        if (rng.uniform() < (bad ? f.burst.p_bad_to_good : f.burst.p_good_to_bad)) fault_ge_bad_[k] = !bad;
+        if (fault_ge_bad_[k] && f.burst.ber_bad > 0 && rng.uniform() < f.burst.ber_bad) mask = static_cast<uint8_t>(mask | (1u << bit));
+      }
+    }
+    fault_masks_[k] = mask;
+    all = static_cast<uint8_t>(all | mask);
+  }
+  return all;
+}
+
+void RadioChannel::note_fault_effect(size_t k, int64_t t_ns) {
+  auto& truth = fault_truth_[k];
+  if (truth.first_effect_ns < 0) truth.first_effect_ns = t_ns;
+  truth.last_effect_ns = t_ns;
+}
+
+std::string RadioChannel::fade_name(int fade) const {
+  if (fade > 0) return "fade " + std::to_string(fade);
+  return "fault " + std::to_string(faults_[static_cast<size_t>(-fade - 1)].id) + "'s fade";
+}
+
+void RadioChannel::take_fault_reports(int64_t t_ns, std::vector<hil::v1::FaultApplied>& out) {
+  const size_t first = out.size();
+  const std::string location = std::string(direction_name(direction_)) + " channel";
+  for (size_t k = 0; k < faults_.size(); ++k) {
+    const ChannelFault& f = faults_[k];
+    std::string what;
+    switch (f.kind) {
+      case ChannelFault::Kind::bit_errors: what = "bit error rate " + number_text(f.bit_error_rate); break;
+      case ChannelFault::Kind::burst_errors:
+        what = "Gilbert-Elliott bursts (p_good_to_bad " + number_text(f.burst.p_good_to_bad) + ", p_bad_to_good " +
+               number_text(f.burst.p_bad_to_good) + ", ber_bad " + number_text(f.burst.ber_bad) + ")";
+        break;
+      case ChannelFault::Kind::fade: what = "fade: every byte lost"; break;
+    }
+    what += std::string(" on the ") + direction_name(direction_);
+    if (fault_reported_[k] == 0 && t_ns > f.start_ns) {
+      hil::v1::FaultApplied a;
+      a.set_id(f.id);
+      a.set_t_ns(f.start_ns);
+      a.set_location(location);
+      a.set_what(what);
+      out.push_back(a);
+      fault_reported_[k] = 1;
+    }
+    const auto [end_ns, activations] = f.last_activation_end();
+    if (fault_reported_[k] == 1 && end_ns >= 0 && t_ns >= end_ns) {
+      const auto& truth = fault_truth_[k];
+      hil::v1::FaultApplied e;
+      e.set_id(f.id);
+      e.set_t_ns(end_ns);
+      e.set_ended(true);
+      e.set_activations(static_cast<uint32_t>(activations));
+      e.set_location(location);
+      e.set_what(what + ": " + std::to_string(truth.bits_in_window) + " data bits sent while active, " +
+                 std::to_string(truth.bits_flipped) + " flipped by it, " + std::to_string(truth.bytes_dropped) +
+                 " bytes dropped by it");
+      out.push_back(e);
+      fault_reported_[k] = 2;
+    }
+  }
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                   [](const auto& a, const auto& b) { return a.t_ns() < b.t_ns(); });
 }
 
 }  // namespace hil::harness

@@ -1,5 +1,8 @@
 #include "hil/radio/radio_link.hpp"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace hil::harness {
 namespace {
 
@@ -64,7 +67,71 @@ const char* interface_description(CaptureInterface i) {
   return "";
 }
 
+nlohmann::json fault_truth_json(const std::vector<ChannelFault>& faults, const std::vector<ChannelFaultTruth>& truth) {
+  nlohmann::json out = nlohmann::json::array();
+  auto seconds = [](int64_t ns) { return ns < 0 ? nlohmann::json(nullptr) : nlohmann::json(static_cast<double>(ns) / 1e9); };
+  for (size_t k = 0; k < faults.size(); ++k) {
+    const auto& t = truth[k];
+    out.push_back({{"id", t.id},
+                   {"kind", faults[k].kind == ChannelFault::Kind::bit_errors     ? "radio_bit_errors"
+                            : faults[k].kind == ChannelFault::Kind::burst_errors ? "radio_burst_errors"
+                                                                                 : "radio_fade"},
+                   {"bits_in_window", t.bits_in_window},
+                   {"bits_flipped", t.bits_flipped},
+                   {"bytes_dropped", t.bytes_dropped},
+                   {"first_effect_s", seconds(t.first_effect_ns)},
+                   {"last_effect_s", seconds(t.last_effect_ns)}});
+  }
+  return out;
+}
+
 }  // namespace
+
+void RadioLink::add_faults(const std::vector<hil::v1::Fault>& faults) {
+  std::vector<ChannelFault> up, down;
+  for (const auto& f : faults) {
+    ChannelFault c;
+    c.id = f.id();
+    c.start_ns = f.start_ns();
+    c.duration_ns = f.duration_ns();
+    c.period_ns = f.period_ns();
+    c.duty = f.period_ns() > 0 ? f.duty() : 1.0;
+    c.draw_seed = f.draw_seed();
+    switch (f.kind()) {
+      case hil::v1::Fault::KIND_RADIO_BIT_ERRORS:
+        c.kind = ChannelFault::Kind::bit_errors;
+        c.bit_error_rate = f.value();
+        break;
+      case hil::v1::Fault::KIND_RADIO_BURST_ERRORS:
+        if (f.parameters_size() != 3) throw std::invalid_argument("fault " + std::to_string(f.id()) + ": needs 3 parameters");
+        c.kind = ChannelFault::Kind::burst_errors;
+        c.burst.enabled = true;
+        c.burst.p_good_to_bad = f.parameters(0);
+        c.burst.p_bad_to_good = f.parameters(1);
+        c.burst.ber_bad = f.parameters(2);
+        break;
+      case hil::v1::Fault::KIND_RADIO_FADE: c.kind = ChannelFault::Kind::fade; break;
+      default: throw std::invalid_argument("fault " + std::to_string(f.id()) + ": not a radio fault");
+    }
+    if (f.target() == "uplink") {
+      up.push_back(c);
+    } else if (f.target() == "downlink") {
+      down.push_back(c);
+    } else {
+      throw std::invalid_argument("fault " + std::to_string(f.id()) + ": target must be uplink or downlink, got '" + f.target() + "'");
+    }
+  }
+  uplink_.add_faults(up);
+  downlink_.add_faults(down);
+}
+
+void RadioLink::take_fault_reports(int64_t t_ns, std::vector<hil::v1::FaultApplied>& out) {
+  const size_t first = out.size();
+  uplink_.take_fault_reports(t_ns, out);
+  downlink_.take_fault_reports(t_ns, out);
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                   [](const auto& a, const auto& b) { return a.t_ns() < b.t_ns(); });
+}
 
 RadioLink::RadioLink(const RadioChannelConfig& config, uint64_t seed, int64_t air_byte_period_ns,
                      const std::filesystem::path& capture)
@@ -195,6 +262,9 @@ void RadioLink::report(const RadioCounters& receiver, nlohmann::json& summary) c
   channel["uplink"] = {{"impairments", impairments_json(uplink_.impairments())}, {"truth", truth_json(up)}};
   channel["downlink"] = {{"impairments", impairments_json(downlink_.impairments())},
                          {"truth", truth_json(downlink_.truth())}};
+  // Only with faults: a fault-free run's summary stays as it was.
+  if (!uplink_.faults().empty()) channel["uplink"]["faults"] = fault_truth_json(uplink_.faults(), uplink_.fault_truth());
+  if (!downlink_.faults().empty()) channel["downlink"]["faults"] = fault_truth_json(downlink_.faults(), downlink_.fault_truth());
   const bool agrees = receiver_agrees(receiver);
   channel["accounting"] = {
       {"packets_sent", up.packets_sent},

@@ -16,3 +16,4 @@ add_test(NAME radio.tshark_reads_capture
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tshark_capture_test.sh ${CMAKE_BINARY_DIR}/bin/hil ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/tshark-capture)
 set_tests_properties(radio.tshark_reads_capture PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+hil_add_test(radio_fault_test SOURCES radio_fault_test.cpp LIBS hil_radio)

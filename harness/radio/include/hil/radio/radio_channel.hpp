@@ -8,6 +8,7 @@
 #include <deque>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hil/device/rng.hpp"
@@ -42,6 +43,37 @@ struct LinkImpairments {
   int64_t jitter_ns = 0;              // extra delay per burst, uniform in [0, jitter_ns]
 
   bool any() const;
+};
+
+// A fault of one direction (docs/fault-injection.md, "radio"): an impairment active only within its
+// window, drawing from its own stream (Rng::for_stream(draw_seed, 0)), on top of the link's impairments.
+struct ChannelFault {
+  enum class Kind { bit_errors, burst_errors, fade };
+  Kind kind = Kind::bit_errors;
+  uint32_t id = 0;                  // the scenario's fault id
+  int64_t start_ns = 0;
+  int64_t duration_ns = 0;          // 0: to the end of the run
+  int64_t period_ns = 0;            // intermittent: active for duty · period at the start of each period
+  double duty = 1;
+  double bit_error_rate = 0;        // bit_errors
+  GilbertElliott burst;             // burst_errors (enabled; ber_good 0); the chain restarts in G at each activation
+  uint64_t draw_seed = 0;
+
+  // The contract's window (every node the same): t >= start, before start + duration (if any), and within
+  // the first duty · period of its period (if any).
+  bool active_at(int64_t t_ns) const;
+  // The end of its last activation (exclusive) and how many activations it has; end -1 when it never ends.
+  std::pair<int64_t, uint64_t> last_activation_end() const;
+};
+
+// What a fault did, counted by the channel.
+struct ChannelFaultTruth {
+  uint32_t id = 0;
+  uint64_t bits_in_window = 0;      // data bits sent while it was active
+  uint64_t bits_flipped = 0;        // by its own draws
+  uint64_t bytes_dropped = 0;       // by its fade
+  int64_t first_effect_ns = -1;     // air time of the first and last byte it flipped or dropped; -1: none
+  int64_t last_effect_ns = -1;
 };
 
 struct RadioChannelConfig {
@@ -96,6 +128,15 @@ class RadioChannel {
   // Called with (bad, bits) at each end of a Gilbert–Elliott sojourn, for the model's tests.
   void set_sojourn_observer(std::function<void(bool bad, uint64_t bits)> observer);
 
+  // Adds the faults of this direction; before the first send (throws std::invalid_argument for parameters
+  // out of range, std::logic_error after a send).
+  void add_faults(const std::vector<ChannelFault>& faults);
+  // The confirmations due by t_ns (applied at a fault's start, ended at its last activation's end), in
+  // time order; each reported once.
+  void take_fault_reports(int64_t t_ns, std::vector<hil::v1::FaultApplied>& out);
+  const std::vector<ChannelFaultTruth>& fault_truth() const { return fault_truth_; }
+  const std::vector<ChannelFault>& faults() const { return faults_; }
+
   // Takes the next sent chunk; chunks come in air-time order.
   void send(const hil::v1::RadioChunk& chunk);
 
@@ -116,7 +157,7 @@ class RadioChannel {
     bool sent = true;          // false: a false byte
     uint8_t value_sent = 0;
     uint8_t value_received = 0;
-    int fade = 0;              // 1-based fade that dropped it; 0: not dropped
+    int fade = 0;              // 1-based fade that dropped it; -(k + 1): fault k's fade; 0: not dropped
     bool in_flight = false;
     int64_t t_air_ns = 0;
     int64_t t_received_ns = 0;
@@ -129,6 +170,9 @@ class RadioChannel {
   void draw_false_bytes(int64_t until_ns);
   void add_false_byte(int64_t t_ns);
   uint8_t flip_mask();
+  uint8_t fault_mask(int64_t t_ns, int& faded_by);
+  void note_fault_effect(size_t fault, int64_t t_ns);
+  std::string fade_name(int fade) const;
   int64_t deliver_at(int64_t nominal_ns);
   void frame(bool end_of_stream);
   void decide(uint64_t first_sent, uint64_t end_sent, bool packet);
@@ -168,6 +212,14 @@ class RadioChannel {
   uint64_t released_ = 0;            // absolute air positions handed to the receiver (or given up)
   uint64_t received_offset_ = 0;
   ChannelTruth truth_;
+  // Faults: their own streams, the Gilbert–Elliott state and activation of each, what they did, what is reported.
+  std::vector<ChannelFault> faults_;
+  std::vector<hil::device::Rng> fault_rngs_;
+  std::vector<bool> fault_ge_bad_;
+  std::vector<int64_t> fault_activation_;
+  std::vector<ChannelFaultTruth> fault_truth_;
+  std::vector<int> fault_reported_;  // 0 nothing, 1 applied, 2 ended
+  std::vector<uint8_t> fault_masks_; // each fault's flips of the byte being sent
 };
 
 // "bits 131, 133 flipped"-style list of the set bits of masks, bit n = byte n / 8, bit n % 8 from the least

@@ -35,6 +35,12 @@ class RadioLink {
   // the capture is closed (checked).
   void finish(int64_t t_ns, google::protobuf::RepeatedPtrField<hil::v1::RadioChunk>& to_pc);
 
+  // The radio faults of the run (kinds KIND_RADIO_*; target "uplink" or "downlink"), before the first
+  // byte; throws std::invalid_argument for another kind or target.
+  void add_faults(const std::vector<hil::v1::Fault>& faults);
+  // The faults' confirmations due by t_ns (both directions), in time order.
+  void take_fault_reports(int64_t t_ns, std::vector<hil::v1::FaultApplied>& out);
+
   // Whether the receiver accepted exactly the packets the channel delivered intact (after finish()).
   bool receiver_agrees(const RadioCounters& receiver) const;
   // "radio_channel": each direction's impairments and truth, and the accounting of both views.
