@@ -423,7 +423,11 @@ std::optional<std::string> changed_input(const CampaignSpec& spec, size_t row, c
 
 // `faults:` of a fault campaign, checked against every row's scenario; an exhaustive list sets the trials.
 void read_campaign_faults(Fields& top, CampaignSpec& spec) {
-  for (const auto& row : spec.rows) spec.faults = read_fault_space(top, row.scenario);
+  for (const auto& row : spec.rows) {
+    // A twin is the row's scenario at the seed, without faults: a calibrated unit would need its own.
+    if (row.calibration) top.fail(top.raw("faults"), "faults", "a fault campaign's rows cannot calibrate their units (row " + row.name + ")");
+    spec.faults = read_fault_space(top, row.scenario);
+  }
   const YAML::Node at = top.raw("faults");
   if (spec.faults->exhaustive) {
     const uint64_t all = spec.faults->combinations.size() * uint64_t{spec.faults->seeds};
