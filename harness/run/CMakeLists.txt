@@ -2,6 +2,7 @@
 add_library(hil_run STATIC
   src/fault_section.cpp
   src/rig_outputs.cpp
+  src/run_faults.cpp
   src/run_phases.cpp
   src/radio_section.cpp
   src/runner.cpp

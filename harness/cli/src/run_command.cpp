@@ -108,6 +108,13 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
             "--inject-node-fault: a crash needs the node in its own process (--transport ipc or tcp)");
       }
     }
+    for (const auto& f : scenario.faults) {
+      if (f.kind != "node_crash") continue;
+      const std::string where = f.line > 0 ? scenario.file.string() + ":" + std::to_string(f.line) + ": faults[" +
+                                                 std::to_string(f.fault.id()) + "].kind"
+                                           : "--fault '" + hil::harness::fault_option_text(f) + "': kind";
+      throw hil::harness::UsageError(where + ": node_crash needs the node in its own process (--transport ipc or tcp)");
+    }
   }
   return options;
 }
@@ -196,6 +203,11 @@ int run(const RunArgs& args) {
     // A failed verdict is always printed: the run ended fine, its verdict did not.
     if (!args.quiet || failed) std::cout << hil::harness::format_expectations(e);
     if (!args.quiet || golden_differs) std::cout << verdicts.golden_report;
+    if (!result.unconfirmed_faults.empty()) {
+      for (const auto& line : result.unconfirmed_faults) std::cerr << "error: " << line << "\n";
+      std::cerr << "error: faults not confirmed (summary.json status \"fault_not_confirmed\", fault_errors)\n";
+      return kExitOtherError;
+    }
     if (result.radio_accounting_failed) {
       std::cerr << "error: the receiver accepted other packets than the channel delivered intact "
                    "(summary.json radio_channel.accounting)\n";

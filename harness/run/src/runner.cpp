@@ -28,6 +28,7 @@
 #include "hil/report/plot.hpp"
 #include "hil/report/sha256.hpp"
 #include "hil/run/rig_outputs.hpp"
+#include "hil/run/run_faults.hpp"
 #include "hil/run/run_phases.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
@@ -688,14 +689,20 @@ nlohmann::json device_json(const hil::v1::DeviceCounters& c) {
 
 // Everything a run records while it steps: the PC side, the truth and the firmware's output.
 struct RunRecord {
-  RunRecord(const Scenario& scenario, const OutputFolder& folder)
-      : receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path()),
+  RunRecord(const Scenario& scenario, const RunOptions& options, const OutputFolder& folder)
+      : routed(route_faults(scenario, options.faults)),
+        faults(scenario),
+        receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path()),
         truth(folder),
         rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path()),
         uart(folder),
         downlink(scenario.firmware.commands, scenario.profile, scenario.firmware.retransmission),
         link(scenario.radio_channel, scenario.seed, 10'000'000'000ll / scenario.profile.radio_bit_rate_bps(),
-             folder.enabled() ? folder.file("radio.pcapng") : std::filesystem::path()) {}
+             folder.enabled() ? folder.file("radio.pcapng") : std::filesystem::path()) {
+    link.add_faults(routed.radio);
+  }
+  RoutedFaults routed;                // the scenario's faults by the part that applies each
+  FaultLedger faults;                 // their confirmations
   Receiver receiver;
   TruthRecorder truth;
   RigOutputs rig_outputs;
@@ -705,16 +712,22 @@ struct RunRecord {
   hil::v1::DeviceOutput last_device;  // its counters are the device's at the end
   hil::v1::FirmwareOutput firmware_out;  // the firmware's output of the last quantum, for the device's next
   int64_t t_ns = 0;                   // virtual time reached by every node
+  int64_t device_t_ns = 0;            // reached by the device (ahead of t_ns while the firmware steps)
+
+  // The radio channel's confirmations due by now.
+  void take_radio_fault_reports() {
+    std::vector<hil::v1::FaultApplied> reports;
+    link.take_fault_reports(t_ns, reports);
+    faults.record("radio channel", reports);
+  }
 };
 
 // Configures the three nodes (the device first: it binds the endpoint on which the rig then sends it the
 // sensor inputs) and records what the device drew and what the firmware did while booting.
 void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOptions& options, const OutputFolder& folder,
                      const NvmFile& nvm_file, RunRecord& record, nlohmann::json& summary) {
-  std::map<std::string, std::vector<hil::v1::NodeFault>> faults;
-  for (const auto& f : options.faults) faults[f.node].push_back(f.fault);
   auto configure = [&](Node& node, hil::v1::Frame frame) {
-    for (const auto& f : faults[node.name]) *frame.mutable_configure()->add_faults() = f;
+    add_node_faults(record.routed, node.name, *frame.mutable_configure());
     run.send(node, frame);
   };
   hil::v1::Frame device;
@@ -723,6 +736,7 @@ void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOption
   device.mutable_configure()->mutable_device()->set_input_bind_endpoint(run.fresh_endpoint("device-input"));
   configure(run.device(), device);
   const hil::v1::Frame device_ready = run.await(run.device(), hil::v1::Frame::kReady);
+  check_rejected_faults(scenario, "device", device_ready.ready());
   report_drawn_errors(device_ready.ready(), summary);
 
   hil::v1::Frame rig;
@@ -745,7 +759,9 @@ void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOption
 
   run.await(run.rig(), hil::v1::Frame::kReady);
   hil::v1::Frame firmware_ready = run.await(run.firmware(), hil::v1::Frame::kReady);
+  check_rejected_faults(scenario, "firmware", firmware_ready.ready());
   record.firmware_out = std::move(*firmware_ready.mutable_ready()->mutable_boot());
+  record.faults.record("firmware", record.firmware_out.faults_applied());
   record.uart.record(record.firmware_out);
 }
 
@@ -763,6 +779,8 @@ void step_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& recor
   hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
   run.device().t_reached_ns = t_next;
   auto* device_out = device_reply.mutable_device_output();
+  record.faults.record("device", device_out->faults_applied());
+  record.device_t_ns = t_next;
   // The modem's bytes of this step come from the firmware's UART bytes of the previous quantum: later
   // steps bring none before this one's start.
   record.link.uplink(device_out->radio(), record.t_ns, received);
@@ -780,8 +798,10 @@ void step_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& recor
   hil::v1::Frame firmware_reply = run.await(run.firmware(), hil::v1::Frame::kFirmwareOutput);
   run.firmware().t_reached_ns = t_next;
   record.firmware_out.Swap(firmware_reply.mutable_firmware_output());
+  record.faults.record("firmware", record.firmware_out.faults_applied());
   record.uart.record(record.firmware_out);
   record.t_ns = t_next;
+  record.take_radio_fault_reports();
 }
 
 // The lockstep loop to the end of the run (or a stop request). The rig needs nothing from the others:
@@ -824,6 +844,7 @@ void drain_the_modem(Coordinator& run, RunRecord& record) {
   drain.mutable_drain()->mutable_firmware()->Swap(&record.firmware_out);
   run.send(run.device(), drain);
   hil::v1::Frame drained = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
+  record.faults.record("device", drained.device_output().faults_applied());
   google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> received;
   record.link.uplink(drained.device_output().radio(), record.t_ns, received);
   for (const auto& chunk : received) record.receiver.on_radio(chunk);
@@ -856,7 +877,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   OutputFolder folder(options.out_dir, options.force);
   RunPhases phases;
   const auto wall_start = phases.start;
-  RunRecord record(scenario, folder);
+  RunRecord record(scenario, options, folder);
   nlohmann::json summary;
   const NvmFile nvm_file(scenario, folder, summary);
   summary.update(summary_head(scenario, options));
@@ -865,6 +886,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> last_received;  // still on the uplink at the end
   record.link.finish(record.t_ns, last_received);
   for (const auto& chunk : last_received) record.receiver.on_radio(chunk);
+  record.take_radio_fault_reports();
   record.receiver.finish();
   forward_acks(record.receiver, record.downlink);
   record.uart.close();
@@ -897,7 +919,14 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
 
   // A stop during the analysis marks the run as one during the loop does (its data files are whole).
   const bool interrupted = stop_requested != 0 && !failure;
-  summary["status"] = failure ? "failed" : interrupted ? "interrupted" : radio_defect ? "radio_accounting_failed" : "ok";
+  const FaultLedger::Reach reach{record.t_ns, record.device_t_ns, record.t_ns, record.t_ns};
+  result.unconfirmed_faults = record.faults.report(reach, failure, interrupted, summary);
+  if (!result.unconfirmed_faults.empty()) summary["fault_errors"] = result.unconfirmed_faults;
+  summary["status"] = failure                                ? "failed"
+                      : interrupted                          ? "interrupted"
+                      : !result.unconfirmed_faults.empty() ? "fault_not_confirmed"
+                      : radio_defect                         ? "radio_accounting_failed"
+                                                             : "ok";
   if (failure) {
     summary["error"] = {{"node", failure->node()}, {"t_s", static_cast<double>(failure->t_ns()) * 1e-9},
                         {"what", failure->what()}};

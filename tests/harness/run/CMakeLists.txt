@@ -29,3 +29,7 @@ hil_add_test(summary_schema_test SOURCES summary_schema_test.cpp LIBS hil_run nl
 add_dependencies(summary_schema_test hil)
 # The faults: list and --fault (docs/fault-injection.md).
 hil_add_test(fault_section_test SOURCES fault_section_test.cpp LIBS hil_run)
+# A run's faults: routing, refusals, confirmations, and whole runs with faults.
+hil_add_test(run_faults_test SOURCES run_faults_test.cpp LIBS hil_run nlohmann_json::nlohmann_json)
+hil_add_test(fault_run_test SOURCES fault_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(fault_run_test hil)

@@ -1,6 +1,6 @@
 // summary.json's schema (hil/run/summary_schema.hpp) against real runs: every leaf of the summaries of
 // runs that exercise every section (commands, a watchdog reset, the bench with VICON and the servo, a
-// recorded motion, a crashed node, faults raised) is a path of the schema, so an expectation on any
+// recorded motion, a crashed node, faults raised, injected faults) is a path of the schema, so an expectation on any
 // figure a run reports is accepted, and one on a figure no run reports is refused.
 #include <gtest/gtest.h>
 
@@ -53,7 +53,12 @@ TEST(SummarySchema, EveryLeafOfRealRunsIsInTheSchemaWithItsType) {
       {"bench", "scenarios/bench_rotation_60deg_1hz.yaml --duration 1.5"},
       {"recorded", "tests/harness/run/recorded/recorded_rotation.yaml --duration 1.5"},
       {"faults", "tests/harness/regression/expect_pass.yaml"},
-      {"crash", "scenarios/static_level.yaml --inject-node-fault firmware:crash@0.5"},
+      {"crash", "scenarios/static_level.yaml --inject-node-fault firmware:crash@0.5"
+                " --fault kind=radio_fade,target=downlink,start_s=1"},  // never applied: null
+      {"unit_faults", "scenarios/static_level.yaml --duration 1.5"
+                      " --fault kind=radio_bit_errors,target=uplink,start_s=0.2,duration_s=0.5,period_s=0.1,duty=0.5,value=0.001"
+                      " --fault 'kind=radio_burst_errors,target=uplink,start_s=0.9,parameters=0.001;0.1;0.5'"
+                      " --fault kind=radio_fade,target=downlink,start_s=0.1,duration_s=0.1"},
   };
   size_t checked = 0;
   for (const auto& [name, args] : runs) {

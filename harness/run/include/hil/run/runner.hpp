@@ -74,6 +74,8 @@ struct RunResult {
   DecodedImu decoded;       // the decoded scans in nominal SI units (what `hil calibrate` averages)
   // The receiver accepted other packets than the channel delivered intact (status radio_accounting_failed).
   bool radio_accounting_failed = false;
+  // Faults that should have been confirmed and were not (status fault_not_confirmed), one line each.
+  std::vector<std::string> unconfirmed_faults;
 };
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
