@@ -239,7 +239,8 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--inject-node-fault", args->faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests");
   run_parser->add_option("--fault", args->unit_faults,
                          "KEY=VALUE,...: a fault of the unit, as a faults: entry (kind=sensor_stuck_at,target=gyro_y,"
-                         "start_s=1.3,value=1.5); repeatable");
+                         "start_s=1.3,value=1.5); repeatable")
+      ->allow_extra_args(false);  // one value each time: a --fault before SCENARIO does not take it
   run_parser->add_option("--node", args->node_commands,
                          "NAME=COMMAND: run node rig, device or firmware as COMMAND (split at spaces) instead of hil-NAME");
   run_parser->add_option("--firmware", args->firmware,

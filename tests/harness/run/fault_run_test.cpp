@@ -75,6 +75,15 @@ TEST(FaultRun, TheSameFaultsFromTheFileOrTheCommandLineGiveTheSameBits) {
   EXPECT_EQ(a["faults"][1]["option"], "kind=radio_fade,target=uplink,start_s=1.2,duration_s=0.2");
 }
 
+TEST(FaultRun, FaultBeforeTheScenarioTakesOneValue) {
+  const auto dir = scratch("fault-first");
+  const auto r = hil("--fault kind=radio_fade,target=uplink,start_s=0.1 --fault kind=radio_fade,target=downlink,start_s=0.2 " +
+                         kStatic + " --transport inproc --quiet --out " + dir.string(),
+                     dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(summary(dir)["faults"].size(), 2u);
+}
+
 TEST(FaultRun, NodeCrashInFaultsIsInjectNodeFault) {
   const auto by_fault = scratch("fault-crash"), by_option = scratch("inject-crash");
   const std::string common = kStatic + " --transport ipc --quantum-ms 10 --quiet --out ";
