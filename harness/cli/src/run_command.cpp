@@ -14,10 +14,12 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "hil/faults/golden_twin.hpp"
 #include "hil/regression/expectations.hpp"
 #include "hil/regression/golden.hpp"
 #include "hil/report/file_io.hpp"
 #include "hil/report/junit.hpp"
+#include "hil/run/fault_section.hpp"
 #include "hil/run/runner.hpp"
 #include "hil/run/scenario.hpp"
 
@@ -31,9 +33,11 @@ struct RunArgs {
   double node_timeout_s = 10.0;
   bool force = false, quiet = false;
   std::vector<std::string> faults;
+  std::vector<std::string> unit_faults;    // --fault TEXT: a `faults:` entry (docs/fault-injection.md)
   std::vector<std::string> node_commands;  // NAME=COMMAND
   std::string firmware;                    // --firmware PATH: node_commands' firmware=PATH
   std::string trace_file, trace_window;    // --trace FILE.fst, --trace-window T1:T2 (checked by parse_waveform_trace)
+  std::string twin_dir;                    // --twin DIR: the golden twin the faulty run is classified against
 };
 
 void on_interrupt(int) { hil::harness::request_stop(); }
@@ -111,6 +115,13 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
             "--inject-node-fault: a crash needs the node in its own process (--transport ipc or tcp)");
       }
     }
+    for (const auto& f : scenario.faults) {
+      if (f.kind != "node_crash") continue;
+      const std::string where = f.line > 0 ? scenario.file.string() + ":" + std::to_string(f.line) + ": faults[" +
+                                                 std::to_string(f.fault.id()) + "].kind"
+                                           : "--fault '" + hil::harness::fault_option_text(f) + "': kind";
+      throw hil::harness::UsageError(where + ": node_crash needs the node in its own process (--transport ipc or tcp)");
+    }
   }
   return options;
 }
@@ -164,9 +175,44 @@ std::function<void(nlohmann::json&, const hil::harness::Receiver&, const std::fi
   };
 }
 
-int run(const RunArgs& args) {
-  const hil::harness::Scenario scenario =
+// --twin DIR: summary.json gains `outcome`, the run classified against its golden twin (run into DIR
+// first when DIR holds none); the hook runs after the verdicts' hook.
+void add_outcome_hook(const RunArgs& args, const hil::harness::Scenario& scenario, hil::harness::RunOptions& options,
+                      std::shared_ptr<nlohmann::json> outcome) {
+  if (args.twin_dir.empty()) return;
+  if (scenario.faults.empty()) throw hil::harness::UsageError("--twin: the scenario has no faults to classify (faults: or --fault)");
+  auto twin = std::make_shared<hil::harness::RunOutputs>(hil::harness::ensure_golden_twin(scenario, args.twin_dir, options));
+  auto before = options.on_summary;
+  options.on_summary = [before, twin, outcome, &scenario, dir = std::filesystem::path(args.twin_dir)](
+                           nlohmann::json& summary, const hil::harness::Receiver& receiver, const std::filesystem::path& folder) {
+    if (before) before(summary, receiver, folder);
+    if (folder.empty()) return;
+    summary["outcome"] = hil::harness::outcome_of_run(summary, folder, *twin, dir, scenario);
+    *outcome = summary["outcome"];
+  };
+}
+
+std::string outcome_line(const nlohmann::json& o) {
+  std::ostringstream line;
+  line << "outcome: " << o.value("class", "") << " (" << o.value("reason", "") << ")";
+  if (o.contains("detection_latency_s") && o["detection_latency_s"].is_number()) {
+    line << "; detection latency " << o["detection_latency_s"].get<double>() << " s";
+  }
+  return line.str() + "\n";
+}
+
+// The scenario with the command line's --fault entries after the file's (OptionError: exit 2).
+hil::harness::Scenario load_with_faults(const RunArgs& args) {
+  hil::harness::Scenario scenario =
       hil::harness::load_scenario(args.scenario_file, profiles_or_default(args.profiles_dir), args.overrides);
+  std::vector<hil::harness::ScenarioFault> faults;
+  for (const auto& text : args.unit_faults) faults.push_back(hil::harness::parse_fault_option(text));
+  hil::harness::add_faults(scenario, faults);
+  return scenario;
+}
+
+int run(const RunArgs& args) {
+  const hil::harness::Scenario scenario = load_with_faults(args);
   // A bad expectation is bad input, found before anything runs.
   const auto expectations = hil::harness::load_expectations(scenario);
   if (!args.rig_cache_dir.empty()) check_rig_cache(args.rig_cache_dir);
@@ -176,6 +222,8 @@ int run(const RunArgs& args) {
   hil::harness::RunOptions options = run_options(args, scenario);
   Verdicts verdicts;
   if (!expectations.empty() || golden) options.on_summary = verdict_hook(scenario, expectations, golden, args.bless, verdicts);
+  auto outcome = std::make_shared<nlohmann::json>();
+  add_outcome_hook(args, scenario, options, outcome);
   if (!args.quiet) options.progress = &std::cerr;
   try {
     // Ctrl-C ends the run at the end of its quantum, with everything so far written and the run marked.
@@ -190,6 +238,12 @@ int run(const RunArgs& args) {
     // A failed verdict is always printed: the run ended fine, its verdict did not.
     if (!args.quiet || failed) std::cout << hil::harness::format_expectations(e);
     if (!args.quiet || golden_differs) std::cout << verdicts.golden_report;
+    if (!args.quiet && !outcome->is_null()) std::cout << outcome_line(*outcome);
+    if (!result.unconfirmed_faults.empty()) {
+      for (const auto& line : result.unconfirmed_faults) std::cerr << "error: " << line << "\n";
+      std::cerr << "error: faults not confirmed (summary.json status \"fault_not_confirmed\", fault_errors)\n";
+      return kExitOtherError;
+    }
     if (result.radio_accounting_failed) {
       std::cerr << "error: the receiver accepted other packets than the channel delivered intact "
                    "(summary.json radio_channel.accounting)\n";
@@ -219,6 +273,10 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--node-timeout-s", args->node_timeout_s, "wall seconds a node may take to answer a frame")
       ->check(CLI::Range(0.1, 3600.0));
   run_parser->add_option("--inject-node-fault", args->faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests");
+  run_parser->add_option("--fault", args->unit_faults,
+                         "KEY=VALUE,...: a fault of the unit, as a faults: entry (kind=sensor_stuck_at,target=gyro_y,"
+                         "start_s=1.3,value=1.5); repeatable")
+      ->allow_extra_args(false);  // one value each time: a --fault before SCENARIO does not take it
   run_parser->add_option("--node", args->node_commands,
                          "NAME=COMMAND: run node rig, device or firmware as COMMAND (split at spaces) instead of hil-NAME");
   run_parser->add_option("--firmware", args->firmware,
@@ -228,6 +286,8 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--trace-window", args->trace_window, "T1:T2: trace only virtual seconds T1 to T2 (default the whole run)");
   run_parser->add_option("--rig-cache", args->rig_cache_dir, "folder where servo trajectories are kept and reused across runs");
   run_parser->add_option("--golden", args->golden_dir, "compare the run's streams with DIR/<scenario>.json (exit 1 if they differ)");
+  run_parser->add_option("--twin", args->twin_dir,
+                         "DIR: classify the faulty run against its golden twin in DIR (run there first when DIR holds none)");
   run_parser->add_flag("--bless", args->bless, "with --golden: write the run's golden into DIR instead of comparing");
   run_parser->add_flag("--force", args->force, "replace the output folder if it exists");
   run_parser->add_flag("--quiet", args->quiet, "print nothing on success");

@@ -65,6 +65,8 @@ struct RunOptions {
   std::ostream* progress = nullptr;       // one line as each long phase starts (`hil run` without --quiet: stderr)
   bool keep_decoded = false;              // fill RunResult::decoded (a long run's scans are tens of MB)
   std::optional<WaveformTraceRequest> trace;  // --trace: the device's waveforms into an FST file
+  bool plots = true;                      // false: the folder's data files without pose.svg/png, channels.svg
+                                          // (campaign trials that are read, not looked at)
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
@@ -78,6 +80,8 @@ struct RunResult {
   DecodedImu decoded;       // with RunOptions::keep_decoded: the decoded scans in nominal SI units (what `hil calibrate` averages)
   // The receiver accepted other packets than the channel delivered intact (status radio_accounting_failed).
   bool radio_accounting_failed = false;
+  // Faults that should have been confirmed and were not (status fault_not_confirmed), one line each.
+  std::vector<std::string> unconfirmed_faults;
 };
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
