@@ -195,23 +195,23 @@ std::optional<std::string> FaultInjector::prepare(Active& a) {
     if (!ram_) return ram_error_;
     std::string error;
     a.ram_target = ram_->resolve(f.target(), &error);
-    if (a.ram_target.empty()) return error;
+    if (a.ram_target.empty()) return "target: " + error;  // "FIELD: " names the field in the harness's message
     bytes = target_bytes(a.ram_target);
   } else {
-    if (f.target() != "nvm") return kind + " acts on target 'nvm', not '" + f.target() + "'";
+    if (f.target() != "nvm") return "target: " + kind + " acts on target 'nvm', not '" + f.target() + "'";
     bytes = targets_.nvm->size();
     if (f.kind() == Fault::KIND_NVM_PAGE_ERASE) return std::nullopt;
   }
   if (f.kind() == Fault::KIND_NVM_BYTE_WRITE && !(f.value() >= 0.0 && f.value() <= 255.0 && f.value() == std::floor(f.value()))) {
-    return "value " + std::to_string(f.value()) + " is not a byte (0 ... 255)";
+    return "value: " + std::to_string(f.value()) + " is not a byte (0 ... 255)";
   }
-  if (f.kind() != Fault::KIND_NVM_BYTE_WRITE && f.bit() > 7) return "bit " + std::to_string(f.bit()) + " is not a bit of a byte (0 ... 7)";
+  if (f.kind() != Fault::KIND_NVM_BYTE_WRITE && f.bit() > 7) return "bit: " + std::to_string(f.bit()) + " is not a bit of a byte (0 ... 7)";
   if (f.offset() == -1) {
     const DrawnBit drawn = draw_bit(f.draw_seed(), bytes);
     a.offset = drawn.offset;
     a.bit = f.kind() == Fault::KIND_NVM_BYTE_WRITE ? 0 : drawn.bit;
   } else if (f.offset() < 0 || static_cast<std::uint64_t>(f.offset()) >= bytes) {
-    return "offset " + std::to_string(f.offset()) + " is outside '" + f.target() + "' (" + std::to_string(bytes) + " bytes)";
+    return "offset: " + std::to_string(f.offset()) + " is outside '" + f.target() + "' (" + std::to_string(bytes) + " bytes)";
   } else {
     a.offset = f.offset();
     a.bit = f.bit();

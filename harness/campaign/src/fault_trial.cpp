@@ -131,6 +131,13 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
     // The folder is written (status "failed"): a crash or a hang, classified below.
   }
   const RunOutputs mine = read_run_outputs(run_dir);
+  if (mine.summary.value("status", "") == "fault_not_confirmed") {
+    // A fault that never took effect has no outcome: counting it as masked would inflate the coverage.
+    result["status"] = "fault_not_confirmed";
+    result["error"] = "a node went past the fault's start without confirming it (summary.json fault_errors)";
+    std::filesystem::remove_all(run_dir, ignored);
+    return;
+  }
   nlohmann::json outcome = outcome_json(classify_outcome(mine, twin, earliest_fault_start_s(scenario)));
   outcome["fault_start_s"] = earliest_fault_start_s(scenario);
   result["outcome"] = outcome;

@@ -169,7 +169,7 @@ void read_events(const YAML::Node& list, const Scenario& s, std::vector<Expectat
     if (f.has("reset") == f.has("fault_flag")) f.fail(list[i], field, "needs exactly one of reset or fault_flag");
     if (f.has("reset")) {
       e.kind = Expectation::Kind::reset;
-      e.cause = f.choice("reset", {"watchdog", "software", "any"});
+      e.cause = f.choice("reset", {"watchdog", "software", "brown_out", "any"});
       read_window(f, s.duration_s, e);
       e.name = (e.cause == "any" ? std::string("a") : "a " + e.cause) + " reset in [" + number_text(e.from_s) + ", " +
                number_text(e.to_s) + "] s";

@@ -534,7 +534,9 @@ void forward_acks(Receiver& receiver, Downlink& downlink) {
 
 nlohmann::json reset_json(const hil::v1::FirmwareReset& reset) {
   return {{"t_s", static_cast<double>(reset.t_ns()) * 1e-9},
-          {"cause", reset.cause() == hil::v1::FirmwareReset::CAUSE_WATCHDOG ? "watchdog" : "software"}};
+          {"cause", reset.cause() == hil::v1::FirmwareReset::CAUSE_WATCHDOG    ? "watchdog"
+                    : reset.cause() == hil::v1::FirmwareReset::CAUSE_BROWN_OUT ? "brown_out"
+                                                                               : "software"}};
 }
 
 // What the firmware sent: radio.bin (checked as it is written), its hash, and its packets and counters

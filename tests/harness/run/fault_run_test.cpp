@@ -132,16 +132,14 @@ TEST(FaultRun, NodeCrashInProcessIsRefused) {
 }
 
 // ---- The node-applied layers, confirmed by the device and the firmware nodes ----
-// These need the nodes that apply the faults (the device's and the firmware's fault injection); until
-// those are in, the nodes do not confirm and the run ends with exit 4 (fault_not_confirmed). Enabled once
-// both are merged.
+// Every layer a node applies, confirmed by that node (the device's and the firmware's fault injection).
 
 struct LayerFault {
   const char* layer;
   const char* fault;
 };
 
-TEST(FaultRun, DISABLED_EveryNodeAppliedLayerIsConfirmed) {
+TEST(FaultRun, EveryNodeAppliedLayerIsConfirmed) {
   const std::vector<LayerFault> layers = {
       {"sensor", "kind=sensor_stuck_at,target=gyro_y,start_s=0.5,value=1.5"},
       {"analog", "kind=amplifier_short_to_ground,target=acc_x,start_s=0.5,duration_s=0.5"},
@@ -163,7 +161,7 @@ TEST(FaultRun, DISABLED_EveryNodeAppliedLayerIsConfirmed) {
   }
 }
 
-TEST(FaultRun, DISABLED_ASymbolTheFirmwareDoesNotHaveIsBadInput) {
+TEST(FaultRun, ASymbolTheFirmwareDoesNotHaveIsBadInput) {
   const auto file = scratch("fault-symbol") / "s.yaml";
   std::filesystem::create_directories(file.parent_path());
   std::ofstream(file) << hil::test::read_file(std::filesystem::path(HIL_SOURCE_DIR) / "scenarios/static_level.yaml")
