@@ -178,6 +178,11 @@ double AnalogChain::amplifier_v(double sensor_v) const {
 
 double AnalogChain::dc_output_v(double input_unit) const { return amplifier_v(sensor_v(input_unit)); }
 
+double AnalogChain::clipped_to_rails(double amplifier_v) {
+  if (amplifier_v > rail_high_v_ || amplifier_v < rail_low_v_) ++saturated_steps_;
+  return std::clamp(amplifier_v, rail_low_v_, rail_high_v_);
+}
+
 double AnalogChain::step(double input_unit) {
   if (!std::isfinite(input_unit)) {
     throw std::invalid_argument("channel " + name_ + ": input is not finite");
@@ -186,14 +191,8 @@ double AnalogChain::step(double input_unit) {
   // A noiseless chain draws nothing, so that it costs nothing.
   if (noise_sigma_per_step_v_ > 0.0) v_sensor += noise_sigma_per_step_v_ * rng_.normal();
   last_sensor_v_ = v_sensor;
-  double v_amp = output_mid_v_ + gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_) + amplifier_offset_v_);
-  if (v_amp > rail_high_v_) {
-    v_amp = rail_high_v_;
-    ++saturated_steps_;
-  } else if (v_amp < rail_low_v_) {
-    v_amp = rail_low_v_;
-    ++saturated_steps_;
-  }
+  const double v_amp =
+      clipped_to_rails(output_mid_v_ + gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_) + amplifier_offset_v_));
   last_amplifier_v_ = v_amp;
   ++steps_;
   return filter_.step(v_amp);
@@ -226,15 +225,8 @@ double AnalogChain::step(double input_unit, const ChainFaultEffects& f) {
   double v_amp = 0.0;
   switch (f.amplifier_output) {
     case ChainFaultEffects::AmplifierOutput::kAmplified:
-      v_amp = output_mid_v_ +
-              gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_) + amplifier_offset_v_ + f.amplifier_offset_v);
-      if (v_amp > rail_high_v_) {
-        v_amp = rail_high_v_;
-        ++saturated_steps_;
-      } else if (v_amp < rail_low_v_) {
-        v_amp = rail_low_v_;
-        ++saturated_steps_;
-      }
+      v_amp = clipped_to_rails(output_mid_v_ + gain_ * (v_sensor - (amplifier_reference_v_ + dac_trim_v_) +
+                                                      amplifier_offset_v_ + f.amplifier_offset_v));
       break;
     // A short forces the node: the op-amp is not clipping, so these steps are not counted as saturated.
     case ChainFaultEffects::AmplifierOutput::kShortedToGround: v_amp = 0.0; break;

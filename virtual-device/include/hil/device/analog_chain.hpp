@@ -111,6 +111,9 @@ class AnalogChain {
   const SallenKeyLowPass& filter() const { return filter_; }
 
  private:
+  // The gain stage's output limited to its rails; a step beyond one counts as saturated.
+  double clipped_to_rails(double amplifier_v);
+
   std::string name_;
   double sensitivity_v_per_unit_;
   double null_v_;
