@@ -53,6 +53,11 @@ verilate(hil_adc_rtl_waveform
   TRACE_FST
   VERILATOR_ARGS -Wall -O3 --x-assign fast --x-initial fast --noassert --timescale 1ns/1ns)
 target_compile_options(hil_adc_rtl_waveform PRIVATE -w)
+# Verilator's bundled FST writer (gtkwave's fstapi.c, compiled into this target) stores through
+# misaligned pointers on purpose; UBSan's alignment check would stop every traced run of a sanitized build.
+if(HIL_SANITIZE)
+  target_compile_options(hil_adc_rtl_waveform PRIVATE -fno-sanitize=alignment)
+endif()
 set_target_properties(hil_adc_rtl_waveform PROPERTIES SYSTEM ON)
 target_link_libraries(hil_adc_rtl_waveform PUBLIC Threads::Threads)
 
