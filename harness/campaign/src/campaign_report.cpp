@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "campaign_files.hpp"
-#include "campaign_plot.hpp"
+#include "report_parts.hpp"
 #include "hil/report/csv.hpp"
 #include "hil/report/junit.hpp"
 #include "hil/report/plot.hpp"
@@ -29,14 +29,26 @@ nlohmann::json ratio_json(double ours, const std::optional<double>& paper) {
   return paper && *paper > 0 ? nlohmann::json(ours / *paper) : nlohmann::json();
 }
 
-std::string format(double x, int precision = 3) {
+using hil::harness::format;  // report_parts.hpp's, beside the overload for a figure the paper may lack
+std::string format(const std::optional<double>& x) { return x ? format(*x) : "–"; }
+
+}  // namespace
+
+std::string format(double x, int precision) {
   std::ostringstream s;
   s << std::setprecision(precision) << x;
   return s.str();
 }
-std::string format(const std::optional<double>& x) { return x ? format(*x) : "–"; }
 
-}  // namespace
+TrialCount sort_and_count_trials(std::vector<nlohmann::json>& results, const std::vector<size_t>& expected) {
+  std::sort(results.begin(), results.end(),
+            [](const auto& a, const auto& b) { return a.at("trial").template get<size_t>() < b.at("trial").template get<size_t>(); });
+  std::set<size_t> present;
+  for (const auto& r : results) present.insert(r.at("trial").get<size_t>());
+  TrialCount count{present.size(), 0};
+  for (size_t k : expected) count.missing += present.count(k) ? 0 : 1;
+  return count;
+}
 
 // An SVG plot drawn by `draw` and its PNG copy (when rsvg-convert is installed), each staged and renamed.
 // The tables are the report: a PNG that cannot be made is said on stderr, not fatal.
@@ -119,12 +131,8 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                            const std::vector<size_t>& expected, const std::filesystem::path& dir,
                            const ReportTiming& timing, bool interrupted) {
   if (spec.faults) return write_fault_campaign_report(spec, std::move(results), expected, dir, timing, interrupted);
-  std::sort(results.begin(), results.end(),
-            [](const auto& a, const auto& b) { return a.at("trial").template get<size_t>() < b.at("trial").template get<size_t>(); });
-  std::set<size_t> present;
-  for (const auto& r : results) present.insert(r.at("trial").get<size_t>());
-  size_t missing = 0;
-  for (size_t k : expected) missing += present.count(k) ? 0 : 1;
+  const TrialCount count = sort_and_count_trials(results, expected);
+  const size_t missing = count.missing;
 
   // trials.csv: every trial, in trial order.
   write_staged(dir / "trials.csv", [&](const std::filesystem::path& staged) {
@@ -318,7 +326,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
                   {"within_a_trial", "the run's own streams (summary.json of hil run: random)"}}},
       {"trials_per_row", spec.trials},
       {"trials_expected", expected.size()},
-      {"trials_with_result", present.size()},
+      {"trials_with_result", count.with_result},
       {"trials_missing", missing},
       {"trials_failed", failed_trials},
       {"duplicates_dropped", timing.duplicates_dropped},

@@ -5,7 +5,7 @@
 #include <set>
 #include <sstream>
 
-#include "campaign_plot.hpp"
+#include "report_parts.hpp"
 #include "hil/campaign/campaign_report.hpp"
 #include "hil/faults/outcome.hpp"
 #include "hil/report/csv.hpp"
@@ -16,12 +16,6 @@
 
 namespace hil::harness {
 namespace {
-
-std::string format(double x, int precision = 3) {
-  std::ostringstream s;
-  s << std::setprecision(precision) << x;
-  return s.str();
-}
 
 bool is_detected(const std::string& cls) { return cls == "detected" || cls == "detected_and_recovered"; }
 
@@ -91,12 +85,9 @@ nlohmann::json trial_entry(const nlohmann::json& r) {
 bool write_fault_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json> results,
                                  const std::vector<size_t>& expected, const std::filesystem::path& dir,
                                  const ReportTiming& timing, bool interrupted) {
-  std::sort(results.begin(), results.end(),
-            [](const auto& a, const auto& b) { return a.at("trial").template get<size_t>() < b.at("trial").template get<size_t>(); });
-  std::set<size_t> present;
-  for (const auto& r : results) present.insert(r.at("trial").get<size_t>());
-  size_t missing = 0, failed = 0;
-  for (size_t k : expected) missing += present.count(k) ? 0 : 1;
+  const TrialCount count = sort_and_count_trials(results, expected);
+  const size_t missing = count.missing;
+  size_t failed = 0;
   write_trials_csv(dir, results);
 
   const auto kinds = kinds_of(spec);
@@ -257,7 +248,7 @@ bool write_fault_campaign_report(const CampaignSpec& spec, std::vector<nlohmann:
       {"seeds_per_row", spec.faults->seeds},
       {"trials_per_row", spec.trials},
       {"trials_expected", expected.size()},
-      {"trials_with_result", present.size()},
+      {"trials_with_result", count.with_result},
       {"trials_missing", missing},
       {"trials_failed", failed},
       {"duplicates_dropped", timing.duplicates_dropped},

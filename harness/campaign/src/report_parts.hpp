@@ -1,0 +1,28 @@
+// What both campaign reports (the paper's tables, fault campaigns) are written with (private to hil_campaign).
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace hil::harness {
+
+// An SVG plot drawn by `draw` and its PNG copy (when rsvg-convert is installed), each staged and renamed.
+// The tables are the report: a PNG that cannot be made is said on stderr, not fatal.
+void write_plot(const std::filesystem::path& svg, const std::function<void(const std::filesystem::path&)>& draw);
+
+// A number as the report's tables print it: `precision` significant digits.
+std::string format(double x, int precision = 3);
+
+// Sorts `results` by trial and counts them against the trials the report expects.
+struct TrialCount {
+  std::size_t with_result = 0;  // distinct trials with a result
+  std::size_t missing = 0;      // expected trials without one
+};
+TrialCount sort_and_count_trials(std::vector<nlohmann::json>& results, const std::vector<std::size_t>& expected);
+
+}  // namespace hil::harness
