@@ -480,8 +480,8 @@ TEST(FwHostFaults, TheWindowFollowsTheContract) {
   f.set_duration_ns(1000);
   f.set_period_ns(300);
   f.set_duty(0.5);
-  using hil::firmware_host::fault_active_at;
-  using hil::firmware_host::fault_next_toggle_ns;
+  const auto fault_active_at = hil::transport::fault_window_active;
+  const auto fault_next_toggle_ns = hil::transport::next_fault_window_change_ns;
   EXPECT_FALSE(fault_active_at(f, 99));
   EXPECT_TRUE(fault_active_at(f, 100));
   EXPECT_TRUE(fault_active_at(f, 249));

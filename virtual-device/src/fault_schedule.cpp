@@ -6,54 +6,6 @@
 
 namespace hil::device {
 
-namespace {
-
-// Within each period the fault is active for the remainders r with r < duty · period: r < on_ns, with
-// on_ns the smallest whole number not below duty · period, found with the same comparison.
-int64_t on_length_ns(const hil::v1::Fault& f) {
-  const double on = f.duty() * static_cast<double>(f.period_ns());
-  if (!(on > 0)) return 0;
-  if (on >= static_cast<double>(f.period_ns())) return f.period_ns();
-  int64_t n = static_cast<int64_t>(std::ceil(on));
-  while (n > 0 && !(static_cast<double>(n - 1) < on)) --n;
-  while (static_cast<double>(n) < on) ++n;
-  return std::min(n, f.period_ns());
-}
-
-int64_t window_end_ns(const hil::v1::Fault& f) {
-  if (f.duration_ns() == 0 || f.start_ns() > kNeverNs - f.duration_ns()) return kNeverNs;
-  return f.start_ns() + f.duration_ns();
-}
-
-}  // namespace
-
-bool fault_window_active(const hil::v1::Fault& f, int64_t t_ns) {
-  if (t_ns < f.start_ns()) return false;
-  if (t_ns >= window_end_ns(f)) return false;
-  if (f.period_ns() == 0) return true;
-  return static_cast<double>((t_ns - f.start_ns()) % f.period_ns()) < f.duty() * static_cast<double>(f.period_ns());
-}
-
-int64_t next_fault_window_change_ns(const hil::v1::Fault& f, int64_t t_ns) {
-  if (t_ns < f.start_ns()) return f.start_ns();
-  const int64_t end_ns = window_end_ns(f);
-  if (t_ns >= end_ns) return kNeverNs;
-  if (f.period_ns() == 0) return end_ns;
-  const int64_t on_ns = on_length_ns(f);
-  if (on_ns >= f.period_ns()) return end_ns;
-  const int64_t period_start_ns = t_ns - (t_ns - f.start_ns()) % f.period_ns();
-  const int64_t next_ns = (t_ns - period_start_ns < on_ns) ? period_start_ns + on_ns : period_start_ns + f.period_ns();
-  return std::min(next_ns, end_ns);
-}
-
-std::string fault_window_error(const hil::v1::Fault& f) {
-  if (f.start_ns() < 0) return "start_ns must be >= 0";
-  if (f.duration_ns() < 0) return "duration_ns must be >= 0";
-  if (f.period_ns() < 0) return "period_ns must be >= 0";
-  if (f.period_ns() > 0 && !(f.duty() > 0.0 && f.duty() <= 1.0)) return "duty must be in (0, 1] with a period";
-  return {};
-}
-
 FaultSchedule::FaultSchedule(std::vector<hil::v1::Fault> faults) {
   faults_.reserve(faults.size());
   for (auto& f : faults) faults_.push_back(Entry{std::move(f)});

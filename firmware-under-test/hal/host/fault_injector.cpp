@@ -30,13 +30,6 @@ bool is_firmware_kind(Fault::Kind kind) {
          is_single_event(kind);
 }
 
-std::int64_t on_ns_per_period(const Fault& f) {
-  const double on = std::ceil(f.duty() * static_cast<double>(f.period_ns()));
-  return on >= static_cast<double>(f.period_ns()) ? f.period_ns() : static_cast<std::int64_t>(on);
-}
-
-std::int64_t end_ns(const Fault& f) { return f.duration_ns() > 0 ? f.start_ns() + f.duration_ns() : kNeverNs; }
-
 std::int64_t drift_ppt(const Fault& f) { return std::llround(f.value() * 1e6); }
 std::int64_t sag_mv(const Fault& f) { return std::llround(f.value() * 1000.0); }
 
@@ -104,24 +97,6 @@ std::uint8_t uart_byte_as_received(std::uint8_t sent, std::int64_t offset_ppt) {
 }
 
 // ---- Windows and draws ----
-
-bool fault_active_at(const Fault& f, std::int64_t t_ns) {
-  if (t_ns < f.start_ns() || t_ns >= end_ns(f)) return false;
-  if (f.period_ns() <= 0) return true;
-  return static_cast<double>((t_ns - f.start_ns()) % f.period_ns()) < f.duty() * static_cast<double>(f.period_ns());
-}
-
-std::int64_t fault_next_toggle_ns(const Fault& f, std::int64_t after_ns) {
-  if (after_ns < f.start_ns()) return f.start_ns();
-  const std::int64_t end = end_ns(f);
-  if (after_ns >= end) return kNeverNs;
-  if (f.period_ns() <= 0 || on_ns_per_period(f) >= f.period_ns()) return end;
-  const std::int64_t rel = after_ns - f.start_ns();
-  const std::int64_t period_start = f.start_ns() + rel / f.period_ns() * f.period_ns();
-  const std::int64_t on_end = period_start + on_ns_per_period(f);
-  const std::int64_t next = after_ns < on_end ? on_end : period_start + f.period_ns();
-  return std::min(next, end);
-}
 
 DrawnBit draw_bit(std::uint64_t draw_seed, std::size_t bytes) {
   // splitmix64 (Steele, Lea, Flood 2014), the project's seed expander (virtual-device's rng.hpp).
@@ -311,9 +286,9 @@ FaultEdgeEffects FaultInjector::apply_edges(std::int64_t t_ns,
       continue;
     }
     const bool was_on = a.on;
-    a.on = fault_active_at(f, t_ns);
-    a.next_edge_ns = fault_next_toggle_ns(f, t_ns);
-    if (!a.on && a.next_edge_ns >= end_ns(f)) a.next_edge_ns = kNeverNs;  // no activation left
+    a.on = hil::transport::fault_window_active(f, t_ns);
+    a.next_edge_ns = hil::transport::next_fault_window_change_ns(f, t_ns);
+    if (!a.on && a.next_edge_ns >= hil::transport::fault_window_end_ns(f)) a.next_edge_ns = kNeverNs;  // no activation left
     if (a.on && !was_on) {
       ++a.activations;
       if (a.confirmed) continue;
@@ -321,9 +296,9 @@ FaultEdgeEffects FaultInjector::apply_edges(std::int64_t t_ns,
       auto* c = applied->Add();
       c->set_id(f.id());
       c->set_t_ns(t_ns);
-      const std::string until = f.duration_ns() > 0 ? "until " + seconds(end_ns(f)) : "for the rest of the run";
+      const std::string until = f.duration_ns() > 0 ? "until " + seconds(hil::transport::fault_window_end_ns(f)) : "for the rest of the run";
       const std::string pattern =
-          f.period_ns() > 0 ? " (intermittent: " + std::to_string(on_ns_per_period(f)) + " ns of every " +
+          f.period_ns() > 0 ? " (intermittent: " + std::to_string(hil::transport::fault_on_ns_per_period(f)) + " ns of every " +
                                   std::to_string(f.period_ns()) + " ns)"
                             : "";
       if (f.kind() == Fault::KIND_BROWN_OUT) {

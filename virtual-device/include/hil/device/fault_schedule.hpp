@@ -1,8 +1,5 @@
-// When a fault of the unit acts, and the FaultApplied records that confirm it (docs/fault-injection.md,
-// "Time windows"). A fault is active at virtual time t when
-//   t >= start_ns, and (duration_ns == 0 or t < start_ns + duration_ns), and
-//   (period_ns == 0 or (t - start_ns) mod period_ns < duty * period_ns),
-// the same on every node. The schedule evaluates each fault at the times its owner samples it (the
+// When a fault of the unit acts on the device, and the FaultApplied records that confirm it
+// (docs/fault-injection.md, "Time windows"; the window is hil/transport/fault_window.hpp's). The schedule evaluates each fault at the times its owner samples it (the
 // analog grid, the ADC's clock edges), counts its activations, and writes one record when it first takes
 // effect and, for a transient or intermittent one, one with `ended` when its last activation ends.
 #pragma once
@@ -12,20 +9,16 @@
 #include <string>
 #include <vector>
 
+#include "hil/transport/fault_window.hpp"
 #include "hil/v1/frames.pb.h"
 
 namespace hil::device {
 
-inline constexpr int64_t kNeverNs = std::numeric_limits<int64_t>::max();
-
-// Whether the fault's window holds at t_ns (the contract above).
-bool fault_window_active(const hil::v1::Fault& fault, int64_t t_ns);
-
-// The first time after t_ns at which fault_window_active may change; kNeverNs when it never does.
-int64_t next_fault_window_change_ns(const hil::v1::Fault& fault, int64_t t_ns);
-
-// Empty, or what is wrong with the fault's window (a negative time, a duty outside (0, 1]).
-std::string fault_window_error(const hil::v1::Fault& fault);
+// The window's definition, shared with the firmware's host HAL (hil/transport/fault_window.hpp).
+using hil::transport::fault_window_active;
+using hil::transport::fault_window_error;
+using hil::transport::kNeverNs;
+using hil::transport::next_fault_window_change_ns;
 
 class FaultSchedule {
  public:

@@ -12,11 +12,12 @@
 #include <vector>
 
 #include "hil/firmware_host/firmware_ram.hpp"
+#include "hil/transport/fault_window.hpp"
 #include "hil/v1/frames.pb.h"
 
 namespace hil::firmware_host {
 
-constexpr std::int64_t kNeverNs = std::numeric_limits<std::int64_t>::max();
+using hil::transport::kNeverNs;  // the window is hil/transport/fault_window.hpp's, as on the device
 
 // The MCU's clock against true virtual time: piecewise linear, off by offset_ppt (parts per 10^12)
 // since its last anchor, and continuous in its own (local) time across a change of rate.
@@ -105,10 +106,6 @@ class FaultInjector {
   std::int64_t next_edge_ns_ = kNeverNs;
   std::uint64_t scans_lost_powered_off_ = 0;
 };
-
-// The window of Fault: whether it is active at t, and the first time after t at which that may change.
-bool fault_active_at(const hil::v1::Fault& fault, std::int64_t t_ns);
-std::int64_t fault_next_toggle_ns(const hil::v1::Fault& fault, std::int64_t after_ns);
 
 // The fault's own draw of a byte offset in [0, bytes) and a bit in [0, 8): splitmix64 from draw_seed.
 struct DrawnBit {
