@@ -27,6 +27,12 @@ extern "C" {
 
 #define FW_THERMAL_GYROS 3u
 #define FW_THERMAL_TABLE_MAX_POINTS 16u /* an oven run every 5 degC over -10..65 degC fits */
+/* Bounds of a row's values. The LM335's rated range is -40..100 degC (storage -55..150): a row outside
+ * -55..150 degC was not measured. A gyro output cannot leave its 5 V supply, so an offset from its null
+ * beyond +-5 V is not one either. The bounds also keep the interpolation's differences finite. */
+#define FW_THERMAL_TABLE_MIN_C (-55.0f)
+#define FW_THERMAL_TABLE_MAX_C 150.0f
+#define FW_THERMAL_OFFSET_LIMIT_V 5.0f
 
 /* One row of the table: the three gyro offsets measured at one temperature. */
 typedef struct {
@@ -85,7 +91,7 @@ void fw_thermal_default_params(fw_thermal_params_t *params);
 void fw_thermal_nominal_table(fw_thermal_table_t *table);
 
 /* FW_OK, or FW_ERR_TABLE if count is 0 or too large, temperatures are not strictly increasing, or an
- * entry is not finite; FW_ERR_ARG for a null pointer. */
+ * entry is not finite or outside its bounds (above); FW_ERR_ARG for a null pointer. */
 int fw_thermal_table_validate(const fw_thermal_table_t *table);
 
 /* Linear interpolation between the two rows around temperature_c; outside the table, the end row's

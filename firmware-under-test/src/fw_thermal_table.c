@@ -54,11 +54,13 @@ int fw_thermal_table_validate(const fw_thermal_table_t *table)
     }
     for (size_t i = 0; i < table->count; ++i) {
         const fw_thermal_point_t *point = &table->points[i];
-        if (!is_finite(point->temperature_c)) {
+        /* The negated comparisons also refuse NaN; the bounds refuse infinities. */
+        if (!(point->temperature_c >= FW_THERMAL_TABLE_MIN_C && point->temperature_c <= FW_THERMAL_TABLE_MAX_C)) {
             return FW_ERR_TABLE;
         }
         for (size_t g = 0; g < FW_THERMAL_GYROS; ++g) {
-            if (!is_finite(point->gyro_offset_v[g])) {
+            const float offset_v = point->gyro_offset_v[g];
+            if (!(offset_v >= -FW_THERMAL_OFFSET_LIMIT_V && offset_v <= FW_THERMAL_OFFSET_LIMIT_V)) {
                 return FW_ERR_TABLE;
             }
         }

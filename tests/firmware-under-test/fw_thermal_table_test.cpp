@@ -126,6 +126,13 @@ TEST_F(FwThermal, MalformedTablesAreRefused) {
   EXPECT_EQ(fw_thermal_table_validate(&table), FW_ERR_TABLE);
 
   table = three_rows();
+  table.points[2].temperature_c = FW_THERMAL_TABLE_MAX_C + 1.0f;  // not a temperature the LM335 measured
+  EXPECT_EQ(fw_thermal_table_validate(&table), FW_ERR_TABLE);
+  table = three_rows();
+  table.points[0].gyro_offset_v[1] = -FW_THERMAL_OFFSET_LIMIT_V - 0.01f;  // beyond the supply
+  EXPECT_EQ(fw_thermal_table_validate(&table), FW_ERR_TABLE);
+
+  table = three_rows();
   EXPECT_EQ(fw_thermal_table_validate(&table), FW_OK);
   EXPECT_EQ(fw_thermal_table_lookup(&table, std::numeric_limits<float>::quiet_NaN(), &r), FW_ERR_ARG);
   EXPECT_EQ(fw_thermal_table_lookup(nullptr, 20.0f, &r), FW_ERR_ARG);
@@ -269,3 +276,23 @@ TEST_F(FwDacNull, CorrectCodeSubtractsTheRemainderRoundedAndClamped) {
 }
 
 }  // namespace
+
+// The extremes validation lets through still zero at every thermal code: adjacent rows of opposite
+// extreme offsets, spread over the whole temperature range, keep the interpolation finite.
+TEST_F(FwThermal, ExtremeValidTableZeroesAtEveryCode) {
+  fw_thermal_table_t table{};
+  table.count = FW_THERMAL_TABLE_MAX_POINTS;
+  for (unsigned i = 0; i < table.count; ++i) {
+    table.points[i].temperature_c =
+        FW_THERMAL_TABLE_MIN_C + (FW_THERMAL_TABLE_MAX_C - FW_THERMAL_TABLE_MIN_C) * static_cast<float>(i) / 15.0f;
+    for (unsigned g = 0; g < FW_THERMAL_GYROS; ++g)
+      table.points[i].gyro_offset_v[g] = ((i + g) % 2 == 0 ? 1.0f : -1.0f) * FW_THERMAL_OFFSET_LIMIT_V;
+  }
+  ASSERT_EQ(fw_thermal_table_validate(&table), FW_OK);
+  const fw_thermal_params_t p = params();
+  for (std::uint32_t code = 0; code < 4096; ++code) {
+    fw_thermal_zeroing_t z;
+    ASSERT_EQ(fw_thermal_zeroing(&table, &p, static_cast<std::uint16_t>(code), &z), FW_OK) << code;
+    for (const auto& gyro : z.gyro) EXPECT_TRUE(std::isfinite(gyro.remainder_v)) << code;
+  }
+}
