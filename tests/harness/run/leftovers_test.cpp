@@ -2,11 +2,14 @@
 // is removed by the next run when the owner PID is dead, and never when it is alive (issue 12, defect 11).
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "../run_helpers.hpp"
 
@@ -58,9 +61,26 @@ TEST(Leftovers, ScratchFolderOfAKilledRunIsRemovedByTheNext) {
   const auto base = scratch("leftovers-killed");
   const auto tmp = base / "tmp";
   std::filesystem::create_directories(tmp);
-  // A run killed with SIGKILL half-way through.
+  // A run killed with SIGKILL half-way through: once its scratch folder (named after its pid) and its
+  // partial run folder exist, whatever the machine's load (a fixed delay killed it before it made them).
+  std::thread killer([&] {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < deadline) {
+      for (const auto& entry : std::filesystem::directory_iterator(tmp)) {
+        const std::string name = entry.path().filename().string();  // hil-<pid>-XXXXXX
+        if (name.rfind("hil-", 0) != 0) continue;
+        const std::string pid = name.substr(4, name.find('-', 4) - 4);
+        if (std::filesystem::exists(base / (".a.partial-" + pid))) {
+          ::kill(static_cast<pid_t>(std::stol(pid)), SIGKILL);
+          return;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
   const auto killed = hil("scenarios/rotation_60deg_1hz.yaml --duration 600 --transport ipc --out " + (base / "a").string(),
-                          base / "a", "TMPDIR=" + tmp.string() + " timeout -s KILL 1");
+                          base / "a", "TMPDIR=" + tmp.string() + " timeout -s KILL 120");
+  killer.join();
   EXPECT_EQ(killed.exit_code, 128 + 9) << killed.err;
   size_t before = 0;
   for (const auto& entry : std::filesystem::directory_iterator(tmp)) before += entry.path().filename().string().rfind("hil-", 0) == 0;
