@@ -475,6 +475,20 @@ TEST(FwHostFaults, TheSameSeedDrawsTheSameOffsetAndBit) {
   EXPECT_LT(a.bit, 8u);
 }
 
+TEST(FwHostFaults, ABitGivenBesideADrawnOffsetIsTheBitFlipped) {
+  for (uint32_t bit = 0; bit < 8; ++bit) {
+    Fault flip = fault(0, Fault::KIND_RAM_BIT_FLIP, "firmware.bss", 50 * kMs);
+    flip.set_offset(-1);
+    flip.set_draw_seed(42);
+    flip.set_bit(bit);
+    const NodeRun run = run_node({flip}, 100 * kMs);
+    const auto* on = applied_of(run, 0, false);
+    ASSERT_NE(on, nullptr);
+    EXPECT_EQ(on->location().substr(on->location().find(" bit ")), " bit " + std::to_string(bit)) << on->location();
+    EXPECT_EQ(on->new_value() ^ on->old_value(), 1u << bit);
+  }
+}
+
 TEST(FwHostFaults, TheWindowFollowsTheContract) {
   Fault f = fault(0, Fault::KIND_BATTERY_SAG, "mcu", 100);
   f.set_duration_ns(1000);

@@ -184,7 +184,8 @@ std::optional<std::string> FaultInjector::prepare(Active& a) {
   if (f.offset() == -1) {
     const DrawnBit drawn = draw_bit(f.draw_seed(), bytes);
     a.offset = drawn.offset;
-    a.bit = f.kind() == Fault::KIND_NVM_BYTE_WRITE ? 0 : drawn.bit;
+    // A bit given beside a drawn offset is kept: a campaign can draw the byte and choose the bit.
+    a.bit = f.kind() == Fault::KIND_NVM_BYTE_WRITE ? 0 : f.has_bit() ? f.bit() : drawn.bit;
   } else if (f.offset() < 0 || static_cast<std::uint64_t>(f.offset()) >= bytes) {
     return "offset: " + std::to_string(f.offset()) + " is outside '" + f.target() + "' (" + std::to_string(bytes) + " bytes)";
   } else {

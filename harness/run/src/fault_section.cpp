@@ -215,7 +215,10 @@ ScenarioFault read_entry(Fields& f, const YAML::Node& entry) {
     fault.set_duty(duty);
   }
 
+  // With `offset: random` the bit is drawn too, unless it is given.
+  const bool offset_drawn = entry["offset"] && entry["offset"].IsScalar() && entry["offset"].Scalar() == "random";
   for (const auto& p : rule->parameters) {
+    if (p == "bit" && offset_drawn && !f.has(p)) continue;
     if (!f.has(p)) f.fail(entry, f.name(p), "required field is missing (kind " + out.kind + ")");
     const YAML::Node at = entry[p];
     if (p == "value" || p == "rate_per_s") {
@@ -437,7 +440,7 @@ std::string fault_option_text(const ScenarioFault& sf) {
   for (const auto& p : fault_parameter_fields(sf.kind)) {
     if (p == "value") text += ",value=" + exact_number(f.value());
     if (p == "rate_per_s") text += ",rate_per_s=" + exact_number(f.rate_per_s());
-    if (p == "bit") text += ",bit=" + std::to_string(f.bit());
+    if (p == "bit" && f.has_bit()) text += ",bit=" + std::to_string(f.bit());
     if (p == "offset") text += ",offset=" + (f.offset() < 0 ? std::string("random") : std::to_string(f.offset()));
     if (p == "parameters") {
       text += ",parameters=";

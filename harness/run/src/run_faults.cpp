@@ -142,7 +142,7 @@ std::vector<std::string> FaultLedger::report(const Reach& reach, const std::opti
     for (const auto& p : fault_parameter_fields(f.kind)) {
       if (p == "value") entry["value"] = fault.value();
       if (p == "rate_per_s") entry["rate_per_s"] = fault.rate_per_s();
-      if (p == "bit") entry["bit"] = fault.bit();
+      if (p == "bit") entry["bit"] = fault.has_bit() ? nlohmann::json(fault.bit()) : nlohmann::json(nullptr);  // null: drawn
       if (p == "offset") entry["offset"] = fault.offset();  // -1: random (drawn by its applier, see applied.location)
       if (p == "parameters") entry["parameters"] = std::vector<double>(fault.parameters().begin(), fault.parameters().end());
     }

@@ -63,6 +63,17 @@ TEST(FaultSection, ReadsEveryFieldOfAnIntermittentFault) {
   EXPECT_EQ(hil::harness::fault_applier(f), hil::harness::FaultApplier::device);
 }
 
+TEST(FaultSection, ADrawnOffsetDrawsTheBitOnlyWhenNoneIsGiven) {
+  const auto s = load("  - {kind: ram_bit_flip, target: scan_ring, start_s: 0.1, offset: random}\n"
+                      "  - {kind: ram_bit_flip, target: scan_ring, start_s: 0.2, offset: random, bit: 5}\n");
+  ASSERT_EQ(s.faults.size(), 2u);
+  EXPECT_FALSE(s.faults[0].fault.has_bit());
+  ASSERT_TRUE(s.faults[1].fault.has_bit());
+  EXPECT_EQ(s.faults[1].fault.bit(), 5u);
+  EXPECT_EQ(hil::harness::fault_option_text(s.faults[0]).find("bit="), std::string::npos);
+  EXPECT_NE(hil::harness::fault_option_text(s.faults[1]).find(",bit=5"), std::string::npos);
+}
+
 TEST(FaultSection, DrawSeedIsTheFaultsOwnStreamOfTheRunsSeed) {
   const auto s = load("  - {kind: nvm_bit_flip, target: nvm, start_s: 0.1, offset: random, bit: 3}\n"
                       "  - {kind: ram_bit_flip, target: scan_ring, start_s: 0.2, offset: 12, bit: 7}\n");
