@@ -272,7 +272,8 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_option("--profiles", args->profiles_dir, "folder of named device profiles");
   run_parser->add_option("--node-timeout-s", args->node_timeout_s, "wall seconds a node may take to answer a frame")
       ->check(CLI::Range(0.1, 3600.0));
-  run_parser->add_option("--inject-node-fault", args->faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests");
+  run_parser->add_option("--inject-node-fault", args->faults, "NODE:crash@S or NODE:hang@S (virtual seconds), for tests")
+      ->allow_extra_args(false);  // one value each time, as --fault
   run_parser->add_option("--fault", args->unit_faults,
                          "KEY=VALUE,...: a fault of the unit, as a faults: entry (kind=sensor_stuck_at,target=gyro_y,"
                          "start_s=1.3,value=1.5); repeatable")

@@ -82,6 +82,12 @@ TEST(FaultRun, FaultBeforeTheScenarioTakesOneValue) {
                      dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(summary(dir)["faults"].size(), 2u);
+  // The same for the node faults' own option.
+  const auto node_first = scratch("inject-first");
+  const auto n = hil("--inject-node-fault firmware:crash@0.5 " + kStatic + " --transport ipc --quiet --out " + node_first.string(),
+                     node_first);
+  EXPECT_EQ(n.exit_code, 3) << n.err;
+  EXPECT_EQ(summary(node_first)["error"]["node"], "firmware");
 }
 
 TEST(FaultRun, NodeCrashInFaultsIsInjectNodeFault) {
