@@ -14,6 +14,6 @@ target_link_libraries(hil PRIVATE hil_regression hil_campaign hil_faults hil_cal
 # `hil run` starts the nodes from its own folder: build them with it.
 add_dependencies(hil hil-rig hil-device hil-firmware hil-firmware-scan4ms)
 
-add_executable(hil-bench src/bench_main.cpp)
+add_executable(hil-bench src/bench_main.cpp src/bench_fault_campaign.cpp)
 target_link_libraries(hil-bench PRIVATE hil_run CLI11::CLI11)
 add_dependencies(hil-bench hil-rig hil-device hil-firmware)

@@ -147,7 +147,7 @@ struct Worker {
 };
 
 Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, const std::filesystem::path& profiles_dir,
-                    const std::filesystem::path& campaign_dir) {
+                    const std::filesystem::path& campaign_dir, Twins twins) {
   int in_pipe[2], out_pipe[2];
   if (::pipe2(in_pipe, O_CLOEXEC) != 0 || ::pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
   posix_spawn_file_actions_t actions;
@@ -160,6 +160,7 @@ Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, 
     args.push_back("--profiles");
     args.push_back(profiles_dir.string());
   }
+  if (twins == Twins::per_trial) args.push_back("--twin-per-trial");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -576,7 +577,8 @@ uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index) {
   return z ^ (z >> 31);
 }
 
-nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir) {
+nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir,
+                         Twins twins) {
   RunOptions options;
   options.transport = transport_of(spec.transport);
   if (spec.faults && trial_index >= spec.total_trials() && trial_index < spec.total_trials() + spec.rows.size() * spec.faults->seeds) {
@@ -610,7 +612,7 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std
     if (row.calibration) calibration_dir.dir = calibrate_trial_unit(*row.calibration, spec.profiles_dir, seed, trial_index, scenario, result);
     if (spec.faults) {
       options.plots = false;
-      run_fault_trial(spec, trial_index, std::move(scenario), options, campaign_dir, result);
+      run_fault_trial(spec, trial_index, std::move(scenario), options, campaign_dir, twins, result);
       return result;
     }
     const RunResult run = run_scenario(scenario, options);
@@ -713,7 +715,7 @@ PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options
                         const std::function<void(nlohmann::json)>& record) {
   std::vector<Worker> workers;
   PoolOutcome pool;
-  auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir, options.out_dir); };
+  auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir, options.out_dir, options.twins); };
   auto hand_out = [&](Worker& w) {
     if (!campaign_stop && pool.input_changed.empty() && pool.handed_out < pending.size()) send_trial(w, pending[pool.handed_out++]);
   };
@@ -840,7 +842,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
   PoolOutcome pool;
   {
     const InterruptGuard interrupts;
-    if (spec.faults) run_missing_twins(spec, options, pending);
+    if (spec.faults && options.twins == Twins::shared) run_missing_twins(spec, options, pending);
     ResultsLog log(results_file);
     Progress progress(mine.size(), outcome.trials_skipped, options.progress_bar);
     pool = run_pending(spec, options, pending, [&](nlohmann::json result) {
@@ -869,7 +871,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
 }
 
 int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint,
-                    const std::filesystem::path& campaign_dir) {
+                    const std::filesystem::path& campaign_dir, Twins twins) {
   // The parent decides when to stop: a Ctrl-C reaches the whole process group, and the trial under way
   // must still end and be reported.
   std::signal(SIGINT, SIG_IGN);
@@ -883,7 +885,7 @@ int campaign_worker(const CampaignSpec& spec, const std::string& expected_finger
     const nlohmann::json result =
         changed ? nlohmann::json{{"trial", trial}, {"status", "input_changed"},
                                  {"error", "the spec or an input file of " + spec.file.string() + " changed"}}
-                : run_trial(spec, trial, campaign_dir);
+                : run_trial(spec, trial, campaign_dir, twins);
     std::cout << result.dump() << "\n" << std::flush;
   }
   return 0;

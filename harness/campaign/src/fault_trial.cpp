@@ -97,7 +97,7 @@ std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, c
 }
 
 void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scenario, const RunOptions& options,
-                     const std::filesystem::path& campaign_dir, nlohmann::json& result) {
+                     const std::filesystem::path& campaign_dir, Twins twins, nlohmann::json& result) {
   const size_t in_row = trial_index % spec.trials;
   const std::string fault = trial_fault_text(*spec.faults, spec.seed, trial_index, in_row);
   result["fault"] = fault;
@@ -108,19 +108,22 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
   result["reproduce"] = reproduction_command(spec, trial_index, fault);
   add_fault_text(scenario, fault);
 
-  const size_t twin_number = twin_number_of(spec, trial_index);
-  const auto twin_dir = twin_folder(spec, twin_number, campaign_dir);
-  if (!std::filesystem::exists(twin_dir / "summary.json")) run_twin_into(golden_twin_of(scenario), twin_dir, options);
-  const RunOutputs twin = read_run_outputs(twin_dir);
-  result["twin"] = "twins/" + twin_dir.filename().string();
-
-  // The faulty run's folder lives only until it is classified.
+  // The faulty run's folder (and a twin of its own) lives only until it is classified.
   const auto scratch = campaign_dir.empty()
                            ? std::filesystem::temp_directory_path() / ("hil-campaign-trials-" + std::to_string(::getpid()))
                            : campaign_dir / "trials-scratch";
   const auto run_dir = scratch / ("trial-" + std::to_string(trial_index));
   std::error_code ignored;
   std::filesystem::remove_all(run_dir, ignored);
+
+  const size_t twin_number = twin_number_of(spec, trial_index);
+  const auto shared_twin_dir = twin_folder(spec, twin_number, campaign_dir);
+  const auto twin_dir = twins == Twins::shared ? shared_twin_dir : scratch / ("trial-" + std::to_string(trial_index) + "-twin");
+  if (twins == Twins::per_trial) std::filesystem::remove_all(twin_dir, ignored);
+  if (!std::filesystem::exists(twin_dir / "summary.json")) run_twin_into(golden_twin_of(scenario), twin_dir, options);
+  const RunOutputs twin = read_run_outputs(twin_dir);
+  if (twins == Twins::per_trial) std::filesystem::remove_all(twin_dir, ignored);
+  result["twin"] = "twins/" + shared_twin_dir.filename().string();  // the same line either way
   std::filesystem::create_directories(run_dir.parent_path());
   RunOptions faulty = options;
   faulty.out_dir = run_dir;

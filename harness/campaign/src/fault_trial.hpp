@@ -23,9 +23,9 @@ nlohmann::json run_twin_task(const CampaignSpec& spec, size_t twin_number, const
                              const RunOptions& options);
 
 // Runs fault trial k on `scenario` (loaded with the trial's seed and duration) and fills its result line:
-// the fault, its outcome, the reproduction command.
+// the fault, its outcome, the reproduction command. Twins::per_trial runs the twin beside the trial.
 void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scenario, const RunOptions& options,
-                     const std::filesystem::path& campaign_dir, nlohmann::json& result);
+                     const std::filesystem::path& campaign_dir, Twins twins, nlohmann::json& result);
 
 // The command that reruns trial k alone, with its outcome against a twin it computes (or reuses) in
 // runs/twin-<row>-seed<N>.

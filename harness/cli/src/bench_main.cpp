@@ -3,7 +3,8 @@
 //   - the in-process floor: the rig and device models stepped by direct calls, no frames on ZeroMQ;
 //   - the end-to-end wall time of the 4-s default scenario, start-up included;
 //   - the whole `hil run` process started as a child and timed from outside, beside its loop's figure;
-//   - with --long: the whole run's cost per device second and peak RSS at several durations.
+//   - with --long: the whole run's cost per device second and peak RSS at several durations;
+//   - with --fault-campaign: a fault campaign with its golden twins shared against one per trial.
 // All figures come from one invocation, so they compare as ratios on a shared, noisy machine.
 #include <CLI/CLI.hpp>
 
@@ -19,6 +20,7 @@
 
 #include <optional>
 
+#include "bench_fault_campaign.hpp"
 #include "hil/device/device_node.hpp"
 #include "hil/report/child_process.hpp"
 #include "hil/run/scenario.hpp"
@@ -320,6 +322,8 @@ struct BenchArgs {
   bool rig_only = false;
   bool long_runs = false;
   std::vector<double> long_durations_s = {60, 3600, 10000};
+  std::string fault_campaign, fault_shard;
+  int jobs = 2;
 };
 
 // The models alone in one thread, no frames: the floor of the closed loop.
@@ -403,6 +407,10 @@ nlohmann::json all_figures(const BenchArgs& args, const std::filesystem::path& s
     figures["long"] = long_figures(args.scenario_file, args.long_durations_s, scratch);
     return figures;
   }
+  if (!args.fault_campaign.empty()) {
+    figures["fault_campaign"] = hil::bench::fault_campaign_figures(args.fault_campaign, args.fault_shard, args.jobs, scratch);
+    return figures;
+  }
   if (!args.rig_only) {
     std::cout << "scenario " << scenario.name << ", quantum " << scenario.quantum_ns / 1e6 << " ms, " << args.duration_s
               << " s sustained runs, median of " << args.repeats << "\n\n";
@@ -439,6 +447,10 @@ int main(int argc, char** argv) {
                "only the whole run's cost per device second and peak RSS at --long-durations");
   app.add_option("--long-durations", args.long_durations_s, "device seconds of the --long runs (default 60 3600 10000)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--fault-campaign", args.fault_campaign,
+                 "only this fault campaign spec, its golden twins shared against one per trial (CPU seconds, outcomes)");
+  app.add_option("--fault-shard", args.fault_shard, "I/N: only that shard of the --fault-campaign's trials");
+  app.add_option("-j,--jobs", args.jobs, "workers of the --fault-campaign runs (default 2)")->check(CLI::Range(1, 256));
   CLI11_PARSE(app, argc, argv);
 
   const auto scratch = std::filesystem::temp_directory_path() / ("hil-bench-" + std::to_string(::getpid()));

@@ -16,7 +16,7 @@ namespace {
 struct CampaignArgs {
   std::string spec_file, out_dir, shard, profiles_dir, fingerprint;
   int jobs = 1;
-  bool resume = false, force = false;
+  bool resume = false, force = false, twin_per_trial = false;
 };
 
 hil::harness::CampaignOptions campaign_options(const CampaignArgs& args, const hil::harness::CampaignSpec& spec) {
@@ -37,6 +37,7 @@ hil::harness::CampaignOptions campaign_options(const CampaignArgs& args, const h
   options.worker_executable = std::filesystem::read_symlink("/proc/self/exe");
   options.profiles_dir = args.profiles_dir;
   options.progress_bar = ::isatty(STDERR_FILENO) != 0;
+  options.twins = args.twin_per_trial ? hil::harness::Twins::per_trial : hil::harness::Twins::shared;
   return options;
 }
 
@@ -63,6 +64,9 @@ Command add_campaign_command(CLI::App& hil) {
   p->add_option("--profiles", args->profiles_dir, "folder of named device profiles");
   p->add_flag("--resume", args->resume, "continue the campaign in --out: run only the trials it lacks");
   p->add_flag("--force", args->force, "discard the campaign folder if it exists and start again");
+  p->add_flag("--twin-per-trial", args->twin_per_trial,
+              "fault campaigns: every trial runs its own golden twin instead of sharing its seed's (the baseline "
+              "of the sharing benchmark; the same outcomes)");
   return {p, [args] { return campaign(*args); }};
 }
 
@@ -73,10 +77,12 @@ Command add_campaign_worker_command(CLI::App& hil) {
   p->add_option("--profiles", args->profiles_dir);
   p->add_option("--fingerprint", args->fingerprint);  // the parent's: refuse trials of a changed spec
   p->add_option("--out", args->out_dir);              // the campaign folder: a fault campaign's twins
+  p->add_flag("--twin-per-trial", args->twin_per_trial);
   return {p, [args] {
             return hil::harness::campaign_worker(
                 hil::harness::load_campaign_spec(args->spec_file, profiles_or_default(args->profiles_dir)),
-                args->fingerprint, args->out_dir);
+                args->fingerprint, args->out_dir,
+                args->twin_per_trial ? hil::harness::Twins::per_trial : hil::harness::Twins::shared);
           }};
 }
 

@@ -97,6 +97,17 @@ TEST(FaultCampaign, OneWorkerGivesTheSameOutcomesAsTwo) {
   EXPECT_EQ(read_file(d / "trials.csv"), read_file(two_workers() / "trials.csv"));
 }
 
+// Every trial with a golden twin of its own (the sharing benchmark's baseline): the same result lines, and
+// no twins folder.
+TEST(FaultCampaign, ATwinPerTrialGivesTheSameResultsAsSharedTwins) {
+  const auto d = scratch("faults-twin-per-trial");
+  const auto r = hil_command("campaign " + kSpec + " --out " + d.string() + " -j2 --twin-per-trial", d);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
+  EXPECT_EQ(results_by_trial(d), results_by_trial(two_workers()));
+  EXPECT_FALSE(std::filesystem::exists(d / "twins"));
+  EXPECT_FALSE(std::filesystem::exists(d / "trials-scratch"));
+}
+
 // The spec on ipc (the firmware in its own process): the same outcomes trial for trial.
 TEST(FaultCampaign, IpcGivesTheSameOutcomesAsInproc) {
   const auto d = scratch("faults-ipc");

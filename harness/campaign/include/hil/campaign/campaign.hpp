@@ -90,13 +90,19 @@ uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index);
 // (k mod trials) mod faults.seeds, which its golden twin shares with every trial of that seed.
 uint64_t seed_of_trial(const CampaignSpec& spec, size_t trial_index);
 
+// Where a fault campaign's trials get their golden twins: one per seed, run once and shared (the
+// campaign's way), or one per trial, run beside it from t = 0 and removed after (the baseline the
+// benchmark measures sharing against; the outcomes are the same).
+enum class Twins { shared, per_trial };
+
 // Runs one trial in this process and returns its result line (row, trial, seed, status, errors, radio
 // counters, the error series). Never throws for a failed run: the failure is the result. An input file
 // that no longer has the spec's hash gives status "input_changed" (and no run).
 // A fault campaign's trials classify against golden twins kept in campaign_dir/twins (a temporary folder
 // when campaign_dir is empty); an index past the trials, total_trials() + i, runs twin i alone and answers
 // {"twin": i, "status": ...}.
-nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir = {});
+nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir = {},
+                         Twins twins = Twins::shared);
 
 // --shard I/N (0-based I < N); or the environment: SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_COUNT, or
 // JOB_COMPLETION_INDEX (Kubernetes indexed Jobs) with HIL_SHARD_COUNT. Shard I runs trials k ≡ I mod N.
@@ -116,6 +122,7 @@ struct CampaignOptions {
   std::filesystem::path worker_executable;  // `hil`, started as `hil campaign-worker SPEC [--profiles DIR]`
   std::filesystem::path profiles_dir;       // passed on to the workers when not empty
   bool progress_bar = false;                // a terminal: one redrawn line; otherwise plain lines
+  Twins twins = Twins::shared;              // a fault campaign's golden twins
 };
 
 struct CampaignOutcome {
@@ -132,7 +139,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
 // `hil campaign-worker SPEC`: reads trial indices from stdin, one per line, answers one JSON line each;
 // every answer is "input_changed" when the spec's fingerprint is not the parent's `expected_fingerprint`.
 int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint,
-                    const std::filesystem::path& campaign_dir = {});
+                    const std::filesystem::path& campaign_dir = {}, Twins twins = Twins::shared);
 
 // Reads every results.jsonl of the shard folders and writes the report of their union into out_dir;
 // refuses folders of different specs or inputs, running ones, and two different results for a trial;

@@ -1,0 +1,101 @@
+#include "bench_fault_campaign.hpp"
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+#include "hil/report/child_process.hpp"
+
+namespace hil::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// CPU seconds (user + system) of every descendant this process has waited for: the campaign, its
+// workers and their node processes (each level reaps the one below).
+double children_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+struct CampaignFigures {
+  double wall_s = 0, cpu_s = 0;
+  std::map<size_t, nlohmann::json> outcomes;  // trial -> its outcome, as results.jsonl has it
+};
+
+CampaignFigures run_campaign(const std::vector<std::string>& argv, const std::filesystem::path& out_dir) {
+  CampaignFigures f;
+  const double cpu0 = children_cpu_seconds();
+  const auto start = Clock::now();
+  hil::harness::ChildProcess child(argv, hil::harness::ChildLimits{});
+  // A campaign is long; a day bounds it without cutting a real one short.
+  const auto status = child.wait_for(std::chrono::hours(24));
+  if (!status) {
+    child.kill_and_reap();
+    throw std::runtime_error("benchmark: " + argv[1] + " " + argv[2] + " did not end within a day");
+  }
+  f.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  f.cpu_s = children_cpu_seconds() - cpu0;
+  // 0: every criterion held; 1: one failed, which is a finding, not a failure of the benchmark.
+  if (!WIFEXITED(*status) || WEXITSTATUS(*status) > 1) {
+    throw std::runtime_error("benchmark: hil campaign " + argv[2] + " " + hil::harness::describe_exit(*status));
+  }
+  std::ifstream in(out_dir / "results.jsonl");
+  if (!in) throw std::runtime_error("benchmark: cannot read " + (out_dir / "results.jsonl").string());
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const auto r = nlohmann::json::parse(line);
+    f.outcomes[r.at("trial").get<size_t>()] = r.value("outcome", nlohmann::json());
+  }
+  return f;
+}
+
+}  // namespace
+
+nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::string& shard, int jobs,
+                                      const std::filesystem::path& scratch) {
+  std::error_code ec;
+  const auto hil = (std::filesystem::read_symlink("/proc/self/exe", ec).parent_path() / "hil").string();
+  auto argv_for = [&](const std::filesystem::path& out, bool twin_per_trial) {
+    std::vector<std::string> argv{hil, "campaign", spec_file, "-j", std::to_string(jobs), "--out", out.string(), "--force"};
+    if (!shard.empty()) argv.insert(argv.end(), {"--shard", shard});
+    if (twin_per_trial) argv.push_back("--twin-per-trial");
+    return argv;
+  };
+  std::cout << "\nfault campaign " << spec_file << (shard.empty() ? "" : ", shard " + shard) << ", -j" << jobs << "\n"
+            << std::left << std::setw(34) << "golden twins" << std::right << std::setw(10) << "trials" << std::setw(12)
+            << "wall s" << std::setw(12) << "cpu s" << std::setw(14) << "cpu s/trial" << "\n";
+  nlohmann::json figures = {{"spec", spec_file}, {"shard", shard}, {"jobs", jobs}};
+  std::map<std::string, CampaignFigures> runs;
+  for (const bool per_trial : {true, false}) {
+    const std::string name = per_trial ? "per_trial" : "shared";
+    const auto out = scratch / ("faults-" + name);
+    const CampaignFigures f = run_campaign(argv_for(out, per_trial), out);
+    const double trials = static_cast<double>(f.outcomes.size());
+    std::cout << std::left << std::setw(34) << (per_trial ? "one per trial (naive)" : "one per seed, shared") << std::right
+              << std::setw(10) << f.outcomes.size() << std::fixed << std::setprecision(1) << std::setw(12) << f.wall_s
+              << std::setw(12) << f.cpu_s << std::setprecision(3) << std::setw(14) << f.cpu_s / trials << "\n";
+    figures[name] = {{"trials", f.outcomes.size()}, {"wall_s", f.wall_s}, {"cpu_s", f.cpu_s}};
+    runs[name] = f;
+  }
+  const bool same = runs["per_trial"].outcomes == runs["shared"].outcomes;
+  const double saving = runs["per_trial"].cpu_s / runs["shared"].cpu_s;
+  std::cout << "CPU seconds, naive / shared: " << std::setprecision(2) << saving << "x; outcomes "
+            << (same ? "identical" : "DIFFERENT") << " trial for trial\n";
+  figures["cpu_ratio_naive_over_shared"] = saving;
+  figures["outcomes_identical"] = same;
+  if (!same) throw std::runtime_error("benchmark: the two campaigns gave different outcomes");
+  return figures;
+}
+
+}  // namespace hil::bench
