@@ -181,6 +181,13 @@ class Coordinator {
         }
         return std::move(*frame);
       }
+      if (expected == hil::v1::Frame::kStopped && stopped_cleanly(node)) {
+        // It ended as told; its Stopped frame may still be on the way (the exit can be seen first).
+        if (auto last = node.link->receive(1000ms); last && last->body_case() == expected) return std::move(*last);
+        hil::v1::Frame stopped;
+        stopped.mutable_stopped()->set_t_ns(node.t_reached_ns);
+        return stopped;
+      }
       check_alive(node);
       if (Clock::now() > deadline) {
         std::ostringstream s;
@@ -293,6 +300,13 @@ class Coordinator {
     for (auto& other : nodes_) {
       if (&other != &node && !other.stopping) check_exited(other);
     }
+  }
+
+  // A process node told to stop that has exited with status 0.
+  static bool stopped_cleanly(Node& node) {
+    if (!node.stopping || !node.process) return false;
+    const auto status = node.process->poll();
+    return status && WIFEXITED(*status) && WEXITSTATUS(*status) == 0;
   }
 
   void check_exited(Node& node) {

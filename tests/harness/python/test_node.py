@@ -56,6 +56,15 @@ class ReplayOfTheCppRig(unittest.TestCase):
             for name in ("radio.bin", "truth.csv", "samples.csv", "pose.csv"):
                 self.assertEqual((out / name).read_bytes(), (self.dir / "cpp" / name).read_bytes(), f"{name} over {transport}")
 
+    def test_a_node_that_exits_cleanly_when_told_to_stop_ends_the_run_ok(self):
+        # Its Stopped frame never arrives: the exit with status 0 after Stop is its stop, not a death.
+        out = self.dir / "exits-on-stop"
+        rig = f"rig={SOURCE / 'tests/harness/python/rig_exits_on_stop.py'} {self.capture}"
+        r = hil_run(self.scenario, "--node", rig, "--out", out, "--transport", "ipc", check=False)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(hil.load_run(out).status, "ok")
+        self.assertEqual((out / "radio.bin").read_bytes(), (self.dir / "cpp" / "radio.bin").read_bytes())
+
     def test_a_replay_that_does_not_match_the_run_is_named(self):
         r = self.replay(self.dir / "mismatch", "--quantum-ms", "100", check=False)
         self.assertEqual(r.returncode, 3, r.stderr)
