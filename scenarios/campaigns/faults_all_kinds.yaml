@@ -11,7 +11,7 @@ duration_s: 4.0
 transport: ipc
 rows:
   - name: rotation
-    scenario: ../rotation_60deg_1hz.yaml
+    scenario: ../rotation_60deg_1hz_battery.yaml   # the default scenario with the battery measured (battery_sag)
 faults:
   seeds: 10
   draw:

@@ -307,6 +307,9 @@ void check_against_scenario(const Scenario& s, const ScenarioFault& sf, const Fa
     fail("bit", "must be in [0, " + std::to_string(s.profile.adc_bits() - 1) + "] (the ADC's " +
                     std::to_string(s.profile.adc_bits()) + " bits), got " + std::to_string(fault.bit()));
   }
+  if (sf.kind == "battery_sag" && !(s.firmware.battery_v > 0)) {
+    fail("kind", "battery_sag needs a measured battery, and this scenario's firmware.battery_v is 0 (not measured)");
+  }
   if (sf.kind == "adc_reference_drop" && !(fault.value() < s.profile.adc_reference_v())) {
     fail("value", "must be below the ADC's reference (" + format_number(s.profile.adc_reference_v()) + " V), got " +
                       format_number(fault.value()));

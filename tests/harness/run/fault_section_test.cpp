@@ -141,7 +141,8 @@ TEST(FaultSection, EveryKindLoadsWithItsFields) {
       "  - {kind: radio_burst_errors, target: downlink, start_s: 0.1, parameters: [0.001, 0.1, 0.5]}\n"
       "  - {kind: radio_fade, target: uplink, start_s: 0.1, duration_s: 0.2, period_s: 0.05, duty: 0.5}\n"
       "  - {kind: node_crash, target: device, start_s: 0.1}\n"
-      "  - {kind: node_hang, target: rig, start_s: 0.1}\n";
+      "  - {kind: node_hang, target: rig, start_s: 0.1}\n"
+      "firmware: {battery_v: 3.7}\n";  // battery_sag needs a measured battery
   const auto s = load(all);
   EXPECT_EQ(s.faults.size(), hil::harness::fault_kind_names().size());
   for (const auto& f : s.faults) {
@@ -245,6 +246,8 @@ TEST(FaultSection, MissingValue) {
   expect_error("  - kind: sensor_offset_step\n    target: gyro_y\n    start_s: 1\n", 9, "faults[0].value",
                "required field is missing (kind sensor_offset_step)");
   expect_error("  - {kind: brown_out, target: mcu, start_s: 1}\n", 9, "faults[0].duration_s", "required field is missing");
+  expect_error("  - {kind: battery_sag, target: mcu, start_s: 1, value: 0.5}\n", 9, "faults[0].kind",
+               "firmware.battery_v is 0 (not measured)");
   expect_error("  - {target: mcu, start_s: 1}\n", 9, "faults[0].kind", "required field is missing");
   expect_error("  - {kind: radio_fade, start_s: 1}\n", 9, "faults[0].target", "required field is missing");
   expect_error("  - {kind: radio_fade, target: uplink}\n", 9, "faults[0].start_s", "required field is missing");
