@@ -9,6 +9,7 @@ seed: 2016
 trials: 1000
 duration_s: 4.0
 transport: ipc
+node_timeout_s: 2     # a hung node is named after 2 s of wall time (a 4-s trial's quantum takes milliseconds)
 rows:
   - name: rotation
     scenario: ../rotation_60deg_1hz_battery.yaml   # the default scenario with the battery measured (battery_sag)

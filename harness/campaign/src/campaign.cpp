@@ -485,6 +485,7 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   const bool exhaustive_faults = top.has("faults") && top.raw("faults").IsMap() && top.raw("faults")["exhaustive"];
   if (!exhaustive_faults || top.has("trials")) spec.trials = static_cast<uint32_t>(whole_number(top, "trials", 1, 1e7));
   spec.transport = top.choice("transport", {"inproc", "ipc", "tcp"}, "inproc");
+  spec.node_timeout_s = top.has("node_timeout_s") ? top.number("node_timeout_s", 0.1, 3600) : 10.0;
   spec.error_statistic = top.choice("error_statistic", {"max", "final"}, "max");
   spec.displacement_candidates = top.optional<bool>("displacement_candidates", false);
   const std::optional<double> duration_s =
@@ -581,6 +582,7 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std
                          Twins twins) {
   RunOptions options;
   options.transport = transport_of(spec.transport);
+  options.node_timeout_s = spec.node_timeout_s;
   if (spec.faults && trial_index >= spec.total_trials() && trial_index < spec.total_trials() + spec.rows.size() * spec.faults->seeds) {
     options.plots = false;
     return run_twin_task(spec, trial_index - spec.total_trials(), campaign_dir, options);

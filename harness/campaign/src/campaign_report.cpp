@@ -332,6 +332,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       {"duplicates_dropped", timing.duplicates_dropped},
       {"error_statistic", spec.error_statistic},
       {"transport", spec.transport},
+      {"node_timeout_s", spec.node_timeout_s},
       {"interrupted", interrupted},
       {"rows", rows},
       {"passed", passed}};

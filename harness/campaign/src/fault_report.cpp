@@ -253,6 +253,7 @@ bool write_fault_campaign_report(const CampaignSpec& spec, std::vector<nlohmann:
       {"trials_failed", failed},
       {"duplicates_dropped", timing.duplicates_dropped},
       {"transport", spec.transport},
+      {"node_timeout_s", spec.node_timeout_s},
       {"interrupted", interrupted},
       {"classes", classes},
       {"outcomes", outcomes},

@@ -91,7 +91,9 @@ std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, c
   const uint64_t seed = seed_of_trial(spec, trial_index);
   std::string command = "hil run " + row.scenario_file.lexically_normal().string() + " --seed " + std::to_string(seed);
   if (row.duration_s) command += " --duration " + format_number(*row.duration_s);
-  command += " --transport " + spec.transport + " --fault '" + fault_text + "' --twin runs/twin-" +
+  command += " --transport " + spec.transport;
+  if (spec.node_timeout_s != 10.0) command += " --node-timeout-s " + format_number(spec.node_timeout_s);
+  command += " --fault '" + fault_text + "' --twin runs/twin-" +
              twin_name(spec, row_index, seed);
   return command;
 }

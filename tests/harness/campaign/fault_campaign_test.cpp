@@ -199,6 +199,12 @@ TEST(FaultCampaign, BadFaultSpacesExitTwoNamingFileLineAndField) {
   expect_spec_refused("past-the-end",
                       "faults:\n  draw:\n    - kind: radio_fade\n      target: uplink\n      start_s: {uniform: [0.5, 3.0]}\n",
                       "12: faults.draw[0].start_s");
+  expect_spec_refused("node-timeout-too-short",
+                      "node_timeout_s: 0.01\nfaults:\n  draw:\n    - {kind: radio_fade, target: uplink, start_s: 0.5}\n",
+                      "8: node_timeout_s");
+  expect_spec_refused("battery-not-measured",
+                      "faults:\n  draw:\n    - {kind: battery_sag, target: mcu, start_s: 0.5, value: 0.5}\n",
+                      "10: faults.draw[0].kind");
   expect_spec_refused("unknown-field",
                       "faults:\n  draw:\n    - kind: radio_fade\n      target: uplink\n      start_s: 0.5\n      colour: red\n",
                       "13: faults.draw[0].colour");

@@ -65,6 +65,7 @@ struct CampaignSpec {
   uint64_t seed = 0;
   uint32_t trials = 0;             // per row
   std::string transport = "inproc";
+  double node_timeout_s = 10.0;    // the trials' node timeout: the bound on a hung node's trial
   std::string error_statistic = "max";  // the per-trial error: "max" over the interval, or "final"
   // Every trial also reports the candidate definitions of the paper's displacement figure
   // (hil/analysis/displacement_candidates.hpp), aggregated per row like the errors.
