@@ -4,7 +4,8 @@ add_library(hil_reconstruction STATIC
   src/calibration_fit.cpp
   src/nautical.cpp
   src/reconstruction.cpp
-  src/sample_interpolation.cpp)
+  src/sample_interpolation.cpp
+  src/streamed_interpolation.cpp)
 target_include_directories(hil_reconstruction PUBLIC include)
 target_link_libraries(hil_reconstruction
   PUBLIC Eigen3::Eigen

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <stdexcept>
 
 #include "hil/analysis/displacement_candidates.hpp"
@@ -92,26 +94,65 @@ TruthPose SpilledTruthPoses::at(size_t i) const {
   return pose;
 }
 
-nlohmann::json compare_pose(DecodedImu decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
+namespace {
+
+// The reconstruction's record and spline in scratch files: O(block) memory whatever the record's length.
+class SpilledRecordStore : public hil::reconstruction::RecordStore {
+ public:
+  explicit SpilledRecordStore(size_t doubles_per_record) : file_(doubles_per_record) {}
+  void append(std::span<const double> record) override { file_.append(record); }
+  size_t size() const override { return file_.size(); }
+  const double* at(size_t i) const override { return file_.at(i); }
+
+ private:
+  SpillFile file_;
+};
+
+}  // namespace
+
+nlohmann::json compare_pose(const DecodedImu& decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
                             const std::function<void(const ComparedPose&)>& on_pose) {
-  if (decoded.t_s.size() < 2) throw std::invalid_argument("pose comparison: fewer than two decoded scans");
+  if (decoded.gyro_rad_s.size() != decoded.t_s.size() || decoded.acc_m_s2.size() != decoded.t_s.size()) {
+    throw std::invalid_argument("pose comparison: the decoded times, rates and forces differ in count");
+  }
+  const DecodedScans scans = [&](const DecodedScanVisitor& visit) {
+    for (size_t i = 0; i < decoded.t_s.size(); ++i) {
+      visit(decoded.t_s[i], decoded.gyro_rad_s[i], decoded.acc_m_s2[i],
+            i < decoded.temperature_c.size() ? decoded.temperature_c[i] : 0.0);
+    }
+  };
+  return compare_pose(scans, truth, options, on_pose);
+}
+
+nlohmann::json compare_pose(const DecodedScans& scans, const TruthPoses& truth, const PoseComparisonOptions& options,
+                            const std::function<void(const ComparedPose&)>& on_pose) {
   if (truth.size() == 0) throw std::invalid_argument("pose comparison: no truth");
   const TruthInterpolant true_pose(truth);
 
-  // The decoded scans become the record in place (each held once).
-  hil::reconstruction::ImuRecord record;
-  record.t_s = std::move(decoded.t_s);
-  record.angular_velocity_rad_s = std::move(decoded.gyro_rad_s);
-  record.specific_force_m_s2 = std::move(decoded.acc_m_s2);
-  decoded.temperature_c = {};
-  for (size_t i = 0; i < record.t_s.size(); ++i) {
-    record.t_s[i] = record.t_s[i] - options.lag_s;
-    record.angular_velocity_rad_s[i] = options.gyroscope.apply(record.angular_velocity_rad_s[i]);
-    record.specific_force_m_s2[i] = options.accelerometer.apply(record.specific_force_m_s2[i]);
+  // The decoded scans, shifted by the lag and calibrated, become the record on disk as they come. The
+  // displacement candidates reconstruct once more from their own copy: held, only when asked.
+  hil::reconstruction::StreamedRecordInterpolant record(
+      options.reconstruction.interpolation,
+      [](size_t width) -> std::unique_ptr<hil::reconstruction::RecordStore> { return std::make_unique<SpilledRecordStore>(width); });
+  hil::reconstruction::ImuRecord held;
+  scans([&](double t_s, const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& acc_m_s2, double) {
+    const double t = t_s - options.lag_s;
+    const Eigen::Vector3d omega = options.gyroscope.apply(gyro_rad_s);
+    const Eigen::Vector3d force = options.accelerometer.apply(acc_m_s2);
+    record.append(t, omega, force);
+    if (options.displacement_candidates) {
+      held.t_s.push_back(t);
+      held.angular_velocity_rad_s.push_back(omega);
+      held.specific_force_m_s2.push_back(force);
+    }
+  });
+  if (record.size() < 2) throw std::invalid_argument("pose comparison: fewer than two decoded scans");
+  if (!record.finish(options.reconstruction.stop_requested)) {
+    throw hil::reconstruction::ReconstructionInterrupted("reconstruction: interrupted while interpolating the record");
   }
-  const TruthPose start = true_pose.at(record.t_s.front());
+  const TruthPose start = true_pose.at(record.t_first_s());
   hil::reconstruction::InitialState initial;
-  initial.t_s = record.t_s.front();
+  initial.t_s = record.t_first_s();
   initial.orientation = start.orientation.toRotationMatrix();
   initial.position_m = start.position_m;
   hil::reconstruction::ReconstructionOptions reconstruction = options.reconstruction;
@@ -129,8 +170,8 @@ nlohmann::json compare_pose(DecodedImu decoded, const TruthPoses& truth, const P
   double next_t = 0;
   // The candidates keep their own copy of the record (they reconstruct once more): only when asked.
   std::optional<DisplacementCandidates> candidates;
-  if (options.displacement_candidates) candidates.emplace(record, initial, reconstruction);
-  const auto stats = hil::reconstruction::reconstruct(std::move(record), initial, reconstruction, [&](const hil::reconstruction::PoseSample& estimate) {
+  if (options.displacement_candidates) candidates.emplace(std::move(held), initial, reconstruction);
+  const auto stats = hil::reconstruction::reconstruct(record, initial, reconstruction, [&](const hil::reconstruction::PoseSample& estimate) {
     const TruthPose t = true_pose.at(estimate.t_s);
     const Eigen::Matrix3d r_true = t.orientation.toRotationMatrix();
     const auto true_angles = nautical_from_rotation(r_true);

@@ -319,31 +319,44 @@ void Receiver::write_plot(const std::filesystem::path& file, const std::string& 
   write_svg_plot(file, title, panels);
 }
 
-DecodedImu Receiver::decoded_imu() const {
-  DecodedImu imu;
+void Receiver::for_each_decoded_scan(const DecodedScanVisitor& visit) const {
   const size_t n = scans_.size();
-  imu.t_s.resize(n);
-  imu.gyro_rad_s.assign(n, Eigen::Vector3d::Zero());
-  imu.acc_m_s2.assign(n, Eigen::Vector3d::Zero());
-  const bool thermal = std::any_of(channels_.begin(), channels_.end(), [](const Channel& c) {
-    return c.kind != hil::v1::CHANNEL_KIND_ACCELEROMETER && c.kind != hil::v1::CHANNEL_KIND_GYROSCOPE;
-  });
-  if (thermal) imu.temperature_c.resize(n);
   for (size_t k = 0; k < n; ++k) {
     const double* scan = scans_.at(k);
-    imu.t_s[k] = scan_t_s(scan);
+    const double t_s = scan_t_s(scan);
+    Eigen::Vector3d gyro = Eigen::Vector3d::Zero(), acc = Eigen::Vector3d::Zero();
+    double temperature_c = 0;
     for (size_t m = 0; m < channels_.size(); ++m) {
       const auto& c = channels_[m];
       const double value = display_value(m, scan_code(scan, m));
       if (c.kind == hil::v1::CHANNEL_KIND_ACCELEROMETER) {
-        imu.acc_m_s2[k][c.axis] = value / c.display_scale;  // the display value back to SI
+        acc[c.axis] = value / c.display_scale;  // the display value back to SI
       } else if (c.kind == hil::v1::CHANNEL_KIND_GYROSCOPE) {
-        imu.gyro_rad_s[k][c.axis] = value / c.display_scale;
+        gyro[c.axis] = value / c.display_scale;
       } else {
-        imu.temperature_c[k] = value;
+        temperature_c = value;
       }
     }
+    visit(t_s, gyro, acc, temperature_c);
   }
+}
+
+DecodedImu Receiver::decoded_imu() const {
+  DecodedImu imu;
+  const size_t n = scans_.size();
+  imu.t_s.reserve(n);
+  imu.gyro_rad_s.reserve(n);
+  imu.acc_m_s2.reserve(n);
+  const bool thermal = std::any_of(channels_.begin(), channels_.end(), [](const Channel& c) {
+    return c.kind != hil::v1::CHANNEL_KIND_ACCELEROMETER && c.kind != hil::v1::CHANNEL_KIND_GYROSCOPE;
+  });
+  if (thermal) imu.temperature_c.reserve(n);
+  for_each_decoded_scan([&](double t_s, const Eigen::Vector3d& gyro, const Eigen::Vector3d& acc, double temperature_c) {
+    imu.t_s.push_back(t_s);
+    imu.gyro_rad_s.push_back(gyro);
+    imu.acc_m_s2.push_back(acc);
+    if (thermal) imu.temperature_c.push_back(temperature_c);
+  });
   return imu;
 }
 

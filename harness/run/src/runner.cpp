@@ -415,14 +415,14 @@ class TruthRecorder {
 // A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
 using hil::reconstruction::Interpolation;
 
-void report_pose(const Scenario& scenario, const Receiver& receiver, DecodedImu imu, const TruthRecorder& truth,
+void report_pose(const Scenario& scenario, const Receiver& receiver, const TruthRecorder& truth,
                  const std::vector<TruthPose>& vicon, const OutputFolder& folder, nlohmann::json& summary,
                  RunPhases& phases, bool plots) {
   // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
   // with its stereophotogrammetry (II.D); otherwise the rig's truth.
   const HeldTruthPoses vicon_poses(vicon);
   const TruthPoses& reference = vicon.empty() ? truth.poses() : vicon_poses;
-  if (imu.t_s.size() < 2 || reference.size() == 0) {
+  if (receiver.decoded_scans() < 2 || reference.size() == 0) {
     summary["pose"] = {{"error", "too few decoded scans to reconstruct"}};
     return;
   }
@@ -446,7 +446,9 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, DecodedImu 
     // a reconstruction that does not reach its end removes it.
     outputs.emplace(folder.enabled() ? folder.file("pose.csv") : std::filesystem::path());
     const auto reconstruction_start = Clock::now();
-    summary["pose"] = compare_pose(std::move(imu), reference, options, [&](const ComparedPose& p) { outputs->add(p); });
+    // The decoded scans go from the receiver's scratch file to the reconstruction's, never held whole.
+    const DecodedScans scans = [&](const DecodedScanVisitor& visit) { receiver.for_each_decoded_scan(visit); };
+    summary["pose"] = compare_pose(scans, reference, options, [&](const ComparedPose& p) { outputs->add(p); });
     outputs->close_csv();
     const auto outputs_start = Clock::now();
     phases.reconstruction_s = std::chrono::duration<double>(outputs_start - reconstruction_start).count();
@@ -932,9 +934,9 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   record.receiver.report(summary);
   RunResult result;
   result.radio_accounting_failed = radio_defect;
-  // The decoded scans once for the reconstruction (moved into it), and a copy only for a caller that asks.
+  // The decoded scans held only for a caller that asks (the reconstruction reads them from disk).
   if (options.keep_decoded) result.decoded = record.receiver.decoded_imu();
-  report_pose(scenario, record.receiver, record.receiver.decoded_imu(), record.truth, record.rig_outputs.vicon_poses(), folder, summary,
+  report_pose(scenario, record.receiver, record.truth, record.rig_outputs.vicon_poses(), folder, summary,
               phases, options.plots);
   record.rig_outputs.report(summary);
   record.downlink.report(summary);

@@ -57,19 +57,22 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
 }
 
 int orientation_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-  const auto* omega = static_cast<const SampleInterpolant*>(user_data);
+  const auto* record = static_cast<const StreamedRecordInterpolant*>(user_data);
   const Eigen::Matrix3d r = to_matrix(N_VGetArrayPointer(y));
-  from_matrix(r * skew(omega->at(t)), N_VGetArrayPointer(ydot));
+  from_matrix(r * skew(record->angular_velocity_at(t)), N_VGetArrayPointer(ydot));
   return 0;
 }
 
-void validate(const ImuRecord& record, const InitialState& initial) {
+void validate(const ImuRecord& record) {
   const std::size_t n = record.t_s.size();
   if (n == 0) throw std::invalid_argument("reconstruction: the record has no samples");
   if (record.angular_velocity_rad_s.size() != n || record.specific_force_m_s2.size() != n) {
     throw std::invalid_argument("reconstruction: the record's times, rates and forces differ in count");
   }
-  if (initial.t_s > record.t_s.back()) throw std::invalid_argument("reconstruction: initial time after the record");
+}
+void validate(const StreamedRecordInterpolant& record, const InitialState& initial) {
+  if (record.size() == 0) throw std::invalid_argument("reconstruction: the record has no samples");
+  if (initial.t_s > record.t_last_s()) throw std::invalid_argument("reconstruction: initial time after the record");
   if (!initial.orientation.allFinite() || !initial.position_m.allFinite() || !initial.velocity_m_s.allFinite()) {
     throw std::invalid_argument("reconstruction: initial state is not finite");
   }
@@ -86,10 +89,22 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
 
 ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, const ReconstructionOptions& options,
                                 const std::function<void(const PoseSample&)>& on_sample) {
+  validate(record);
+  StreamedRecordInterpolant interpolant(options.interpolation);
+  for (std::size_t i = 0; i < record.t_s.size(); ++i) {
+    interpolant.append(record.t_s[i], record.angular_velocity_rad_s[i], record.specific_force_m_s2[i]);
+  }
+  record = {};
+  if (!interpolant.finish(options.stop_requested)) {
+    throw ReconstructionInterrupted("reconstruction: interrupted while interpolating the record");
+  }
+  return reconstruct(interpolant, initial, options, on_sample);
+}
+
+ReconstructionStats reconstruct(const StreamedRecordInterpolant& record, const InitialState& initial,
+                                const ReconstructionOptions& options,
+                                const std::function<void(const PoseSample&)>& on_sample) {
   validate(record, initial);
-  const SampleInterpolant omega(record.t_s, std::move(record.angular_velocity_rad_s), options.interpolation);
-  const SampleInterpolant force(std::move(record.t_s), std::move(record.specific_force_m_s2), options.interpolation);
-  const std::vector<double>& record_t_s = force.times();
   const Eigen::Vector3d gravity_world(0, 0, -options.gravity_m_s2);
 
   SUNContext raw_ctx = nullptr;
@@ -100,7 +115,7 @@ ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, c
   from_matrix(initial.orientation, N_VGetArrayPointer(y.get()));
   CvodePtr mem(check_created(CVodeCreate(CV_ADAMS, ctx.get()), "CVodeCreate"));
   check(CVodeInit(mem.get(), &orientation_rhs, initial.t_s, y.get()), "CVodeInit");
-  check(CVodeSetUserData(mem.get(), const_cast<SampleInterpolant*>(&omega)), "CVodeSetUserData");
+  check(CVodeSetUserData(mem.get(), const_cast<StreamedRecordInterpolant*>(&record)), "CVodeSetUserData");
   check(CVodeSStolerances(mem.get(), options.relative_tolerance, options.absolute_tolerance), "CVodeSStolerances");
   SolverPtr fixed_point(check_created(SUNNonlinSol_FixedPoint(y.get(), 0, ctx.get()), "SUNNonlinSol_FixedPoint"));
   check(CVodeSetNonlinearSolver(mem.get(), fixed_point.get()), "CVodeSetNonlinearSolver");
@@ -126,12 +141,12 @@ ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, c
   record_sample(t_prev, r_prev, p, v);
   using Vector6 = Eigen::Matrix<double, 6, 1>;
   LobattoStats quadrature_stats;
-  const auto first = std::upper_bound(record_t_s.begin(), record_t_s.end(), initial.t_s);
-  for (auto it = first; it != record_t_s.end(); ++it) {
+  const std::size_t record_size = record.size();
+  for (std::size_t i = record.upper_bound(initial.t_s); i < record_size; ++i) {
     if (options.stop_requested && options.stop_requested()) {
       throw ReconstructionInterrupted("reconstruction: interrupted at t = " + std::to_string(t_prev) + " s");
     }
-    const double t_stop = *it;
+    const double t_stop = record.t_s(i);
     check(CVodeSetStopTime(mem.get(), t_stop), "CVodeSetStopTime");
     double t_reached = t_prev;
     while (t_reached < t_stop) {
@@ -150,7 +165,7 @@ ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, c
           check(CVodeGetDky(mem.get(), s, 0, dense.get()), "CVodeGetDky");
           r = to_matrix(N_VGetArrayPointer(dense.get()));
         }
-        return r * force.at(s) + gravity_world;
+        return r * record.specific_force_at(s) + gravity_world;
       };
       auto integrand = [&](double s) -> Vector6 {
         const Eigen::Vector3d a = acceleration(s);
@@ -160,7 +175,7 @@ ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, c
       };
       LobattoOptions step_quadrature = options.quadrature;
       // The tolerance is for the whole record: each step gets its share.
-      const double span = std::max(record_t_s.back() - initial.t_s, hi - lo);
+      const double span = std::max(record.t_last_s() - initial.t_s, hi - lo);
       step_quadrature.absolute_tolerance = options.quadrature.absolute_tolerance * (hi - lo) / span;
       const Vector6 integral = integrate_lobatto<Vector6>(integrand, lo, hi, step_quadrature, &quadrature_stats);
       p += v * (hi - lo) + integral.tail<3>();

@@ -75,21 +75,10 @@ Eigen::Vector3d SampleInterpolant::at(double t_s) const {
   if (t_.size() == 1 || t_s <= t_.front()) return y_.front();
   if (t_s >= t_.back()) return y_.back();
   const std::size_t i = interval_of(t_s);
-  const double h = t_[i + 1] - t_[i];
-  const double u = (t_s - t_[i]) / h;
-  switch (kind_) {
-    case Interpolation::zero_order_hold:
-      return y_[i];
-    case Interpolation::linear:
-      return (1.0 - u) * y_[i] + u * y_[i + 1];
-    case Interpolation::cubic_spline: {
-      // Cubic Hermite form with the spline's knot slopes.
-      const double u2 = u * u, u3 = u2 * u;
-      return (2 * u3 - 3 * u2 + 1) * y_[i] + (u3 - 2 * u2 + u) * h * slope_[i] + (-2 * u3 + 3 * u2) * y_[i + 1] +
-             (u3 - u2) * h * slope_[i + 1];
-    }
-  }
-  return y_[i];
+  static const Eigen::Vector3d no_slope = Eigen::Vector3d::Zero();
+  const bool spline = kind_ == Interpolation::cubic_spline;
+  return interpolate_in_interval(kind_, t_[i], t_[i + 1], y_[i], y_[i + 1], spline ? slope_[i] : no_slope,
+                                 spline ? slope_[i + 1] : no_slope, t_s);
 }
 
 }  // namespace hil::reconstruction

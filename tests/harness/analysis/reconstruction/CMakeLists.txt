@@ -6,3 +6,5 @@ hil_add_test(calibration_fit_test SOURCES calibration_fit_test.cpp LIBS hil_reco
 # The algorithm on ideal sampled signals of the paper's test motions (analytic laws from hil_rig).
 hil_add_test(reconstruction_test SOURCES reconstruction_test.cpp LIBS hil_reconstruction hil_rig)
 hil_add_test(long_record_test SOURCES long_record_test.cpp LIBS hil_reconstruction)
+# The record streamed through stores: the same bits as held in vectors.
+hil_add_test(streamed_interpolation_test SOURCES streamed_interpolation_test.cpp LIBS hil_reconstruction)

@@ -88,11 +88,18 @@ struct ComparedPose {
   double displacement_error_m = 0;     // |p_est − p_true|
 };
 
-// Reconstructs the pose from `decoded` (moved in: the record is held once, by the reconstruction) and
-// compares it with `truth` at every instant, in time order; each compared instant goes to `on_pose` as it
-// is computed (nothing is kept). Returns "pose" of summary.json. Throws std::invalid_argument when there
-// is too little to compare (fewer than two scans or no truth), and what the reconstruction throws.
-nlohmann::json compare_pose(DecodedImu decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
+// The decoded scans: calls its argument once per scan, in time order (Receiver::for_each_decoded_scan).
+using DecodedScans = std::function<void(const DecodedScanVisitor&)>;
+
+// Reconstructs the pose from the decoded scans and compares it with `truth` at every instant, in time
+// order; each compared instant goes to `on_pose` as it is computed (nothing is kept). The calibrated
+// record and its spline are kept in scratch files (SpillFile), so memory does not grow with the run's
+// length. Returns "pose" of summary.json. Throws std::invalid_argument when there is too little to
+// compare (fewer than two scans or no truth), and what the reconstruction throws.
+nlohmann::json compare_pose(const DecodedScans& scans, const TruthPoses& truth, const PoseComparisonOptions& options,
+                            const std::function<void(const ComparedPose&)>& on_pose = {});
+// The same from scans held in memory.
+nlohmann::json compare_pose(const DecodedImu& decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
                             const std::function<void(const ComparedPose&)>& on_pose = {});
 
 // pose.csv and pose.svg, fed with the compared instants as they come: the CSV row by row, the plot

@@ -50,6 +50,8 @@ class Receiver {
 
   // The decoded accelerometer and gyro triads in the nominal conversion's SI units, for the reconstruction.
   DecodedImu decoded_imu() const;
+  // The same scans one by one, in order, without holding them (a long run's record stays on disk).
+  void for_each_decoded_scan(const DecodedScanVisitor& visit) const;
 
   // The channels in mux order, as the summary's "channels" names them, and the index of one (nullopt:
   // no such channel).

@@ -6,7 +6,8 @@
 //   3. velocity and position by adaptive Gauss-Lobatto quadrature (the paper's quadl) of a over each CVODE
 //      step, with R between steps from CVODE's own dense output:
 //        v(β) = v(α) + ∫ₐᵝ a(s) ds,   p(β) = p(α) + v(α)·(β − α) + ∫ₐᵝ (β − s)·a(s) ds.
-// ω(t) and a′(t) between samples come from one SampleInterpolant each (cubic spline by default).
+// ω(t) and a′(t) between samples come from a StreamedRecordInterpolant (SampleInterpolant's arithmetic; cubic
+// spline by default).
 #pragma once
 
 #include <functional>
@@ -18,6 +19,7 @@
 #include "hil/reconstruction/lobatto.hpp"
 #include "hil/reconstruction/nautical.hpp"
 #include "hil/reconstruction/sample_interpolation.hpp"
+#include "hil/reconstruction/streamed_interpolation.hpp"
 
 namespace hil::reconstruction {
 
@@ -81,6 +83,13 @@ Trajectory reconstruct(const ImuRecord& record, const InitialState& initial, con
 // trajectory is never held whole, and the record itself is moved into the interpolants (pass it with
 // std::move to hold it once). Returns the solver's figures; throws as above.
 ReconstructionStats reconstruct(ImuRecord record, const InitialState& initial, const ReconstructionOptions& options,
+                                const std::function<void(const PoseSample&)>& on_sample);
+
+// The same from a record appended to `record` and finished (its interpolation kind is the one used;
+// options.interpolation is not read): where the record lives is the caller's, so a long record can stay
+// on disk. The same poses, to the bit, as from an ImuRecord of the same samples.
+ReconstructionStats reconstruct(const StreamedRecordInterpolant& record, const InitialState& initial,
+                                const ReconstructionOptions& options,
                                 const std::function<void(const PoseSample&)>& on_sample);
 
 }  // namespace hil::reconstruction

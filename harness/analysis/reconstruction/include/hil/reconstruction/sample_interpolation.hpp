@@ -17,6 +17,27 @@ namespace hil::reconstruction {
 
 enum class Interpolation { zero_order_hold, linear, cubic_spline };
 
+// The value at t inside the interval [t0, t1) between samples y0 and y1 (knot slopes s0, s1: the cubic
+// spline only): the one evaluation of SampleInterpolant and StreamedRecordInterpolant.
+inline Eigen::Vector3d interpolate_in_interval(Interpolation kind, double t0, double t1, const Eigen::Vector3d& y0,
+                                               const Eigen::Vector3d& y1, const Eigen::Vector3d& s0,
+                                               const Eigen::Vector3d& s1, double t_s) {
+  const double h = t1 - t0;
+  const double u = (t_s - t0) / h;
+  switch (kind) {
+    case Interpolation::zero_order_hold:
+      return y0;
+    case Interpolation::linear:
+      return (1.0 - u) * y0 + u * y1;
+    case Interpolation::cubic_spline: {
+      // Cubic Hermite form with the spline's knot slopes.
+      const double u2 = u * u, u3 = u2 * u;
+      return (2 * u3 - 3 * u2 + 1) * y0 + (u3 - 2 * u2 + u) * h * s0 + (-2 * u3 + 3 * u2) * y1 + (u3 - u2) * h * s1;
+    }
+  }
+  return y0;
+}
+
 class SampleInterpolant {
  public:
   // t_s strictly increasing, values[i] at t_s[i]; at least one sample. Throws std::invalid_argument.
