@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -162,19 +163,46 @@ std::size_t StreamedRecordInterpolant::size() const { return samples_->size(); }
 
 double StreamedRecordInterpolant::t_s(std::size_t i) const { return samples_->at(i)[0]; }
 
-std::size_t StreamedRecordInterpolant::upper_bound(double t_s) const {
-  std::size_t lo = 0, hi = samples_->size();
+std::size_t StreamedRecordInterpolant::upper_bound(double t_s) const { return upper_bound_from(t_s, 0); }
+
+std::size_t StreamedRecordInterpolant::upper_bound_from(double t_s, std::size_t hint) const {
+  const std::size_t n = samples_->size();
+  const auto key = [&](std::size_t i) { return samples_->at(i)[0]; };
+  hint = std::min(hint, n);
+  // Bracket [lo, hi) with key(lo − 1) <= t (or lo == 0) and key(hi) > t (or hi == n), then bisect.
+  std::size_t lo = 0, hi = n;
+  if (hint < n && key(hint) <= t_s) {
+    lo = hint + 1;
+    for (std::size_t step = 1;; step *= 2) {
+      hi = lo + step - 1;
+      if (hi >= n) {
+        hi = n;
+        break;
+      }
+      if (key(hi) > t_s) break;
+      lo = hi + 1;
+    }
+  } else {
+    hi = hint;
+    for (std::size_t step = 1; hi > 0; step *= 2) {
+      const std::size_t candidate = hi >= step ? hi - step : 0;
+      if (key(candidate) <= t_s) {
+        lo = candidate + 1;
+        break;
+      }
+      hi = candidate;
+    }
+  }
   while (lo < hi) {
     const std::size_t mid = lo + (hi - lo) / 2;
-    if (samples_->at(mid)[0] <= t_s) lo = mid + 1;
+    if (key(mid) <= t_s) lo = mid + 1;
     else hi = mid;
   }
   return lo;
 }
 
-void StreamedRecordInterpolant::load_knot(std::size_t i, int slot) const {
+void StreamedRecordInterpolant::load_knot(std::size_t i, Knot& k) const {
   const double* r = samples_->at(i);
-  Knot& k = knot_[slot];
   k.t_s = r[0];
   k.omega = Eigen::Vector3d(r[1], r[2], r[3]);
   k.force = Eigen::Vector3d(r[4], r[5], r[6]);
@@ -187,42 +215,50 @@ void StreamedRecordInterpolant::load_knot(std::size_t i, int slot) const {
   }
 }
 
-void StreamedRecordInterpolant::load_interval_of(double t_s) const {
+void StreamedRecordInterpolant::load_window(std::size_t first) const {
+  const std::size_t n = samples_->size();
+  window_first_ = first;
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (first + k < n) load_knot(first + k, window_[k]);
+    else window_[k].t_s = std::numeric_limits<double>::infinity();  // past the last knot: never inside
+  }
+}
+
+const StreamedRecordInterpolant::Knot* StreamedRecordInterpolant::interval_of(double t_s) const {
   if (!finished_) throw std::logic_error("interpolation: evaluated before finish()");
   const std::size_t n = samples_->size();
   constexpr std::size_t none = static_cast<std::size_t>(-1);
-  if (interval_ != none && knot_[0].t_s <= t_s && t_s < knot_[1].t_s) return;
-  // The next interval (time moves forward): one knot to read.
-  if (interval_ != none && interval_ + 2 < n && knot_[1].t_s <= t_s) {
-    knot_[0] = knot_[1];
-    load_knot(interval_ + 2, 1);
-    if (t_s < knot_[1].t_s) {
-      ++interval_;
-      return;
+  if (window_first_ != none) {
+    if (window_[0].t_s <= t_s && t_s < window_[1].t_s) return &window_[0];
+    if (window_[1].t_s <= t_s && t_s < window_[2].t_s) return &window_[1];
+    // The interval after the window's: one knot to read.
+    if (window_[2].t_s <= t_s && window_first_ + 3 < n) {
+      window_[0] = window_[1];
+      window_[1] = window_[2];
+      load_knot(window_first_ + 3, window_[2]);
+      ++window_first_;
+      if (t_s < window_[2].t_s) return &window_[1];
     }
-    interval_ = none;
   }
-  // Anywhere else: the interval i with t_i <= t < t_{i+1} (the callers clamp t to [t_first, t_last)).
-  const std::size_t after = upper_bound(t_s);
-  interval_ = std::min(after == 0 ? 0 : after - 1, n - 2);
-  load_knot(interval_, 0);
-  load_knot(interval_ + 1, 1);
+  // Anywhere else: the interval i with t_i <= t < t_{i+1}, the window starting one knot before it.
+  const std::size_t after = upper_bound_from(t_s, window_first_ == none ? 0 : window_first_);
+  const std::size_t i = std::min(after == 0 ? 0 : after - 1, n - 2);
+  load_window(i == 0 ? 0 : i - 1);
+  return i == 0 ? &window_[0] : &window_[1];
 }
 
 Eigen::Vector3d StreamedRecordInterpolant::angular_velocity_at(double t_s) const {
   if (size() == 1 || t_s <= t_first_) return omega_first_;
   if (t_s >= t_last_) return omega_last_;
-  load_interval_of(t_s);
-  return interpolate_in_interval(kind_, knot_[0].t_s, knot_[1].t_s, knot_[0].omega, knot_[1].omega, knot_[0].omega_slope,
-                                 knot_[1].omega_slope, t_s);
+  const Knot* k = interval_of(t_s);
+  return interpolate_in_interval(kind_, k[0].t_s, k[1].t_s, k[0].omega, k[1].omega, k[0].omega_slope, k[1].omega_slope, t_s);
 }
 
 Eigen::Vector3d StreamedRecordInterpolant::specific_force_at(double t_s) const {
   if (size() == 1 || t_s <= t_first_) return force_first_;
   if (t_s >= t_last_) return force_last_;
-  load_interval_of(t_s);
-  return interpolate_in_interval(kind_, knot_[0].t_s, knot_[1].t_s, knot_[0].force, knot_[1].force, knot_[0].force_slope,
-                                 knot_[1].force_slope, t_s);
+  const Knot* k = interval_of(t_s);
+  return interpolate_in_interval(kind_, k[0].t_s, k[1].t_s, k[0].force, k[1].force, k[0].force_slope, k[1].force_slope, t_s);
 }
 
 }  // namespace hil::reconstruction

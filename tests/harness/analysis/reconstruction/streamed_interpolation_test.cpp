@@ -1,5 +1,6 @@
 #include "hil/reconstruction/streamed_interpolation.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -99,6 +100,11 @@ TEST(StreamedInterpolation, SameBitsAsSampleInterpolant) {
         EXPECT_EQ(streamed.upper_bound(s.t.front()), 1u);
         EXPECT_EQ(streamed.upper_bound(s.t.front() - 1), 0u);
         EXPECT_EQ(streamed.upper_bound(s.t.back()), n);
+        for (int i = 0; i < 50; ++i) {
+          const double t = anywhere(rng);
+          EXPECT_EQ(streamed.upper_bound(t),
+                    static_cast<std::size_t>(std::upper_bound(s.t.begin(), s.t.end(), t) - s.t.begin()));
+        }
       }
     }
   }

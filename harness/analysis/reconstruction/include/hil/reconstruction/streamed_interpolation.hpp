@@ -63,9 +63,16 @@ class StreamedRecordInterpolant {
   Eigen::Vector3d specific_force_at(double t_s) const;
 
  private:
-  // The interval [i, i + 1] around t (loaded into the cache below), t inside [t_first, t_last).
-  void load_interval_of(double t_s) const;
-  void load_knot(std::size_t i, int slot) const;
+  struct Knot {
+    double t_s = 0;
+    Eigen::Vector3d omega, force, omega_slope, force_slope;
+  };
+  // The knots i and i + 1 of the interval with t_i <= t < t_{i+1} (callers clamp t to [t_first, t_last)).
+  const Knot* interval_of(double t_s) const;
+  void load_window(std::size_t first) const;
+  void load_knot(std::size_t i, Knot& knot) const;
+  // The first index from `hint` on, or before it, whose time exceeds t_s, by galloping from `hint`.
+  std::size_t upper_bound_from(double t_s, std::size_t hint) const;
 
   Interpolation kind_;
   std::unique_ptr<RecordStore> samples_;     // t, ω, a′
@@ -76,13 +83,10 @@ class StreamedRecordInterpolant {
   double t_first_ = 0, t_last_ = 0;
   Eigen::Vector3d omega_first_, omega_last_, force_first_, force_last_;
 
-  // The two knots of the last interval used: integrators ask for nearby instants.
-  struct Knot {
-    double t_s = 0;
-    Eigen::Vector3d omega, force, omega_slope, force_slope;
-  };
-  mutable Knot knot_[2];
-  mutable std::size_t interval_ = static_cast<std::size_t>(-1);
+  // Three consecutive knots from window_first_ (two intervals: integrators ask for nearby instants, and
+  // the solver's evaluation at a sample instant is followed by the quadrature of the step before it).
+  mutable Knot window_[3];
+  mutable std::size_t window_first_ = static_cast<std::size_t>(-1);
 };
 
 }  // namespace hil::reconstruction
