@@ -1,10 +1,12 @@
 # motion-rig-sim: truth kinematics of the motion rig: analytic laws, calibration motions and locomotion
-# tasks, or the DMC-1410 servo's achieved motion (SUNDIALS CVODE); the oven; the virtual VICON reference.
+# tasks, or the DMC-1410 servo's achieved motion (exact piecewise propagation, SUNDIALS CVODE as the
+# reference); the oven; the virtual VICON reference.
 add_library(hil_rig STATIC
   src/motion_law.cpp
   src/rig_node.cpp
   src/shapes.cpp
   src/servo.cpp
+  src/servo_exact.cpp
   src/calibration_motions.cpp
   src/oven.cpp
   src/locomotion.cpp

@@ -1,5 +1,7 @@
 #include "hil/rig/servo.hpp"
 
+#include "servo_exact.hpp"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -76,6 +78,15 @@ double amplifier_current_limit_a(const ServoOptions& o) {
 
 }  // namespace
 
+const char* solver_method_name(SolverMethod method) {
+  switch (method) {
+    case SolverMethod::exact: return "exact";
+    case SolverMethod::adams: return "adams";
+    case SolverMethod::bdf: return "bdf";
+  }
+  return "unknown";
+}
+
 ServoOptions default_rotary_servo() { return ServoOptions{}; }
 
 ServoOptions default_linear_servo() {
@@ -122,6 +133,9 @@ void validate(const ServoOptions& o) {
   require(positive(o.controller.dac_v_per_count), "controller.dac_v_per_count", "must be > 0");
   require(positive(o.controller.command_limit_v), "controller.command_limit_v", "must be > 0");
   require(o.controller.sample_period_ns > 0, "controller.sample_period_ns", "must be > 0");
+  require(o.solver.method == SolverMethod::exact || o.solver.method == SolverMethod::adams ||
+              o.solver.method == SolverMethod::bdf,
+          "solver.method", "must be exact, adams or bdf");
   require(positive(o.solver.relative_tolerance), "solver.relative_tolerance", "must be > 0");
   require(positive(o.solver.absolute_tolerance_rad), "solver.absolute_tolerance_rad", "must be > 0");
   require(positive(o.solver.absolute_tolerance_rad_s), "solver.absolute_tolerance_rad_s", "must be > 0");
@@ -168,10 +182,12 @@ GalilPidParams design_galil_pid(const ServoOptions& o, double crossover_hz, doub
 // ---------------------------------------------------------------------------------------------------
 struct ServoPlant::Impl {
   ServoOptions o;
-  double inertia_kg_m2 = 0;
-  double i_limit_a = 0;
+  detail::ServoDynamics dynamics;
+  bool exact = false;
   double u_v = 0;
   double t_s = 0;
+  detail::PlantState state;   // the exact method's state
+  long exact_pieces = 0;
   std::string last_message;
   ContextPtr ctx;
   VectorPtr y;
@@ -181,20 +197,11 @@ struct ServoPlant::Impl {
   long steps_before_restart = 0;  // CVodeReInit zeroes CVODE's own step counter
   CvodePtr mem;
 
-  double current_a(double omega) const {
-    const double r = o.motor.resistance_ohm, ke = o.motor.ke_v_s_per_rad, vs = o.amplifier.supply_v;
-    // What the supply can push through R against the back-EMF, and the amplifier's own limit.
-    const double hi = std::min(i_limit_a, (vs - ke * omega) / r);
-    const double lo = std::max(-i_limit_a, (-vs - ke * omega) / r);
-    const double i = o.amplifier.gain_a_per_v * u_v;
-    return std::min(std::max(i, lo), hi);
-  }
-  double acceleration(double omega) const {
-    const auto& f = o.friction;
-    const double torque = o.motor.kt_nm_per_a * current_a(omega) - f.viscous_nm_s_per_rad * omega -
-                          f.coulomb_nm * std::tanh(omega / f.coulomb_smoothing_rad_s);
-    return torque / inertia_kg_m2;
-  }
+  double commanded_current_a() const { return o.amplifier.gain_a_per_v * u_v; }
+  double current_a(double omega) const { return dynamics.current_a(commanded_current_a(), omega); }
+  double acceleration(double omega) const { return dynamics.acceleration(commanded_current_a(), omega); }
+  double theta() const { return exact ? state.theta_rad : N_VGetArrayPointer(y.get())[0]; }
+  double omega() const { return exact ? state.omega_rad_s : N_VGetArrayPointer(y.get())[1]; }
   static int rhs(sunrealtype, N_Vector y, N_Vector ydot, void* user_data) {
     const auto* self = static_cast<const Impl*>(user_data);
     const sunrealtype* yv = N_VGetArrayPointer(y);
@@ -214,10 +221,13 @@ ServoPlant::ServoPlant(const ServoOptions& options, double motor_angle_rad, doub
   validate(options);
   Impl& m = *impl_;
   m.o = options;
-  m.inertia_kg_m2 = total_inertia_kg_m2(options);
-  m.i_limit_a = std::min(options.amplifier.current_limit_a,
-                         options.amplifier.gain_a_per_v * options.controller.command_limit_v);
+  m.dynamics = detail::ServoDynamics::of(options);
   m.t_s = t_s;
+  if (options.solver.method == SolverMethod::exact) {
+    m.exact = true;
+    m.state = {motor_angle_rad, motor_rate_rad_s};
+    return;
+  }
   SUNContext ctx = nullptr;
   check_sundials(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   m.ctx.reset(ctx);
@@ -254,6 +264,7 @@ void ServoPlant::set_amplifier_input_v(double u_v) {
   Impl& m = *impl_;
   if (u_v == m.u_v) return;
   m.u_v = u_v;
+  if (m.exact) return;  // nothing carried across the step: each interval starts from the state alone
   // The input steps here: restart the multistep history instead of integrating across the jump.
   long n = 0;
   m.check(CVodeGetNumSteps(m.mem.get(), &n), "CVodeGetNumSteps");
@@ -265,6 +276,11 @@ void ServoPlant::advance_to(double t_s) {
   Impl& m = *impl_;
   if (!(t_s >= m.t_s)) throw std::invalid_argument("servo.advance_to: time must not go backwards");
   if (t_s == m.t_s) return;
+  if (m.exact) {
+    m.exact_pieces += detail::propagate_exactly(m.dynamics, m.commanded_current_a(), t_s - m.t_s, m.state);
+    m.t_s = t_s;
+    return;
+  }
   m.check(CVodeSetStopTime(m.mem.get(), t_s), "CVodeSetStopTime");
   sunrealtype t_reached = m.t_s;
   m.check(CVode(m.mem.get(), t_s, m.y.get(), &t_reached, CV_NORMAL), "CVode");
@@ -272,12 +288,13 @@ void ServoPlant::advance_to(double t_s) {
 }
 
 double ServoPlant::time_s() const { return impl_->t_s; }
-double ServoPlant::motor_angle_rad() const { return N_VGetArrayPointer(impl_->y.get())[0]; }
-double ServoPlant::motor_rate_rad_s() const { return N_VGetArrayPointer(impl_->y.get())[1]; }
+double ServoPlant::motor_angle_rad() const { return impl_->theta(); }
+double ServoPlant::motor_rate_rad_s() const { return impl_->omega(); }
 double ServoPlant::motor_acceleration_rad_s2() const { return impl_->acceleration(motor_rate_rad_s()); }
 double ServoPlant::motor_current_a() const { return impl_->current_a(motor_rate_rad_s()); }
 double ServoPlant::amplifier_input_v() const { return impl_->u_v; }
 long ServoPlant::solver_steps() const {
+  if (impl_->exact) return impl_->exact_pieces;
   long n = 0;
   check_sundials(CVodeGetNumSteps(impl_->mem.get(), &n), "CVodeGetNumSteps");
   return impl_->steps_before_restart + n;

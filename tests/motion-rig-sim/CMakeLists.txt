@@ -1,5 +1,6 @@
 hil_add_test(motion_law_test SOURCES motion_law_test.cpp LIBS hil_rig)
 hil_add_test(servo_test SOURCES servo_test.cpp LIBS hil_rig)
+hil_add_test(servo_exact_test SOURCES servo_exact_test.cpp LIBS hil_rig)
 hil_add_test(shapes_test SOURCES shapes_test.cpp LIBS hil_rig)
 hil_add_test(calibration_motions_test SOURCES calibration_motions_test.cpp LIBS hil_rig)
 hil_add_test(oven_test SOURCES oven_test.cpp LIBS hil_rig)

@@ -81,11 +81,14 @@ struct GalilPidParams {
   bool quantise_dac = true;
 };
 
-// CVODE settings; restarted at every controller sample. Adams-Moulton with fixed-point iteration by
-// default: the plant is not stiff (its fastest rate, the smoothed Coulomb slope Tc/(ω_s·J), is about
-// 1e3 1/s against the 0.1 ms interval), so no Jacobian or linear solve is needed; BDF with a dense
-// direct solver is kept as the reference (docs/motion-rig.md: integration; docs/performance.md).
-enum class SolverMethod { adams, bdf };
+// How the plant is integrated between controller samples. `exact` (the default): the plant is affine
+// in ω between the amplifier's kinks and outside the Coulomb smoothing band, so each piece is
+// propagated in closed form and switched at the kink, with small Runge-Kutta steps inside the band
+// only (docs/motion-rig.md: integration gives its agreement with CVODE). `adams` and `bdf` are SUNDIALS
+// CVODE, restarted at every controller sample: Adams-Moulton with fixed-point iteration (the plant is
+// not stiff: its fastest rate, the smoothed Coulomb slope Tc/(ω_s·J), is about 1e3 1/s against the
+// 0.1 ms interval), and BDF with a dense direct solver; the tolerances below apply to these two.
+enum class SolverMethod { exact, adams, bdf };
 struct SolverOptions {
   SolverMethod method = SolverMethod::adams;
   double relative_tolerance = 1e-10;
@@ -93,6 +96,9 @@ struct SolverOptions {
   double absolute_tolerance_rad_s = 1e-10;
   long max_steps_per_call = 10'000;
 };
+
+// "exact", "adams" or "bdf".
+const char* solver_method_name(SolverMethod method);
 
 struct ServoOptions {
   MotorParams motor;
@@ -124,8 +130,9 @@ double output_per_motor_rad(const ServoOptions& options);
 double total_inertia_kg_m2(const ServoOptions& options);
 
 // The motor and load ODE with the amplifier input held (y = [motor angle rad, motor rate rad/s]):
-//   J dω/dt = Kt·i(u, ω) − b·ω − Tc·tanh(ω/ω_s),   dθ/dt = ω.
-// Every change of the held input restarts CVODE (CVodeReInit): the input is discontinuous there.
+//   J dω/dt = Kt·i(u, ω) − b·ω − Tc·tanh(ω/ω_s),   dθ/dt = ω,
+// integrated by options.solver.method. With CVODE, every change of the held input restarts it
+// (CVodeReInit): the input is discontinuous there.
 class ServoPlant {
  public:
   explicit ServoPlant(const ServoOptions& options, double motor_angle_rad = 0.0, double motor_rate_rad_s = 0.0,
@@ -144,7 +151,9 @@ class ServoPlant {
   double motor_acceleration_rad_s2() const;  // the ODE's right-hand side at the current state
   double motor_current_a() const;
   double amplifier_input_v() const;
-  long solver_steps() const;  // CVODE steps taken so far
+  // CVODE steps taken so far; with the exact method, the pieces (closed-form segments and Runge-Kutta
+  // steps in the friction band) the intervals were split into.
+  long solver_steps() const;
 
  private:
   struct Impl;
