@@ -18,7 +18,7 @@ namespace hil::rig {
 namespace {
 
 // Bump when the servo model or its integration changes: old cache files then no longer match.
-constexpr const char* kModelVersion = "dmc1410-servo v1";
+constexpr const char* kModelVersion = "dmc1410-servo v2";
 constexpr char kFileMagic[8] = {'H', 'I', 'L', 'S', 'R', 'V', '0', '1'};
 
 LawShape law_shape_of(hil::v1::MotionShape shape) {
@@ -209,7 +209,7 @@ std::string servo_trajectory_key(const hil::v1::RigConfig& config) {
   k << "\ncontroller " << g.kp << ' ' << g.kd << ' ' << g.ki << ' ' << g.pl << ' ' << g.velocity_feedforward_v_s_per_rad
     << ' ' << g.acceleration_feedforward_v_s2_per_rad << ' ' << g.integrator_limit_v << ' ' << g.dac_v_per_count << ' '
     << g.command_limit_v << ' ' << g.sample_period_ns << ' ' << g.quantise_dac << "\nsolver "
-    << o.solver.relative_tolerance << ' ' << o.solver.absolute_tolerance_rad << ' ' << o.solver.absolute_tolerance_rad_s
+    << solver_method_name(o.solver.method) << ' ' << o.solver.relative_tolerance << ' ' << o.solver.absolute_tolerance_rad << ' ' << o.solver.absolute_tolerance_rad_s
     << ' ' << o.solver.max_steps_per_call << '\n';
   return k.str();
 }

@@ -1,5 +1,5 @@
-// The DMC-1410 servo: CVODE against closed forms, closed-loop tracking at the paper's maximal bench
-// laws, saturation, and parameter checks.
+// The DMC-1410 servo: the default (exact) integration and CVODE against closed forms, closed-loop
+// tracking at the paper's maximal bench laws, saturation, and parameter checks.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -67,8 +67,8 @@ TEST(ServoPlant, OpenLoopCurrentStepMatchesClosedFormTo1e9) {
 }
 
 TEST(ServoPlant, HeldInputRestartedAtEverySampleMatchesClosedForm) {
-  // A zero-order-hold current sequence at the 0.1 ms servo period: CVODE is restarted at each step and
-  // must not smear the discontinuities.
+  // A zero-order-hold current sequence at the 0.1 ms servo period: the integration must not smear the
+  // discontinuities.
   const ServoOptions o = linear_ode_options();
   ServoPlant plant(o);
   OpenLoopState exact{0.0, 0.0};
@@ -325,8 +325,8 @@ TEST(RigKinematics, CombinedRotationAndTranslationFollowTheAnalyticLawsWithinThe
 
 namespace {
 
-// The default (Adams-Moulton, fixed-point) and the reference (BDF, dense Newton) integration agree with
-// the closed form of a held-input sequence alike.
+// Both CVODE methods (Adams-Moulton with fixed point; BDF with dense Newton), each restarted at every
+// sample, agree with the closed form of a held-input sequence alike.
 TEST(ServoPlant, BothIntegrationMethodsMatchTheClosedFormAcrossSampleInstants) {
   for (const SolverMethod method : {SolverMethod::adams, SolverMethod::bdf}) {
     ServoOptions o = linear_ode_options();

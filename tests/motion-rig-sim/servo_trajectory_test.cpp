@@ -108,6 +108,8 @@ TEST(ServoTrajectory, EveryServoParameterAndTheLawChangeTheKey) {
   other.mutable_servo()->set_coulomb_friction_nm(1e-3);
   EXPECT_NE(servo_trajectory_key(other), key);
   EXPECT_NE(servo_trajectory_file_name(servo_trajectory_key(other)), servo_trajectory_file_name(key));
+  // The integration method shapes the bits too: the key names it.
+  EXPECT_NE(key.find("\nsolver exact "), std::string::npos) << key;
   // The start pose and the device's own settings do not shape the axis' motion.
   other = base;
   other.mutable_law()->set_initial_pitch_rad(0.3);

@@ -90,7 +90,7 @@ struct GalilPidParams {
 // 0.1 ms interval), and BDF with a dense direct solver; the tolerances below apply to these two.
 enum class SolverMethod { exact, adams, bdf };
 struct SolverOptions {
-  SolverMethod method = SolverMethod::adams;
+  SolverMethod method = SolverMethod::exact;
   double relative_tolerance = 1e-10;
   double absolute_tolerance_rad = 1e-12;
   double absolute_tolerance_rad_s = 1e-10;
