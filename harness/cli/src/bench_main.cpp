@@ -131,7 +131,8 @@ double rig_cpu_per_second(const hil::harness::Scenario& scenario, double duratio
   return (cpu_seconds() - cpu0) / duration_s;
 }
 
-// The servo axis alone with one integration method: CPU seconds per device second and CVODE steps.
+// The servo axis alone with one integration method: CPU seconds per device second and its steps (CVODE
+// steps, or the exact method's pieces).
 std::pair<double, long> servo_axis_cost(const hil::harness::Scenario& scenario, double duration_s,
                                         hil::rig::SolverMethod method) {
   hil::rig::ServoOptions options = hil::rig::servo_options_for(scenario.rig);
@@ -188,19 +189,22 @@ nlohmann::json rig_figures(const std::string& scenario_file, double duration_s, 
                                  {"servo_on_cache_file", from_file},
                                  {"servo_on_memory", from_memory},
                                  {"ratio_on_computed_to_off", computed / off}};
-  for (const auto method : {hil::rig::SolverMethod::adams, hil::rig::SolverMethod::bdf}) {
-    const char* name = method == hil::rig::SolverMethod::adams ? "adams" : "bdf";
+  for (const auto method :
+       {hil::rig::SolverMethod::exact, hil::rig::SolverMethod::adams, hil::rig::SolverMethod::bdf}) {
+    const char* name = hil::rig::solver_method_name(method);
     long steps = 0;
     const double cost = measure([&](int) {
       const auto [c, n] = servo_axis_cost(scenario, duration_s, method);
       steps = n;
       return c;
     });
-    std::cout << std::left << std::setw(46) << (std::string("servo axis alone, CVODE ") + name) << std::right
+    const bool exact = method == hil::rig::SolverMethod::exact;
+    const std::string label = exact ? std::string("servo axis alone, exact") : std::string("servo axis alone, CVODE ") + name;
+    std::cout << std::left << std::setw(46) << label << std::right
               << std::scientific << std::setprecision(3) << std::setw(12) << cost << std::fixed
               << std::setprecision(2) << std::setw(10) << static_cast<double>(steps) / (duration_s * 1e4)
-              << " steps per servo sample\n";
-    f["servo_axis_alone"][name] = {{"cpu_s_per_device_s", cost}, {"cvode_steps", steps}};
+              << (exact ? " pieces per servo sample\n" : " steps per servo sample\n");
+    f["servo_axis_alone"][name] = {{"cpu_s_per_device_s", cost}, {"solver_steps", steps}};
   }
   return f;
 }
