@@ -13,9 +13,9 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // tanh(x) rounds to ±1 in double beyond |x| ≈ 19.06; 20 leaves a margin.
 constexpr double kBandInSmoothingWidths = 20.0;
 // Runge-Kutta steps in the band: h·L <= 0.005 with L the largest |∂ω'/∂ω| there, and a step moves ω
-// by at most 1/50 of ω_s (the scale over which tanh(ω/ω_s) bends), whichever is shorter.
+// by at most 1/20 of ω_s (the scale over which tanh(ω/ω_s) bends), whichever is shorter.
 constexpr double kBandStepTimesRate = 0.005;
-constexpr double kBandStepInSmoothingWidths = 0.02;
+constexpr double kBandStepInSmoothingWidths = 0.05;
 // ω is monotone over a held input (a scalar autonomous ODE), so an interval crosses each of its at
 // most eight breakpoints once; more pieces than this would be a defect.
 constexpr long kMaxClosedFormPieces = 64;
@@ -173,8 +173,11 @@ double ServoDynamics::current_a(double commanded_a, double omega_rad_s) const {
 }
 
 double ServoDynamics::acceleration(double commanded_a, double omega_rad_s) const {
+  // tanh(x) is ±1 in double beyond |x| ≈ 19.06: not evaluated there (the same bits, a third of the cost).
+  const double x = omega_rad_s / coulomb_smoothing_rad_s;
+  const double friction = std::abs(x) >= kBandInSmoothingWidths ? std::copysign(1.0, x) : std::tanh(x);
   const double torque = kt_nm_per_a * current_a(commanded_a, omega_rad_s) - viscous_nm_s_per_rad * omega_rad_s -
-                        coulomb_nm * std::tanh(omega_rad_s / coulomb_smoothing_rad_s);
+                        coulomb_nm * friction;
   return torque / inertia_kg_m2;
 }
 
@@ -182,17 +185,36 @@ double friction_band_rad_s(const ServoDynamics& d) {
   return d.coulomb_nm > 0.0 ? kBandInSmoothingWidths * d.coulomb_smoothing_rad_s : 0.0;
 }
 
-double phi1(double z) { return z == 0.0 ? 1.0 : std::expm1(z) / z; }
+namespace {
 
-double phi2(double z) {
-  if (std::abs(z) < 1.0) {
-    // Σ z^k / (k+2)!, k = 0..18: the first omitted term is below 1/21! ≈ 2e-20 of the sum.
-    double sum = 0.0;
-    for (int k = 18; k >= 0; --k) sum = sum * z / (k + 3) + 1.0;
-    return 0.5 * sum;
+// Taylor coefficients of φ1 (1/(k+1)!) and φ2 (1/(k+2)!), k = 0..19.
+struct PhiSeries {
+  std::array<double, 20> phi1{}, phi2{};
+  constexpr PhiSeries() {
+    double f = 1.0;  // k!
+    for (int k = 0; k < 22; ++k) {
+      if (k > 0) f *= k;
+      if (k >= 1 && k - 1 < 20) phi1[static_cast<std::size_t>(k - 1)] = 1.0 / f;
+      if (k >= 2 && k - 2 < 20) phi2[static_cast<std::size_t>(k - 2)] = 1.0 / f;
+    }
   }
-  return (std::expm1(z) - z) / (z * z);
+};
+constexpr PhiSeries kPhiSeries;
+
+// Horner over the first `terms` coefficients: below |z| = 1e-2, 7 terms leave out less than
+// |z|⁷/8! < 3e-19 of a sum near 1; below |z| = 1, 20 terms less than 1/21! ≈ 2e-20.
+double series(const std::array<double, 20>& c, double z) {
+  const int terms = std::abs(z) < 1e-2 ? 7 : 20;
+  double sum = c[static_cast<std::size_t>(terms - 1)];
+  for (int k = terms - 2; k >= 0; --k) sum = sum * z + c[static_cast<std::size_t>(k)];
+  return sum;
 }
+
+}  // namespace
+
+double phi1(double z) { return std::abs(z) < 1.0 ? series(kPhiSeries.phi1, z) : std::expm1(z) / z; }
+
+double phi2(double z) { return std::abs(z) < 1.0 ? series(kPhiSeries.phi2, z) : (std::expm1(z) - z) / (z * z); }
 
 long propagate_exactly(const ServoDynamics& d, double commanded_a, double duration_s, PlantState& y) {
   if (!(duration_s >= 0.0) || !std::isfinite(duration_s)) {
