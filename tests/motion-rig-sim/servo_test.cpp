@@ -212,6 +212,9 @@ TEST(ServoOptions, BadParametersAreRejectedNamingTheField) {
   o = default_rotary_servo();
   o.controller.sample_period_ns = 0;
   expect_invalid([&] { validate(o); }, "servo.controller.sample_period_ns");
+  o = default_rotary_servo();
+  o.solver.method = static_cast<SolverMethod>(7);
+  expect_invalid([&] { ServoPlant p(o); }, "servo.solver.method");
 }
 
 TEST(ServoOptions, LawBeyondTheMotorsReachIsRejectedNamingTheField) {
