@@ -11,6 +11,7 @@
 #include "hil/device/device_node.hpp"
 #include "hil/device/fault_schedule.hpp"
 #include "hil/run/scenario.hpp"
+#include "device_steps.hpp"
 
 namespace {
 
@@ -74,27 +75,14 @@ Run run_device(const std::vector<Fault>& faults, double seconds, const Motion& m
   const int64_t step_ns = profile.analog_step_ns(), quantum_ns = 100 * kMs;
   int64_t next_sample_ns = 0;
   for (int64_t t = 0; t < static_cast<int64_t>(seconds * 1e9); t += quantum_ns) {
-    hil::v1::Frame frame;
-    auto* step = frame.mutable_device_step();
-    step->set_t_begin_ns(t);
-    step->set_t_end_ns(t + quantum_ns);
+    hil::v1::Frame frame = hil::test::device_step(t, quantum_ns, step_ns, next_sample_ns, [&](int64_t t_ns) {
+      return hil::test::RigSample{motion.force(t_ns), motion.rate(t_ns), motion.ambient_c(t_ns)};
+    });
     if (t == 0) {
-      auto* adc = step->mutable_firmware()->add_adc_config();
+      auto* adc = frame.mutable_device_step()->mutable_firmware()->add_adc_config();
       adc->set_enabled(true);
       adc->set_scan_period_ns(scan_period_ns);
     }
-    auto* rig = step->mutable_rig();
-    rig->set_t_first_ns(next_sample_ns);
-    rig->set_sample_period_ns(step_ns);
-    uint32_t count = 0;
-    for (; next_sample_ns <= t + quantum_ns; next_sample_ns += step_ns, ++count) {
-      const Eigen::Vector3d f = motion.force(next_sample_ns), w = motion.rate(next_sample_ns);
-      for (int k = 0; k < 3; ++k) rig->add_specific_force_m_s2(f[k]);
-      for (int k = 0; k < 3; ++k) rig->add_angular_velocity_rad_s(w[k]);
-      for (int k = 0; k < 3; ++k) rig->add_angular_acceleration_rad_s2(0);
-      rig->add_temperature_c(motion.ambient_c(next_sample_ns));
-    }
-    rig->set_sample_count(count);
     const auto out = node.step(frame).device_output();
     for (const auto& s : out.scans()) run.scans.push_back(s);
     for (const auto& r : out.faults_applied()) run.records.push_back(r);

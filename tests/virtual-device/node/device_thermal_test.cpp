@@ -7,6 +7,7 @@
 
 #include "hil/device/device_node.hpp"
 #include "hil/run/scenario.hpp"
+#include "device_steps.hpp"
 
 namespace {
 
@@ -26,10 +27,11 @@ hil::v1::DeviceOutput run_device(hil::v1::DeviceProfile profile, double ambient_
   hil::v1::DeviceOutput last;
   int64_t next_sample_ns = 0;
   for (int64_t t = 0; t < static_cast<int64_t>(seconds * 1e9); t += quantum_ns) {
-    hil::v1::Frame frame;
+    hil::v1::Frame frame = hil::test::device_step(t, quantum_ns, step_ns, next_sample_ns, [&](int64_t t_ns) {
+      const double w = rate_amplitude_deg_s * kDeg * std::sin(2 * std::numbers::pi * 1e-9 * static_cast<double>(t_ns));
+      return hil::test::RigSample{Eigen::Vector3d(0, 0, 9.80665), Eigen::Vector3d(0, 0, w), ambient_c};
+    });
     auto* step = frame.mutable_device_step();
-    step->set_t_begin_ns(t);
-    step->set_t_end_ns(t + quantum_ns);
     if (t == 0) {
       auto* adc = step->mutable_firmware()->add_adc_config();
       adc->set_enabled(true);
@@ -38,17 +40,6 @@ hil::v1::DeviceOutput run_device(hil::v1::DeviceProfile profile, double ambient_
       dac->set_channel(2);
       dac->set_code(static_cast<uint32_t>(dac_code_gyro_z));
     }
-    auto* rig = step->mutable_rig();
-    rig->set_t_first_ns(next_sample_ns);
-    rig->set_sample_period_ns(step_ns);
-    uint32_t count = 0;
-    for (; next_sample_ns <= t + quantum_ns; next_sample_ns += step_ns, ++count) {
-      const double w = rate_amplitude_deg_s * kDeg * std::sin(2 * std::numbers::pi * 1e-9 * static_cast<double>(next_sample_ns));
-      for (double v : {0.0, 0.0, w}) rig->add_angular_velocity_rad_s(v);
-      for (double f : {0.0, 0.0, 9.80665}) rig->add_specific_force_m_s2(f);
-      rig->add_temperature_c(ambient_c);
-    }
-    rig->set_sample_count(count);
     last = node.step(frame).device_output();
   }
   return last;
@@ -74,20 +65,10 @@ TEST(DeviceThermal, UnitTemperatureLagsTheAmbientWithItsTimeConstant) {
   int64_t next = 0;
   double last_unit_c = 0;
   for (int64_t t = 0; t < 20'000'000'000LL; t += 1'000'000'000LL) {
-    hil::v1::Frame frame;
-    auto* step = frame.mutable_device_step();
-    step->set_t_begin_ns(t);
-    step->set_t_end_ns(t + 1'000'000'000LL);
-    auto* rig = step->mutable_rig();
-    rig->set_t_first_ns(next);
-    rig->set_sample_period_ns(step_ns);
-    uint32_t count = 0;
-    for (; next <= t + 1'000'000'000LL; next += step_ns, ++count) {
-      for (int k = 0; k < 3; ++k) rig->add_angular_velocity_rad_s(0);
-      for (int k = 0; k < 3; ++k) rig->add_specific_force_m_s2(0);
-      rig->add_temperature_c(next == 0 ? 25.0 : 35.0);  // a 10 °C step just after power-up
-    }
-    rig->set_sample_count(count);
+    const hil::v1::Frame frame = hil::test::device_step(t, 1'000'000'000LL, step_ns, next, [](int64_t t_ns) {
+      // No force, no rate; a 10 °C step just after power-up.
+      return hil::test::RigSample{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), t_ns == 0 ? 25.0 : 35.0};
+    });
     last_unit_c = node.step(frame).device_output().counters().unit_temperature_c();
     if (t == 9'000'000'000LL) {
       // After one time constant (10 s): 1 - 1/e of the step.
