@@ -20,6 +20,7 @@
 #include "hil/firmware_host/fault_injector.hpp"
 #include "hil/firmware_host/firmware_ram.hpp"
 #include "hil/firmware_host/hal_host.hpp"
+#include "decoded_uplink.hpp"
 #include "hil/radio/decoder.hpp"
 #include "hil/transport/link.hpp"
 
@@ -159,33 +160,8 @@ NodeRun run_node(const std::vector<Fault>& faults, int64_t duration_ns, const st
   return run;
 }
 
-struct Decoded {
-  hil::harness::RadioCounters counters;
-  std::vector<hil::harness::DecodedPacket> packets;
-  std::vector<hil::harness::StatusPayload> statuses;      // periodic
-  std::vector<hil::harness::StatusPayload> boot_markers;  // first packet of each boot
-  std::vector<uint16_t> boot_sequences;
-};
-
-Decoded decode(const std::vector<uint8_t>& bytes) {
-  hil::harness::RadioDecoder decoder;
-  decoder.feed(bytes);
-  decoder.finish();
-  Decoded d;
-  d.packets = decoder.take_packets();
-  d.counters = decoder.counters();
-  for (const auto& p : d.packets) {
-    if (auto s = hil::harness::parse_status(p)) {
-      if ((s->state & hil::harness::kRadioStatusStateBoot) != 0) {
-        d.boot_markers.push_back(*s);
-        d.boot_sequences.push_back(p.sequence);
-      } else {
-        d.statuses.push_back(*s);
-      }
-    }
-  }
-  return d;
-}
+using Decoded = hil::test::DecodedUplink;
+constexpr auto decode = &hil::test::decode_uplink;
 
 const hil::v1::FaultApplied* applied_of(const NodeRun& run, uint32_t id, bool ended) {
   for (const auto& a : run.applied) {

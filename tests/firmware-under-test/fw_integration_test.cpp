@@ -19,6 +19,7 @@
 #include "fw_nvm.h"
 #include "fw_thermal_table.h"
 #include "fw_watchdog.h"
+#include "decoded_uplink.hpp"
 #include "hil/radio/decoder.hpp"
 
 namespace {
@@ -27,29 +28,8 @@ using hil::harness::DecodedPacket;
 using hil::harness::RadioDecoder;
 using hil::harness::RadioPacketType;
 
-struct Decoded {
-  std::vector<DecodedPacket> packets;
-  hil::harness::RadioCounters counters;
-  std::vector<hil::harness::StatusPayload> statuses;      // the periodic ones
-  std::vector<hil::harness::StatusPayload> boot_markers;  // the first packet of each boot
-  std::vector<hil::harness::AckPayload> acks;
-};
-
-Decoded decode(const std::vector<std::uint8_t>& bytes) {
-  RadioDecoder decoder;
-  decoder.feed(bytes);
-  decoder.finish();
-  Decoded d;
-  d.packets = decoder.take_packets();
-  d.counters = decoder.counters();
-  for (const auto& p : d.packets) {
-    if (auto s = hil::harness::parse_status(p)) {
-      ((s->state & hil::harness::kRadioStatusStateBoot) != 0 ? d.boot_markers : d.statuses).push_back(*s);
-    }
-    if (auto a = hil::harness::parse_ack(p)) d.acks.push_back(*a);
-  }
-  return d;
-}
+using Decoded = hil::test::DecodedUplink;
+constexpr auto decode = &hil::test::decode_uplink;
 
 std::vector<std::uint8_t> image_of(const fw_nvm_contents_t& contents) {
   std::vector<std::uint8_t> image(FW_NVM_IMAGE_BYTES);
