@@ -10,6 +10,7 @@
 
 #include "hil/rig/servo.hpp"
 #include "hil/rig/shapes.hpp"
+#include "linear_servo.hpp"
 
 namespace {
 
@@ -51,12 +52,7 @@ Difference open_loop_difference(const ServoOptions& o, double omega0_rad_s, int 
 
 // Viscous friction only and no limit in reach: ω' = (Kt·i − b·ω)/J, θ and ω in closed form.
 TEST(ServoExact, HeldInputSequenceMatchesTheClosedForm) {
-  ServoOptions o = default_rotary_servo();
-  o.friction.coulomb_nm = 0.0;
-  o.friction.viscous_nm_s_per_rad = 1e-4;
-  o.amplifier.supply_v = 1e9;
-  o.amplifier.current_limit_a = 1e3;
-  o.controller.command_limit_v = 1e3;
+  const ServoOptions o = hil::test::linear_servo_options();
   ServoPlant plant(with_method(o, SolverMethod::exact));
   const double j = total_inertia_kg_m2(o), b = o.friction.viscous_nm_s_per_rad;
   double theta = 0, omega = 0, worst_theta = 0, worst_omega = 0;

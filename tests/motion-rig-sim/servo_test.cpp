@@ -12,6 +12,7 @@
 #include "hil/rig/servo.hpp"
 #include "hil/rig/motion_law.hpp"
 #include "hil/rig/shapes.hpp"
+#include "linear_servo.hpp"
 
 namespace {
 
@@ -19,14 +20,9 @@ using namespace hil::rig;
 constexpr double kPi = std::numbers::pi;
 constexpr double kRadToDeg = 180.0 / kPi;
 
-// Viscous friction only, no amplifier limits in reach: ω' = (Kt·i − b·ω)/J is linear.
+// The linear plant with CVODE's tolerances tightened for the comparison with its closed form.
 ServoOptions linear_ode_options() {
-  ServoOptions o = default_rotary_servo();
-  o.friction.coulomb_nm = 0.0;
-  o.friction.viscous_nm_s_per_rad = 1e-4;
-  o.amplifier.supply_v = 1e9;
-  o.amplifier.current_limit_a = 1e3;
-  o.controller.command_limit_v = 1e3;
+  ServoOptions o = hil::test::linear_servo_options();
   o.solver.relative_tolerance = 1e-12;
   o.solver.absolute_tolerance_rad = 1e-14;
   o.solver.absolute_tolerance_rad_s = 1e-14;
