@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "bench_cpu.hpp"
 #include "hil/report/child_process.hpp"
 
 namespace hil::bench {
@@ -19,14 +20,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// CPU seconds (user + system) of every descendant this process has waited for: the campaign, its
-// workers and their node processes (each level reaps the one below).
-double children_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_CHILDREN, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+// The campaign, its workers and their node processes.
+double children_cpu_seconds() { return cpu_seconds_of(RUSAGE_CHILDREN); }
 
 struct CampaignFigures {
   double wall_s = 0, cpu_s = 0;

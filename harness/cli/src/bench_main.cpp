@@ -20,6 +20,7 @@
 
 #include <optional>
 
+#include "bench_cpu.hpp"
 #include "bench_fault_campaign.hpp"
 #include "hil/device/device_node.hpp"
 #include "hil/report/child_process.hpp"
@@ -36,14 +37,7 @@ using Clock = std::chrono::steady_clock;
 
 // CPU seconds (user + system) of this process and of its node processes that have ended.
 double cpu_seconds() {
-  auto seconds = [](const rusage& u) {
-    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-  };
-  rusage self{}, children{};
-  getrusage(RUSAGE_SELF, &self);
-  getrusage(RUSAGE_CHILDREN, &children);
-  return seconds(self) + seconds(children);
+  return hil::bench::cpu_seconds_of(RUSAGE_SELF) + hil::bench::cpu_seconds_of(RUSAGE_CHILDREN);
 }
 
 double median(std::vector<double> v) {
