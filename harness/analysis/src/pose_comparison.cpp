@@ -110,20 +110,6 @@ class SpilledRecordStore : public hil::reconstruction::RecordStore {
 
 }  // namespace
 
-nlohmann::json compare_pose(const DecodedImu& decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
-                            const std::function<void(const ComparedPose&)>& on_pose) {
-  if (decoded.gyro_rad_s.size() != decoded.t_s.size() || decoded.acc_m_s2.size() != decoded.t_s.size()) {
-    throw std::invalid_argument("pose comparison: the decoded times, rates and forces differ in count");
-  }
-  const DecodedScans scans = [&](const DecodedScanVisitor& visit) {
-    for (size_t i = 0; i < decoded.t_s.size(); ++i) {
-      visit(decoded.t_s[i], decoded.gyro_rad_s[i], decoded.acc_m_s2[i],
-            i < decoded.temperature_c.size() ? decoded.temperature_c[i] : 0.0);
-    }
-  };
-  return compare_pose(scans, truth, options, on_pose);
-}
-
 nlohmann::json compare_pose(const DecodedScans& scans, const TruthPoses& truth, const PoseComparisonOptions& options,
                             const std::function<void(const ComparedPose&)>& on_pose) {
   if (truth.size() == 0) throw std::invalid_argument("pose comparison: no truth");

@@ -98,9 +98,6 @@ using DecodedScans = std::function<void(const DecodedScanVisitor&)>;
 // compare (fewer than two scans or no truth), and what the reconstruction throws.
 nlohmann::json compare_pose(const DecodedScans& scans, const TruthPoses& truth, const PoseComparisonOptions& options,
                             const std::function<void(const ComparedPose&)>& on_pose = {});
-// The same from scans held in memory.
-nlohmann::json compare_pose(const DecodedImu& decoded, const TruthPoses& truth, const PoseComparisonOptions& options,
-                            const std::function<void(const ComparedPose&)>& on_pose = {});
 
 // pose.csv and pose.svg, fed with the compared instants as they come: the CSV row by row, the plot
 // through bounded decimators (a long run's plot costs what a short one's does).
