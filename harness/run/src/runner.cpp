@@ -579,12 +579,16 @@ class UartRecord {
       decoder_.feed(std::span(reinterpret_cast<const uint8_t*>(chunk.data().data()), chunk.data().size()));
       bytes_ += chunk.data().size();
     }
+    // Only the counters and the last sequence number are used: the decoded packets are dropped at
+    // once, or they would grow with the run (about 6 kB per device second).
+    decoder_.take_packets();
     rejected_ += out.uart_bytes_rejected();
   }
   // The last sequence number the firmware put on the UART, if it sent anything.
   std::optional<uint16_t> last_sequence_sent() const { return decoder_.last_sequence(); }
   void close() {
     decoder_.finish();
+    decoder_.take_packets();
     if (!radio_bin_.is_open()) return;
     radio_bin_.close();
     if (!radio_bin_) throw std::runtime_error("writing " + file_.string() + " failed (disk full?)");
