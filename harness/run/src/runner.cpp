@@ -791,27 +791,30 @@ void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOption
   record.uart.record(record.firmware_out);
 }
 
-// One quantum [record.t_ns, t_next) after the rig's answer: the device, then the firmware.
-void step_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& record) {
+// Sends the device its quantum [record.t_ns, t_next): the firmware's outputs of the previous quantum and
+// the downlink's bytes.
+void send_device_step(Coordinator& run, int64_t t_next, RunRecord& record) {
   hil::v1::Frame device_frame;
   auto* step = device_frame.mutable_device_step();
   step->set_t_begin_ns(record.t_ns);
   step->set_t_end_ns(t_next);
   step->mutable_firmware()->Swap(&record.firmware_out);
-  google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> commands, received;
+  google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> commands;
   record.downlink.fill(record.t_ns, t_next, commands);
   record.link.downlink(commands, t_next, *step->mutable_downlink());
   run.send(run.device(), device_frame);
+}
+
+// The rest of the quantum once the device has its frame: its answer, then the firmware's quantum. The
+// harness's own work (the uplink, the receiver) is done while the firmware computes, not between one
+// node's answer and the next one's frame.
+void finish_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& record) {
+  google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> received;
   hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
   run.device().t_reached_ns = t_next;
   auto* device_out = device_reply.mutable_device_output();
   record.faults.record("device", device_out->faults_applied());
   record.device_t_ns = t_next;
-  // The modem's bytes of this step come from the firmware's UART bytes of the previous quantum: later
-  // steps bring none before this one's start.
-  record.link.uplink(device_out->radio(), record.t_ns, received);
-  for (const auto& chunk : received) record.receiver.on_radio(chunk);
-  forward_acks(record.receiver, record.downlink);
 
   hil::v1::Frame firmware_frame;
   auto* fstep = firmware_frame.mutable_firmware_step();
@@ -821,6 +824,11 @@ void step_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& recor
   fstep->mutable_uart_rx()->Swap(device_out->mutable_uart_rx());
   record.last_device.Swap(device_out);
   run.send(run.firmware(), firmware_frame);
+  // The modem's bytes of this step come from the firmware's UART bytes of the previous quantum: later
+  // steps bring none before this one's start. The acknowledgements go into the next quantum's downlink.
+  record.link.uplink(record.last_device.radio(), record.t_ns, received);
+  for (const auto& chunk : received) record.receiver.on_radio(chunk);
+  forward_acks(record.receiver, record.downlink);
   hil::v1::Frame firmware_reply = run.await(run.firmware(), hil::v1::Frame::kFirmwareOutput);
   run.firmware().t_reached_ns = t_next;
   record.firmware_out.Swap(firmware_reply.mutable_firmware_output());
@@ -848,6 +856,9 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
   }
   while (record.t_ns < end_ns && !stop_requested) {
     const int64_t t_next = std::min(record.t_ns + quantum_ns, end_ns);
+    send_device_step(run, t_next, record);
+    // While the device computes: the rig's answer (its sensor inputs went straight to the device), its
+    // next quantum, and the truth at the pose rate.
     hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
     rig_pending = false;
     run.rig().t_reached_ns = t_next;
@@ -855,10 +866,9 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
       rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
       rig_pending = true;
     }
-    // The truth at the pose rate; the rig has sent the sensor inputs straight to the device.
     record.truth.record(rig_frame.rig_state(), record.receiver);
     record.rig_outputs.record(rig_frame.rig_state());
-    step_device_and_firmware(run, t_next, record);
+    finish_device_and_firmware(run, t_next, record);
   }
   if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
 }
