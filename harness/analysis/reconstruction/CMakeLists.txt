@@ -5,8 +5,9 @@ add_library(hil_reconstruction STATIC
   src/nautical.cpp
   src/reconstruction.cpp
   src/sample_interpolation.cpp
+  src/serial_vector_ops.cpp
   src/streamed_interpolation.cpp)
 target_include_directories(hil_reconstruction PUBLIC include)
 target_link_libraries(hil_reconstruction
-  PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
+  PUBLIC Eigen3::Eigen SUNDIALS::nvecserial_shared
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::sunnonlinsolfixedpoint_shared)

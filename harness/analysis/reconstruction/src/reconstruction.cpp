@@ -1,4 +1,5 @@
 #include "hil/reconstruction/reconstruction.hpp"
+#include "hil/reconstruction/serial_vector_ops.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -112,6 +113,9 @@ ReconstructionStats reconstruct(const StreamedRecordInterpolant& record, const I
   ContextPtr ctx(raw_ctx);
   VectorPtr y(check_created(N_VNew_Serial(9, ctx.get()), "N_VNew_Serial"));
   VectorPtr dense(check_created(N_VNew_Serial(9, ctx.get()), "N_VNew_Serial"));
+  // CVODE clones y for its own vectors, and the dense output is written through its own operations.
+  use_compiled_serial_ops(y.get());
+  use_compiled_serial_ops(dense.get());
   from_matrix(initial.orientation, N_VGetArrayPointer(y.get()));
   CvodePtr mem(check_created(CVodeCreate(CV_ADAMS, ctx.get()), "CVodeCreate"));
   check(CVodeInit(mem.get(), &orientation_rhs, initial.t_s, y.get()), "CVodeInit");

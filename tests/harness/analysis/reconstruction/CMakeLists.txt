@@ -8,3 +8,5 @@ hil_add_test(reconstruction_test SOURCES reconstruction_test.cpp LIBS hil_recons
 hil_add_test(long_record_test SOURCES long_record_test.cpp LIBS hil_reconstruction)
 # The record streamed through stores: the same bits as held in vectors.
 hil_add_test(streamed_interpolation_test SOURCES streamed_interpolation_test.cpp LIBS hil_reconstruction)
+# The serial vector operations compiled here against SUNDIALS's own, bit for bit.
+hil_add_test(serial_vector_ops_test SOURCES serial_vector_ops_test.cpp LIBS hil_reconstruction)
