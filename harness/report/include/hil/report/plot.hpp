@@ -34,7 +34,10 @@ struct PlotPanel {
 // span need not be known in advance; memory stays O(buckets). Non-finite values are left out.
 class SeriesDecimator {
  public:
-  explicit SeriesDecimator(size_t buckets = 1000) : buckets_(std::max<size_t>(buckets, 1)) {}
+  // Half the plots' 810-pixel plot area: between 405 and 810 buckets after the doublings, so at most two
+  // points (a bucket's lowest and highest) per pixel column, which is all a screen or the PNG can show.
+  static constexpr size_t kScreenBuckets = 405;
+  explicit SeriesDecimator(size_t buckets = kScreenBuckets) : buckets_(std::max<size_t>(buckets, 1)) {}
   // A point; t is expected not to decrease (an earlier t joins the first bucket).
   void add(double t, double value);
   size_t points_seen() const { return seen_; }
