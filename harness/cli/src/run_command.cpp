@@ -31,7 +31,7 @@ struct RunArgs {
   bool bless = false;
   hil::harness::RunOverrides overrides;  // --seed, --duration, --quantum-ms as typed: checked by the loader
   double node_timeout_s = 10.0;
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, no_plots = false;
   std::vector<std::string> faults;
   std::vector<std::string> unit_faults;    // --fault TEXT: a `faults:` entry (docs/fault-injection.md)
   std::vector<std::string> node_commands;  // NAME=COMMAND
@@ -96,6 +96,7 @@ hil::harness::RunOptions run_options(const RunArgs& args, const hil::harness::Sc
                         ? std::filesystem::path("runs") / (scenario.name + "-seed" + std::to_string(scenario.seed))
                         : std::filesystem::path(args.out_dir);
   options.force = args.force;
+  options.plots = !args.no_plots;
   // Absolute: the rig node may run as its own process.
   if (!args.rig_cache_dir.empty()) options.rig_cache_dir = std::filesystem::absolute(args.rig_cache_dir);
   options.node_timeout_s = args.node_timeout_s;
@@ -292,6 +293,8 @@ Command add_run_command(CLI::App& hil) {
   run_parser->add_flag("--bless", args->bless, "with --golden: write the run's golden into DIR instead of comparing");
   run_parser->add_flag("--force", args->force, "replace the output folder if it exists");
   run_parser->add_flag("--quiet", args->quiet, "print nothing on success");
+  run_parser->add_flag("--no-plots", args->no_plots,
+                       "write no channels.svg, pose.svg or pose.png (every data file and the summary still)");
   return {run_parser, [args] { return run(*args); }};
 }
 

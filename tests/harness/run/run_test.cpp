@@ -99,6 +99,20 @@ TEST(Run, TheQuantumDoesNotChangeTheBits) {
   EXPECT_TRUE(hil::test::read_file(a / "truth.csv") == hil::test::read_file(c / "truth.csv"));
 }
 
+TEST(Run, NoPlotsWritesTheSameDataFilesWithoutThePlots) {
+  const auto plotted = scratch("plotted"), bare = scratch("no-plots");
+  ASSERT_EQ(hil(kDefault + " --transport inproc --out " + plotted.string(), plotted).exit_code, 0);
+  ASSERT_EQ(hil(kDefault + " --transport inproc --no-plots --out " + bare.string(), bare).exit_code, 0);
+  for (const char* plot : {"channels.svg", "pose.svg", "pose.png"}) EXPECT_FALSE(std::filesystem::exists(bare / plot)) << plot;
+  EXPECT_TRUE(std::filesystem::exists(plotted / "pose.svg"));
+  for (const char* data : {"truth.csv", "samples.csv", "pose.csv", "radio.bin", "radio.pcapng"}) {
+    EXPECT_TRUE(hil::test::read_file(plotted / data) == hil::test::read_file(bare / data)) << data;
+  }
+  auto a = summary(plotted)["pose"], b = summary(bare)["pose"];
+  a.erase("png");
+  EXPECT_EQ(a, b);
+}
+
 TEST(Run, AnotherSeedChangesTheNoise) {
   const auto a = scratch("seed1"), b = scratch("seed2");
   ASSERT_EQ(hil(kDefault + " --transport inproc --seed 1 --out " + a.string(), a).exit_code, 0);
