@@ -1,6 +1,17 @@
 #include "hil/run/run_phases.hpp"
 
+#include <sys/resource.h>
+
 namespace hil::harness {
+
+double cpu_seconds_of(int who) {
+  rusage u{};
+  if (::getrusage(who, &u) != 0) return 0.0;
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double process_cpu_s() { return cpu_seconds_of(RUSAGE_SELF) + cpu_seconds_of(RUSAGE_CHILDREN); }
 
 void report_phases(const RunPhases& phases, int64_t device_time_ns, RunPhases::Clock::time_point now,
                    nlohmann::json& summary) {
@@ -12,7 +23,9 @@ void report_phases(const RunPhases& phases, int64_t device_time_ns, RunPhases::C
                        {"reconstruction_s", phases.reconstruction_s},
                        {"pose_outputs_s", phases.pose_outputs_s},
                        {"other_analysis_and_outputs_s", rest_s > 0 ? rest_s : 0.0},
-                       {"total_s", total_s}};
+                       {"total_s", total_s},
+                       {"loop_cpu_s", phases.loop_cpu_s},
+                       {"total_cpu_s", process_cpu_s() - phases.cpu_start_s}};
   summary["run_wall_time_s"] = total_s;
   summary["run_realtime_factor"] = total_s > 0 ? static_cast<double>(device_time_ns) * 1e-9 / total_s : 0.0;
 }

@@ -933,6 +933,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   record.rig_outputs.close();
 
   phases.loop_end = Clock::now();
+  phases.loop_cpu_s = process_cpu_s() - phases.cpu_start_s;
   const double wall_s = std::chrono::duration<double>(phases.loop_end - wall_start).count();
   if (options.progress) {
     *options.progress << "hil run: analysis started (" << record.receiver.decoded_scans() << " decoded scans)" << std::endl;
