@@ -12,8 +12,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include "bench_cpu.hpp"
 #include "hil/report/child_process.hpp"
+#include "hil/report/file_io.hpp"
+#include "hil/run/run_phases.hpp"
 
 namespace hil::bench {
 namespace {
@@ -21,7 +22,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // The campaign, its workers and their node processes.
-double children_cpu_seconds() { return cpu_seconds_of(RUSAGE_CHILDREN); }
+double children_cpu_seconds() { return hil::harness::cpu_seconds_of(RUSAGE_CHILDREN); }
 
 struct CampaignFigures {
   double wall_s = 0, cpu_s = 0;
@@ -32,7 +33,11 @@ CampaignFigures run_campaign(const std::vector<std::string>& argv, const std::fi
   CampaignFigures f;
   const double cpu0 = children_cpu_seconds();
   const auto start = Clock::now();
-  hil::harness::ChildProcess child(argv, hil::harness::ChildLimits{});
+  // The campaign's own report goes to a log beside its folder, not between the benchmark's rows.
+  hil::harness::ChildLimits limits;
+  std::filesystem::create_directories(out_dir.parent_path());
+  limits.output_file = out_dir.string() + ".log";
+  hil::harness::ChildProcess child(argv, limits);
   // A campaign is long; a day bounds it without cutting a real one short.
   const auto status = child.wait_for(std::chrono::hours(24));
   if (!status) {
@@ -43,7 +48,9 @@ CampaignFigures run_campaign(const std::vector<std::string>& argv, const std::fi
   f.cpu_s = children_cpu_seconds() - cpu0;
   // 0: every criterion held; 1: one failed, which is a finding, not a failure of the benchmark.
   if (!WIFEXITED(*status) || WEXITSTATUS(*status) > 1) {
-    throw std::runtime_error("benchmark: hil campaign " + argv[2] + " " + hil::harness::describe_exit(*status));
+    const std::string said = hil::harness::read_file(limits.output_file);
+    throw std::runtime_error("benchmark: hil campaign " + argv[2] + " " + hil::harness::describe_exit(*status) +
+                             "; it printed:\n" + said.substr(said.size() > 4000 ? said.size() - 4000 : 0));
   }
   std::ifstream in(out_dir / "results.jsonl");
   if (!in) throw std::runtime_error("benchmark: cannot read " + (out_dir / "results.jsonl").string());
@@ -55,15 +62,41 @@ CampaignFigures run_campaign(const std::vector<std::string>& argv, const std::fi
   return f;
 }
 
+// `hil campaign SPEC -j JOBS --out OUT --force [--shard SHARD]`, with the hil beside this executable.
+std::vector<std::string> campaign_argv(const std::string& spec_file, const std::string& shard, int jobs,
+                                       const std::filesystem::path& out) {
+  std::error_code ec;
+  const auto hil = (std::filesystem::read_symlink("/proc/self/exe", ec).parent_path() / "hil").string();
+  std::vector<std::string> argv{hil, "campaign", spec_file, "-j", std::to_string(jobs), "--out", out.string(), "--force"};
+  if (!shard.empty()) argv.insert(argv.end(), {"--shard", shard});
+  return argv;
+}
+
 }  // namespace
+
+nlohmann::json campaign_rate_figures(const std::string& spec_file, const std::string& shard, int jobs,
+                                     const std::filesystem::path& scratch) {
+  const auto out = scratch / "campaign";
+  const CampaignFigures f = run_campaign(campaign_argv(spec_file, shard, jobs, out), out);
+  const double trials = static_cast<double>(f.outcomes.size());
+  const std::ios_base::fmtflags flags = std::cout.flags();
+  const std::streamsize precision = std::cout.precision();
+  std::cout << "\ncampaign " << spec_file << (shard.empty() ? "" : ", shard " + shard) << ", -j" << jobs << "\n"
+            << std::left << std::setw(10) << "trials" << std::right << std::setw(10) << "wall s" << std::setw(14)
+            << "trials/s" << std::setw(14) << "cpu s/trial" << std::setw(22) << "1000 trials at this" << "\n"
+            << std::left << std::setw(10) << f.outcomes.size() << std::right << std::fixed << std::setprecision(1)
+            << std::setw(10) << f.wall_s << std::setw(14) << trials / f.wall_s << std::setprecision(3) << std::setw(14)
+            << f.cpu_s / trials << std::setprecision(1) << std::setw(20) << 1000.0 * f.wall_s / trials << " s\n";
+  std::cout.flags(flags);
+  std::cout.precision(precision);
+  return {{"spec", spec_file}, {"shard", shard}, {"jobs", jobs}, {"trials", f.outcomes.size()},
+          {"wall_s", f.wall_s}, {"cpu_s", f.cpu_s}, {"trials_per_s", trials / f.wall_s}};
+}
 
 nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::string& shard, int jobs,
                                       const std::filesystem::path& scratch) {
-  std::error_code ec;
-  const auto hil = (std::filesystem::read_symlink("/proc/self/exe", ec).parent_path() / "hil").string();
   auto argv_for = [&](const std::filesystem::path& out, bool twin_per_trial) {
-    std::vector<std::string> argv{hil, "campaign", spec_file, "-j", std::to_string(jobs), "--out", out.string(), "--force"};
-    if (!shard.empty()) argv.insert(argv.end(), {"--shard", shard});
+    auto argv = campaign_argv(spec_file, shard, jobs, out);
     if (twin_per_trial) argv.push_back("--twin-per-trial");
     return argv;
   };

@@ -15,4 +15,10 @@ namespace hil::bench {
 nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::string& shard, int jobs,
                                       const std::filesystem::path& scratch);
 
+// Runs `hil campaign SPEC -j JOBS [--shard SHARD]` once into scratch, timed from outside, and prints its
+// trials, wall seconds, trials per second and CPU seconds per trial (the paper's tables: Table II's 1000
+// trials of 4 s is the speed issue's campaign row). Throws if the campaign fails to run.
+nlohmann::json campaign_rate_figures(const std::string& spec_file, const std::string& shard, int jobs,
+                                     const std::filesystem::path& scratch);
+
 }  // namespace hil::bench

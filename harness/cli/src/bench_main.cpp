@@ -20,8 +20,8 @@
 
 #include <optional>
 
-#include "bench_cpu.hpp"
 #include "bench_fault_campaign.hpp"
+#include "hil/run/run_phases.hpp"
 #include "hil/device/device_node.hpp"
 #include "hil/report/child_process.hpp"
 #include "hil/run/scenario.hpp"
@@ -37,7 +37,7 @@ using Clock = std::chrono::steady_clock;
 
 // CPU seconds (user + system) of this process and of its node processes that have ended.
 double cpu_seconds() {
-  return hil::bench::cpu_seconds_of(RUSAGE_SELF) + hil::bench::cpu_seconds_of(RUSAGE_CHILDREN);
+  return hil::harness::process_cpu_s();
 }
 
 double median(std::vector<double> v) {
@@ -322,6 +322,8 @@ struct BenchArgs {
   std::vector<double> long_durations_s = {60, 3600, 10000};
   std::string fault_campaign, fault_shard;
   int jobs = 2;
+  // Table II (6 rows of 1000 trials): one trial in six, its 1000 trials of 4 s.
+  std::string campaign = "scenarios/campaigns/table2_simulation_4s.yaml", campaign_shard = "0/6";
 };
 
 // The models alone in one thread, no frames: the floor of the closed loop.
@@ -362,9 +364,9 @@ nlohmann::json sustained_figures(const hil::harness::Scenario& scenario, const s
       hil::harness::RunOptions options;
       options.transport = hil::transport::parse_kind(name);
       options.out_dir = scratch / (name + std::to_string(i));
-      const double cpu0 = cpu_seconds();
+      // The loop's own wall and processor time (node start-up and stepping), not the analysis after it.
       const auto result = hil::harness::run_scenario(scenario, options);
-      cpus.push_back(cpu_seconds() - cpu0);
+      cpus.push_back(result.summary["phases"]["loop_cpu_s"].get<double>());
       walls.push_back(result.summary["wall_time_s"].get<double>());
     }
     const double wall = median(walls), cpu = median(cpus);
@@ -421,6 +423,14 @@ nlohmann::json all_figures(const BenchArgs& args, const std::filesystem::path& s
     figures["sustained"] = sustained_figures(long_scenario, args.transports, args.repeats, scratch);
     figures["end_to_end_ipc"] = end_to_end_figures(scenario, args.repeats, scratch);
     figures["whole_process"] = whole_process_figures(args.scenario_file, args.duration_s, args.repeats, scratch);
+    // The rig scenario as a user starts it: the servo's trajectory computed (no --rig-cache), over ipc.
+    const auto servo = whole_run(args.rig_scenario, args.duration_s, "ipc", scratch / "whole-servo");
+    print_row("whole hil run, ipc, servo computed", servo.wall_s, args.duration_s, servo.cpu_s);
+    figures["whole_process_rig_scenario_ipc"] = {{"scenario", args.rig_scenario}, {"wall_s", servo.wall_s},
+                                                 {"cpu_s", servo.cpu_s}, {"realtime_factor", args.duration_s / servo.wall_s}};
+    if (!args.campaign.empty()) {
+      figures["campaign"] = hil::bench::campaign_rate_figures(args.campaign, args.campaign_shard, args.jobs, scratch);
+    }
   }
 
   figures["rig"] = rig_figures(args.rig_scenario, args.duration_s, args.repeats, scratch);
@@ -448,7 +458,10 @@ int main(int argc, char** argv) {
   app.add_option("--fault-campaign", args.fault_campaign,
                  "only this fault campaign spec, its golden twins shared against one per trial (CPU seconds, outcomes)");
   app.add_option("--fault-shard", args.fault_shard, "I/N: only that shard of the --fault-campaign's trials");
-  app.add_option("-j,--jobs", args.jobs, "workers of the --fault-campaign runs (default 2)")->check(CLI::Range(1, 256));
+  app.add_option("-j,--jobs", args.jobs, "workers of the campaign runs (default 2)")->check(CLI::Range(1, 256));
+  app.add_option("--campaign", args.campaign,
+                 "campaign whose trials per second are measured (default Table II's spec; empty: none)");
+  app.add_option("--campaign-shard", args.campaign_shard, "I/N: the --campaign's trials run (default 0/6: 1000 of Table II's 6000)");
   CLI11_PARSE(app, argc, argv);
 
   const auto scratch = std::filesystem::temp_directory_path() / ("hil-bench-" + std::to_string(::getpid()));
