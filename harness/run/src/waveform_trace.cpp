@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <system_error>
 
 #include "hil/device/adc_waveform.hpp"
@@ -27,6 +28,32 @@ double window_end_s(const std::string& text, const std::string& window) {
     throw UsageError("--trace-window: '" + window + "': expected T1:T2 in virtual seconds (e.g. 0.5:0.6)");
   }
   return s;
+}
+
+// The FST header's date field (FST's header block: the date's 119 bytes at offset 202, written by the
+// FST writer from the wall clock). Replaced by a fixed text, so that one scenario and seed give the same
+// trace file byte for byte.
+constexpr std::streamoff kFstDateOffset = 202;
+constexpr size_t kFstDateBytes = 119;
+constexpr char kFstDate[] = "virtual time (no wall-clock date: one scenario and seed, one file)";
+static_assert(sizeof kFstDate <= kFstDateBytes);
+
+void replace_fst_date(const fs::path& file) {
+  std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+  char header[kFstDateOffset + kFstDateBytes];
+  if (!f || !f.read(header, sizeof header)) throw std::runtime_error(file.string() + ": no FST header to read");
+  // Block type 0 (the header) first, then its length, big-endian.
+  uint64_t length = 0;
+  for (int i = 1; i <= 8; ++i) length = (length << 8) | static_cast<unsigned char>(header[i]);
+  if (header[0] != 0 || length < static_cast<uint64_t>(kFstDateOffset + kFstDateBytes)) {
+    throw std::runtime_error(file.string() + ": not an FST header block");
+  }
+  char date[kFstDateBytes] = {};
+  std::copy(std::begin(kFstDate), std::end(kFstDate), date);
+  f.seekp(kFstDateOffset);
+  f.write(date, sizeof date);
+  f.close();
+  if (!f) throw std::runtime_error("writing " + file.string() + " failed (disk full?)");
 }
 
 }  // namespace
@@ -112,6 +139,7 @@ nlohmann::json WaveformTraceFile::finish(bool nodes_ok) {
     trace["not_written_because"] = nodes_ok ? "the device wrote no file" : "a node failed";
     return trace;
   }
+  replace_fst_date(staged);
   write_staged(request_->fst_file, [&](const fs::path& target) {
     fs::rename(staged, target);  // throws filesystem_error naming both
   });

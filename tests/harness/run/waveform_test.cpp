@@ -231,9 +231,11 @@ TEST(Waveform, ConversionsRebuiltFromTheTraceEqualTheCodesTheRadioCarried) {
   }
 }
 
+// ... and the two traces are the same bytes: the FST header's wall-clock date is replaced by a fixed text.
 TEST(Waveform, ATracedRunHasTheBitsOfAnUntracedOneOnIpcAndInproc) {
   const auto plain = scratch("waveform-plain");
   ASSERT_EQ(hil(std::string(kScenario) + " --quiet --out " + plain.string(), plain).exit_code, 0);
+  std::vector<std::string> traces;
   for (const std::string transport : {"ipc", "inproc"}) {
     const auto dir = scratch("waveform-bits-" + transport);
     const auto fst = dir.string() + ".fst";
@@ -244,7 +246,11 @@ TEST(Waveform, ATracedRunHasTheBitsOfAnUntracedOneOnIpcAndInproc) {
     for (const char* file : {"radio.bin", "samples.csv"}) {
       EXPECT_TRUE(read_file(dir / file) == read_file(plain / file)) << transport << ": " << file << " differs from the untraced run's";
     }
+    traces.push_back(read_file(fst));
+    EXPECT_EQ(traces.back().substr(202, 12), "virtual time") << transport << ": the header's date field";
   }
+  ASSERT_EQ(traces.size(), 2u);
+  EXPECT_TRUE(traces[0] == traces[1]) << "the ipc and inproc traces differ";
 }
 
 TEST(Waveform, BadTraceOptionsAreBadInputBeforeTheRun) {
