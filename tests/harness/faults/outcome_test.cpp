@@ -176,7 +176,10 @@ TEST(Outcome, ANodeThatDiedIsACrashAndOneThatStoppedAnsweringAHang) {
   RunOutputs faulty = twin;
   faulty.summary["status"] = "failed";
   faulty.summary["error"] = {{"node", "firmware"}, {"t_s", 1.25}, {"what", "node 'firmware' (pid 7) killed by signal 6"}};
-  EXPECT_EQ(classify_outcome(faulty, twin, kFaultStartS).cls, "crash");
+  const Outcome crash = classify_outcome(faulty, twin, kFaultStartS);
+  EXPECT_EQ(crash.cls, "crash");
+  // The pid differs on every run; the reason, in a campaign's result lines, must not.
+  EXPECT_EQ(crash.reason, "a node died: node 'firmware' killed by signal 6");
   faulty.summary["error"]["what"] = "node 'device' did not answer within 10 s of wall time at t = 1.25 s";
   EXPECT_EQ(classify_outcome(faulty, twin, kFaultStartS).cls, "hang");
 }
