@@ -1,10 +1,11 @@
 #include "hil/run/run_streams.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <iomanip>
-#include <sstream>
+#include <optional>
+#include <string_view>
 
 #include "hil/radio/decoder.hpp"
 #include "hil/report/file_io.hpp"
@@ -54,37 +55,71 @@ void read_radio(const std::filesystem::path& file, Stream& radio, Stream& scans,
   }
 }
 
+// The next line of `text` from `at` (without its '\n'), advancing `at` past it; false at the end.
+bool next_line(std::string_view text, size_t& at, std::string_view& line) {
+  if (at >= text.size()) return false;
+  const size_t end = std::min(text.find('\n', at), text.size());
+  line = text.substr(at, end - at);
+  at = end + 1;
+  return true;
+}
+
+// One cell as strtod reads it (the whole cell, or it is not a number). from_chars is tried first: both
+// round correctly, so they give the same bits, and it needs no copy; what it does not take (a leading
+// '+' or blank, a hexadecimal number) goes to strtod, so that the same cells are accepted as before.
+std::optional<double> parse_cell(std::string_view cell) {
+  if (cell.empty()) return std::nan("");
+  double x = 0;
+  const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), x);
+  if (error == std::errc() && end == cell.data() + cell.size()) return x;
+  const std::string copy(cell);
+  char* copy_end = nullptr;
+  x = std::strtod(copy.c_str(), &copy_end);
+  if (*copy_end != '\0') return std::nullopt;
+  return x;
+}
+
+// Calls `visit` with each comma-separated cell of `line`, as getline(…, ',') splits it: a trailing comma
+// ends the last cell and opens no empty one; an empty line has no cell.
+template <typename Visit>
+void for_each_cell(std::string_view line, Visit&& visit) {
+  for (size_t from = 0; from < line.size();) {
+    const size_t comma = std::min(line.find(',', from), line.size());
+    visit(line.substr(from, comma - from));
+    from = comma + 1;
+  }
+}
+
 }  // namespace
 
 void read_csv_stream(const std::filesystem::path& file, Stream& stream) {
   if (!std::filesystem::exists(file)) return;
-  std::istringstream in(read_file(file));
-  std::string line;
-  if (!std::getline(in, line)) return;
-  std::istringstream header(line);
-  for (std::string field; std::getline(header, field, ',');) stream.fields.push_back(field);
+  const std::string text = read_file(file);
+  size_t at = 0;
+  std::string_view line;
+  if (!next_line(text, at, line)) return;
+  for_each_cell(line, [&](std::string_view field) { stream.fields.emplace_back(field); });
   if (stream.fields.empty()) throw std::runtime_error(file.string() + ":1: no header");
   stream.fields.erase(stream.fields.begin());  // the time is the record's own
   int line_number = 1;
-  while (std::getline(in, line)) {
+  while (next_line(text, at, line)) {
     ++line_number;
     StreamRecord r;
-    std::istringstream cells(line);
-    std::string cell;
+    r.values.reserve(stream.fields.size());
     bool first = true;
-    while (std::getline(cells, cell, ',')) {
-      char* end = nullptr;
-      const double x = cell.empty() ? std::nan("") : std::strtod(cell.c_str(), &end);
-      if (!cell.empty() && *end != '\0') {
-        throw std::runtime_error(file.string() + ":" + std::to_string(line_number) + ": not a number: '" + cell + "'");
+    for_each_cell(line, [&](std::string_view cell) {
+      const auto x = parse_cell(cell);
+      if (!x) {
+        throw std::runtime_error(file.string() + ":" + std::to_string(line_number) + ": not a number: '" +
+                                 std::string(cell) + "'");
       }
       if (first) {
-        r.t_s = x;
+        r.t_s = *x;
         first = false;
       } else {
-        r.values.push_back(x);
+        r.values.push_back(*x);
       }
-    }
+    });
     if (r.values.size() != stream.fields.size()) {
       throw std::runtime_error(file.string() + ":" + std::to_string(line_number) + ": " + std::to_string(r.values.size() + 1) +
                                " columns, the header has " + std::to_string(stream.fields.size() + 1));
@@ -93,7 +128,9 @@ void read_csv_stream(const std::filesystem::path& file, Stream& stream) {
   }
 }
 
-std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir) {
+std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir) { return read_run_streams(run_dir, {}); }
+
+std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir, const RunStreamFiles& files) {
   Stream radio{"radio", {}, {}}, scans{"scans", kCodeFields, {}},
       status{"status",
              {"packets_sent", "tx_overflows", "adc_overruns", "fault_flags", "last_temperature_code",
@@ -103,9 +140,9 @@ std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir) {
              {}},
       acks{"acks", {"command_sequence", "command_type", "status", "nvm_offset", "data_bytes"}, {}},
       truth{"truth", {}, {}}, pose{"pose", {}, {}};
-  read_radio(run_dir / "radio.bin", radio, scans, status, acks);
-  read_csv_stream(run_dir / "truth.csv", truth);
-  read_csv_stream(run_dir / "pose.csv", pose);
+  if (files.radio) read_radio(run_dir / "radio.bin", radio, scans, status, acks);
+  if (files.truth) read_csv_stream(run_dir / "truth.csv", truth);
+  if (files.pose) read_csv_stream(run_dir / "pose.csv", pose);
   return {radio, scans, status, acks, truth, pose};
 }
 

@@ -1,6 +1,7 @@
 # Tests of the run: scenario loading in process, then `build/bin/hil run` as a user runs it, over real processes.
 hil_add_test(config_test SOURCES config_test.cpp LIBS hil_run)
 hil_add_test(rig_config_test SOURCES rig_config_test.cpp LIBS hil_run)
+hil_add_test(run_streams_test SOURCES run_streams_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto)
 foreach(t run_test pose_run_test rig_run_test node_loss_test)
   hil_add_test(${t} SOURCES ${t}.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
   add_dependencies(${t} hil)

@@ -28,6 +28,15 @@ struct Stream {
 // stream; a malformed one throws std::runtime_error naming the file and line.
 std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir);
 
+// Which files read_run_streams reads: a reader that needs only some streams skips the others' files
+// (truth.csv is a run's largest), and gets those streams empty.
+struct RunStreamFiles {
+  bool radio = true;  // radio.bin: the radio, scans, status and acks streams
+  bool truth = true;  // truth.csv
+  bool pose = true;   // pose.csv
+};
+std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir, const RunStreamFiles& files);
+
 // A CSV file the harness wrote (a header, then numbers; an empty field is a missing value) into `stream`:
 // every column a field, the first the virtual time. A missing file leaves it empty; a malformed one
 // throws std::runtime_error naming the file and line.
