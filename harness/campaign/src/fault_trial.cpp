@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <deque>
+#include <memory>
 #include <set>
 
 #include "hil/faults/golden_twin.hpp"
@@ -56,6 +58,37 @@ void run_twin_into(const Scenario& twin, const std::filesystem::path& dir, RunOp
   std::error_code renamed;
   std::filesystem::rename(staged, dir, renamed);
   if (renamed) std::filesystem::remove_all(staged, ignored);  // another worker's is there: the same bits
+}
+
+// The shared twins' outputs this worker has read: every trial of a seed is classified against the same
+// twin, so each is parsed once, not once per trial. A twin folder is written whole and renamed into place,
+// never changed after; the key still holds summary.json's size and time, so that a folder run again (a
+// test, a deleted campaign run anew) is read anew. Bounded in records (a few 60-s twins), oldest out first.
+std::shared_ptr<const RunOutputs> shared_twin_outputs(const std::filesystem::path& dir) {
+  constexpr size_t kRecordsKept = 200'000;
+  struct Entry {
+    std::string key;
+    std::shared_ptr<const RunOutputs> outputs;
+    size_t records = 0;
+  };
+  thread_local std::deque<Entry> cache;
+  const auto summary = dir / "summary.json";
+  const std::string key = std::filesystem::absolute(dir).lexically_normal().string() + "|" +
+                          std::to_string(std::filesystem::file_size(summary)) + "|" +
+                          std::to_string(std::filesystem::last_write_time(summary).time_since_epoch().count());
+  for (const Entry& e : cache) {
+    if (e.key == key) return e.outputs;
+  }
+  auto outputs = std::make_shared<const RunOutputs>(read_run_outputs(dir));
+  const size_t records = outputs->samples.records.size() + outputs->status.records.size() + outputs->pose.records.size();
+  size_t kept = records;
+  for (const Entry& e : cache) kept += e.records;
+  while (!cache.empty() && kept > kRecordsKept) {
+    kept -= cache.front().records;
+    cache.pop_front();
+  }
+  cache.push_back({key, outputs, records});
+  return outputs;
 }
 
 }  // namespace
@@ -123,7 +156,9 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
   const auto twin_dir = twins == Twins::shared ? shared_twin_dir : scratch / ("trial-" + std::to_string(trial_index) + "-twin");
   if (twins == Twins::per_trial) std::filesystem::remove_all(twin_dir, ignored);
   if (!std::filesystem::exists(twin_dir / "summary.json")) run_twin_into(golden_twin_of(scenario), twin_dir, options);
-  const RunOutputs twin = read_run_outputs(twin_dir);
+  // The naive baseline reads its own twin every time; shared twins are read once per worker.
+  const auto twin = twins == Twins::shared ? shared_twin_outputs(twin_dir)
+                                           : std::make_shared<const RunOutputs>(read_run_outputs(twin_dir));
   if (twins == Twins::per_trial) std::filesystem::remove_all(twin_dir, ignored);
   result["twin"] = "twins/" + shared_twin_dir.filename().string();  // the same line either way
   std::filesystem::create_directories(run_dir.parent_path());
@@ -143,7 +178,7 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
     std::filesystem::remove_all(run_dir, ignored);
     return;
   }
-  nlohmann::json outcome = outcome_json(classify_outcome(mine, twin, earliest_fault_start_s(scenario)));
+  nlohmann::json outcome = outcome_json(classify_outcome(mine, *twin, earliest_fault_start_s(scenario)));
   outcome["fault_start_s"] = earliest_fault_start_s(scenario);
   result["outcome"] = outcome;
   result["run_status"] = mine.summary.value("status", "unknown");
