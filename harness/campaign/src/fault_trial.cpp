@@ -165,6 +165,9 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
   RunOptions faulty = options;
   faulty.out_dir = run_dir;
   faulty.force = false;
+  // A trial whose decoded scans and truth are its twin's has the twin's pose: copied, not recomputed
+  // (the naive baseline recomputes it).
+  if (twins == Twins::shared) faulty.pose_twin_dir = twin_dir;
   try {
     run_scenario(scenario, faulty);
   } catch (const NodeFailure&) {

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "hil/device/device_node.hpp"
 #include "hil/firmware_host/hal_host.hpp"
@@ -415,9 +417,60 @@ class TruthRecorder {
 // A run too short to reconstruct, or a reconstruction that fails, is reported, never fatal to the run.
 using hil::reconstruction::Interpolation;
 
+// The golden twin's pose, when this run's reconstruction would only recompute it: samples.csv holds every
+// decoded scan (its time, sequence and codes, times and codes exact in text) and truth.csv every truth
+// pose (doubles in round-trip text), which with the scenario's pose options (a twin differs only in its
+// faults) are the reconstruction's whole input. The same bytes are then the same pose, bit for bit.
+// Whether two files hold the same bytes, read a block at a time (a long run's truth.csv is hundreds of MB).
+bool same_bytes(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec_a, ec_b;
+  const auto size_a = std::filesystem::file_size(a, ec_a), size_b = std::filesystem::file_size(b, ec_b);
+  if (ec_a || ec_b || size_a != size_b) return false;
+  std::ifstream in_a(a, std::ios::binary), in_b(b, std::ios::binary);
+  std::vector<char> block_a(1 << 16), block_b(1 << 16);
+  while (in_a && in_b) {
+    in_a.read(block_a.data(), static_cast<std::streamsize>(block_a.size()));
+    in_b.read(block_b.data(), static_cast<std::streamsize>(block_b.size()));
+    if (in_a.gcount() != in_b.gcount() ||
+        !std::equal(block_a.begin(), block_a.begin() + in_a.gcount(), block_b.begin())) {
+      return false;
+    }
+  }
+  return in_a.eof() && in_b.eof();
+}
+
+std::optional<nlohmann::json> twin_pose_for_same_input(const std::filesystem::path& twin_dir, const OutputFolder& folder) {
+  for (const char* input : {"samples.csv", "truth.csv"}) {
+    if (!same_bytes(twin_dir / input, folder.file(input))) return std::nullopt;
+  }
+  const auto twin_summary = nlohmann::json::parse(read_file(twin_dir / "summary.json"), nullptr, false);
+  if (!twin_summary.is_object() || !twin_summary.contains("pose")) return std::nullopt;
+  nlohmann::json pose = twin_summary["pose"];
+  // What the twin's plots and interruptions added; this run has no plots (the caller checks).
+  pose.erase("png");
+  pose.erase("files");
+  return pose;
+}
+
+// RunOptions::pose_twin_dir: the twin's pose.csv and summary "pose" when its input is this run's; false
+// when the run has to reconstruct its own.
+bool took_twin_pose(const std::filesystem::path& twin_dir, const OutputFolder& folder, bool plots,
+                    nlohmann::json& summary, RunPhases& phases) {
+  if (twin_dir.empty() || plots || !folder.enabled()) return false;
+  const auto start = Clock::now();
+  auto pose = twin_pose_for_same_input(twin_dir, folder);
+  if (!pose) return false;
+  if (std::filesystem::exists(twin_dir / "pose.csv")) std::filesystem::copy_file(twin_dir / "pose.csv", folder.file("pose.csv"));
+  (*pose)["from_twin"] = "the decoded scans and the truth are the golden twin's, byte for byte: its pose";
+  summary["pose"] = std::move(*pose);
+  phases.reconstruction_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return true;
+}
+
 void report_pose(const Scenario& scenario, const Receiver& receiver, const TruthRecorder& truth,
                  const std::vector<TruthPose>& vicon, const OutputFolder& folder, nlohmann::json& summary,
-                 RunPhases& phases, bool plots) {
+                 RunPhases& phases, bool plots, const std::filesystem::path& pose_twin_dir) {
+  if (took_twin_pose(pose_twin_dir, folder, plots, summary, phases)) return;
   // With the virtual VICON on, it is the reference, as the paper's clinical validation compared the unit
   // with its stereophotogrammetry (II.D); otherwise the rig's truth.
   const HeldTruthPoses vicon_poses(vicon);
@@ -952,7 +1005,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   // The decoded scans held only for a caller that asks (the reconstruction reads them from disk).
   if (options.keep_decoded) result.decoded = record.receiver.decoded_imu();
   report_pose(scenario, record.receiver, record.truth, record.rig_outputs.vicon_poses(), folder, summary,
-              phases, options.plots);
+              phases, options.plots, options.pose_twin_dir);
   record.rig_outputs.report(summary);
   record.downlink.report(summary);
   record.uart.report_resets(summary);

@@ -139,6 +139,7 @@ const std::vector<SummaryPath>& summary_schema() {
       {"pose.displacement_error.rms_m", SummaryValue::number},
       {"pose.error", SummaryValue::text},
       {"pose.final_position_m", SummaryValue::list},
+      {"pose.from_twin", SummaryValue::text},
       {"pose.initial_state", SummaryValue::text},
       {"pose.interpolation", SummaryValue::text},
       {"pose.lag_s", SummaryValue::number},

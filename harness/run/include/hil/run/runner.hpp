@@ -67,6 +67,10 @@ struct RunOptions {
   std::optional<WaveformTraceRequest> trace;  // --trace: the device's waveforms into an FST file
   bool plots = true;                      // false: the folder's data files without pose.svg/png, channels.svg
                                           // (campaign trials that are read, not looked at)
+  // A fault trial's golden twin (a folder of this scenario without its faults, same seed and options):
+  // when this run's samples.csv and truth.csv are the twin's byte for byte, its pose.csv and summary
+  // "pose" (with "from_twin") are copied instead of reconstructed again. Only with plots off.
+  std::filesystem::path pose_twin_dir;
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
