@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "hil/report/file_io.hpp"
+#include "hil/run/runner.hpp"
 
 namespace hil::harness {
 namespace {
@@ -193,21 +194,6 @@ RunOutputs read_run_outputs_with_summary(const std::filesystem::path& run_dir, c
   return out;
 }
 
-namespace {
-
-// A node failure's text without the process id it names ("node 'rig' (pid 4242) was killed by ..."):
-// the pid differs on every run, and a campaign's result lines must come out the same on a rerun.
-std::string without_pid(std::string what) {
-  const size_t at = what.find(" (pid ");
-  if (at == std::string::npos) return what;
-  const size_t close = what.find(')', at);
-  if (close == std::string::npos) return what;
-  what.erase(at, close + 1 - at);
-  return what;
-}
-
-}  // namespace
-
 Outcome classify_outcome(const RunOutputs& faulty, const RunOutputs& twin, double fault_start_s,
                          const OutcomeTolerance& tolerance) {
   Outcome o;
@@ -228,7 +214,7 @@ Outcome classify_outcome(const RunOutputs& faulty, const RunOutputs& twin, doubl
   const std::string status = faulty.summary.value("status", "");
   const double last_sample_s = faulty.samples.records.empty() ? -1e300 : faulty.samples.records.back().t_s;
   if (status == "failed") {
-    const std::string what = without_pid(
+    const std::string what = without_node_pid(
         at_path(faulty.summary, {"error", "what"}).is_string() ? faulty.summary["error"]["what"].get<std::string>() : "");
     const bool hung = what.find("did not answer") != std::string::npos;
     o.cls = hung ? "hang" : "crash";

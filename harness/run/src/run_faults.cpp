@@ -164,7 +164,8 @@ std::vector<std::string> FaultLedger::report(const Reach& reach, const std::opti
         hil::v1::FaultApplied a;
         a.set_t_ns(fault.start_ns());
         a.set_location("node " + f.node);
-        a.set_what(failure->what());
+        // The confirmation is part of a campaign's result line: without the pid, which differs per run.
+        a.set_what(without_node_pid(failure->what()));
         applied = a;
         node_fault_took_effect = true;
       }

@@ -45,6 +45,15 @@ using Clock = std::chrono::steady_clock;
 NodeFailure::NodeFailure(const std::string& node, int64_t t_ns, const std::string& what)
     : std::runtime_error(what), node_(node), t_ns_(t_ns) {}
 
+std::string without_node_pid(std::string what) {
+  const size_t at = what.find(" (pid ");
+  if (at == std::string::npos) return what;
+  const size_t close = what.find(')', at);
+  if (close == std::string::npos) return what;
+  what.erase(at, close + 1 - at);
+  return what;
+}
+
 NodeFaultRequest parse_node_fault(const std::string& text) {
   // NODE:KIND@SECONDS
   const auto colon = text.find(':'), at = text.find('@');

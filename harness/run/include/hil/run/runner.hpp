@@ -33,6 +33,10 @@ class NodeFailure : public std::runtime_error {
   int64_t t_ns_;
 };
 
+// A node failure's text without the process id it names ("node 'rig' (pid 4242) was killed by ..."):
+// the pid differs on every run, and what a campaign records of a trial must come out the same on a rerun.
+std::string without_node_pid(std::string what);
+
 // Bad command-line input discovered by the runner (exit code 2, nothing written).
 class UsageError : public std::runtime_error {
  public:
