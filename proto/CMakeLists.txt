@@ -15,6 +15,7 @@ target_link_libraries(hil_proto PUBLIC protobuf::libprotobuf)
 # hil_transport: lockstep links over ZeroMQ (inproc, ipc, tcp). ZeroMQ stays private: the API speaks hil.v1.
 add_library(hil_transport STATIC
   src/fault_window.cpp
+  src/fork_server.cpp
   src/link.cpp
   src/node.cpp)
 target_include_directories(hil_transport PUBLIC include)
