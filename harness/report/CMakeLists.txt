@@ -3,6 +3,7 @@ add_library(hil_report STATIC
   src/child_process.cpp
   src/file_io.cpp
   src/junit.cpp
+  src/node_starter.cpp
   src/output_folder.cpp
   src/pcapng.cpp
   src/plot.cpp

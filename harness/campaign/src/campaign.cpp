@@ -147,7 +147,7 @@ struct Worker {
 };
 
 Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, const std::filesystem::path& profiles_dir,
-                    const std::filesystem::path& campaign_dir, Twins twins) {
+                    const std::filesystem::path& campaign_dir, Twins twins, bool exec_nodes) {
   int in_pipe[2], out_pipe[2];
   if (::pipe2(in_pipe, O_CLOEXEC) != 0 || ::pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
   posix_spawn_file_actions_t actions;
@@ -161,6 +161,7 @@ Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, 
     args.push_back(profiles_dir.string());
   }
   if (twins == Twins::per_trial) args.push_back("--twin-per-trial");
+  if (exec_nodes) args.push_back("--exec-nodes");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -579,8 +580,9 @@ uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index) {
 }
 
 nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir,
-                         Twins twins) {
+                         Twins twins, NodeStarter* node_starter) {
   RunOptions options;
+  if (spec.transport != "inproc") options.node_starter = node_starter;
   options.transport = transport_of(spec.transport);
   options.node_timeout_s = spec.node_timeout_s;
   if (spec.faults && trial_index >= spec.total_trials() && trial_index < spec.total_trials() + spec.rows.size() * spec.faults->seeds) {
@@ -717,7 +719,8 @@ PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options
                         const std::function<void(nlohmann::json)>& record) {
   std::vector<Worker> workers;
   PoolOutcome pool;
-  auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir, options.out_dir, options.twins); };
+  auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir, options.out_dir, options.twins,
+                                    options.exec_nodes); };
   auto hand_out = [&](Worker& w) {
     if (!campaign_stop && pool.input_changed.empty() && pool.handed_out < pending.size()) send_trial(w, pending[pool.handed_out++]);
   };
@@ -873,13 +876,15 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
 }
 
 int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint,
-                    const std::filesystem::path& campaign_dir, Twins twins) {
+                    const std::filesystem::path& campaign_dir, Twins twins, bool exec_nodes) {
   // The parent decides when to stop: a Ctrl-C reaches the whole process group, and the trial under way
   // must still end and be reported.
   std::signal(SIGINT, SIG_IGN);
   std::signal(SIGTERM, SIG_IGN);
   // A file edited between the parent's reading of the spec and ours: no trial of ours may count.
   const bool changed = !expected_fingerprint.empty() && expected_fingerprint != spec.fingerprint;
+  // The worker's fork servers: one per node program, for all its trials (ended with the worker).
+  NodeStarter node_starter;
   std::string line;
   while (std::getline(std::cin, line)) {
     if (line.empty()) continue;
@@ -887,7 +892,7 @@ int campaign_worker(const CampaignSpec& spec, const std::string& expected_finger
     const nlohmann::json result =
         changed ? nlohmann::json{{"trial", trial}, {"status", "input_changed"},
                                  {"error", "the spec or an input file of " + spec.file.string() + " changed"}}
-                : run_trial(spec, trial, campaign_dir, twins);
+                : run_trial(spec, trial, campaign_dir, twins, exec_nodes ? nullptr : &node_starter);
     std::cout << result.dump() << "\n" << std::flush;
   }
   return 0;

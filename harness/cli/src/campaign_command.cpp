@@ -16,7 +16,7 @@ namespace {
 struct CampaignArgs {
   std::string spec_file, out_dir, shard, profiles_dir, fingerprint;
   int jobs = 1;
-  bool resume = false, force = false, twin_per_trial = false;
+  bool resume = false, force = false, twin_per_trial = false, exec_nodes = false;
 };
 
 hil::harness::CampaignOptions campaign_options(const CampaignArgs& args, const hil::harness::CampaignSpec& spec) {
@@ -38,6 +38,7 @@ hil::harness::CampaignOptions campaign_options(const CampaignArgs& args, const h
   options.profiles_dir = args.profiles_dir;
   options.progress_bar = ::isatty(STDERR_FILENO) != 0;
   options.twins = args.twin_per_trial ? hil::harness::Twins::per_trial : hil::harness::Twins::shared;
+  options.exec_nodes = args.exec_nodes;
   return options;
 }
 
@@ -67,6 +68,9 @@ Command add_campaign_command(CLI::App& hil) {
   p->add_flag("--twin-per-trial", args->twin_per_trial,
               "fault campaigns: every trial runs its own golden twin instead of sharing its seed's (the baseline "
               "of the sharing benchmark; the same outcomes)");
+  p->add_flag("--exec-nodes", args->exec_nodes,
+              "start every node process by exec instead of cloning it from a fork server per node program "
+              "(the same bits, slower; docs/protocol.md)");
   return {p, [args] { return campaign(*args); }};
 }
 
@@ -78,11 +82,12 @@ Command add_campaign_worker_command(CLI::App& hil) {
   p->add_option("--fingerprint", args->fingerprint);  // the parent's: refuse trials of a changed spec
   p->add_option("--out", args->out_dir);              // the campaign folder: a fault campaign's twins
   p->add_flag("--twin-per-trial", args->twin_per_trial);
+  p->add_flag("--exec-nodes", args->exec_nodes);
   return {p, [args] {
             return hil::harness::campaign_worker(
                 hil::harness::load_campaign_spec(args->spec_file, profiles_or_default(args->profiles_dir)),
                 args->fingerprint, args->out_dir,
-                args->twin_per_trial ? hil::harness::Twins::per_trial : hil::harness::Twins::shared);
+                args->twin_per_trial ? hil::harness::Twins::per_trial : hil::harness::Twins::shared, args->exec_nodes);
           }};
 }
 

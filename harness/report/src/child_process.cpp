@@ -55,6 +55,8 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const ChildLimi
   if (pid == 0) {
     ::close(report[0]);
     if (output >= 0 && (::dup2(output, STDOUT_FILENO) < 0 || ::dup2(output, STDERR_FILENO) < 0)) ::_exit(127);
+    // dup2 onto itself would keep the descriptor's close-on-exec flag: clear it instead.
+    if (limits.control_fd >= 0 && (limits.control_fd == 3 ? ::fcntl(3, F_SETFD, 0) : ::dup2(limits.control_fd, 3)) < 0) ::_exit(127);
     if (limits.address_space_bytes > 0) {
       const rlimit limit{limits.address_space_bytes, limits.address_space_bytes};
       ::setrlimit(RLIMIT_AS, &limit);
@@ -80,6 +82,12 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const ChildLimi
     kill_and_reap();
     throw ChildError("cannot start " + argv[0] + ": " + std::strerror(child_errno));
   }
+}
+
+ChildProcess ChildProcess::adopt(pid_t pid) {
+  ChildProcess child;
+  child.pid_ = pid;
+  return child;
 }
 
 ChildProcess::~ChildProcess() {

@@ -278,7 +278,11 @@ class Coordinator {
     // No memory or total wall limit: a node lives as long as the run, and its every answer is bounded by
     // the node timeout instead.
     try {
-      node.process.emplace(argv, ChildLimits{});
+      if (options_.node_starter) {
+        node.process.emplace(options_.node_starter->start(argv));
+      } else {
+        node.process.emplace(argv, ChildLimits{});
+      }
     } catch (const ChildError& e) {
       throw NodeFailure(node.name, 0, "cannot start node '" + node.name + "': " + e.what());
     }

@@ -108,16 +108,21 @@ TEST(FaultCampaign, ATwinPerTrialGivesTheSameResultsAsSharedTwins) {
   EXPECT_FALSE(std::filesystem::exists(d / "trials-scratch"));
 }
 
-// The spec on ipc (the firmware in its own process): the same outcomes trial for trial.
-TEST(FaultCampaign, IpcGivesTheSameOutcomesAsInproc) {
-  const auto d = scratch("faults-ipc");
+// The short spec over ipc (every node in its own process), written into `d`.
+std::filesystem::path ipc_spec(const std::filesystem::path& d) {
   std::filesystem::create_directories(d);
   std::string spec = read_file(kSpec);
   spec.replace(spec.find("transport: inproc"), 17, "transport: ipc");
   spec.replace(spec.find("../rotation_60deg_1hz.yaml"), 26, kScenarios + "/rotation_60deg_1hz.yaml");
   const auto file = d / "faults_short_ipc.yaml";
   std::ofstream(file) << spec;
-  const auto r = hil_command("campaign " + file.string() + " --out " + (d / "out").string() + " -j2", d / "out");
+  return file;
+}
+
+// The spec on ipc (the firmware in its own process): the same outcomes trial for trial.
+TEST(FaultCampaign, IpcGivesTheSameOutcomesAsInproc) {
+  const auto d = scratch("faults-ipc");
+  const auto r = hil_command("campaign " + ipc_spec(d).string() + " --out " + (d / "out").string() + " -j2", d / "out");
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
   const auto ipc = results_by_trial(d / "out"), inproc = results_by_trial(two_workers());
   ASSERT_EQ(ipc.size(), inproc.size());
@@ -126,6 +131,34 @@ TEST(FaultCampaign, IpcGivesTheSameOutcomesAsInproc) {
     EXPECT_EQ(ipc.at(k)["seed"], a["seed"]) << k;
     EXPECT_EQ(ipc.at(k)["outcome"], a["outcome"]) << k;
   }
+}
+
+// Node processes cloned by the workers' fork servers against executed anew: the same result lines, and
+// the node crashes of the spec still classed by their signal.
+TEST(FaultCampaign, NodesFromForkServersGiveTheSameResultsAsExecutedNodes) {
+  const auto d = scratch("faults-fork-servers");
+  std::filesystem::create_directories(d);
+  const auto spec = d / "faults_nodes.yaml";
+  std::ofstream(spec) << "name: faults_nodes\ntitle: nodes, RAM and ADC faults over ipc\nseed: 7\ntrials: 8\n"
+                         "duration_s: 1.0\ntransport: ipc\nnode_timeout_s: 2\n"
+                         "rows:\n  - name: rotation\n    scenario: " + kScenarios + "/rotation_60deg_1hz.yaml\n"
+                         "faults:\n  seeds: 2\n  draw:\n"
+                         "    - {kind: node_crash, weight: 2, target: [rig, device, firmware], start_s: {uniform: [0.3, 0.8]}}\n"
+                         "    - {kind: ram_bit_flip, target: scan_ring, start_s: {uniform: [0.3, 0.8]}, offset: random, bit: {range: [0, 7]}}\n"
+                         "    - {kind: adc_sar_bit_stuck_1, target: adc, bit: {range: [0, 11]}, start_s: {uniform: [0.3, 0.8]}}\n";
+  const auto cloned = hil_command("campaign " + spec.string() + " --out " + (d / "cloned").string() + " -j2", d / "cloned");
+  ASSERT_TRUE(cloned.exit_code == 0 || cloned.exit_code == 1) << cloned.err;
+  const auto executed =
+      hil_command("campaign " + spec.string() + " --out " + (d / "executed").string() + " -j2 --exec-nodes", d / "executed");
+  ASSERT_TRUE(executed.exit_code == 0 || executed.exit_code == 1) << executed.err;
+  const auto a = results_by_trial(d / "cloned"), b = results_by_trial(d / "executed");
+  ASSERT_EQ(a.size(), b.size());
+  size_t crashes = 0;
+  for (const auto& [k, r] : a) {
+    EXPECT_EQ(r, b.at(k)) << "trial " << k;
+    crashes += r["outcome"]["class"] == "crash" ? 1 : 0;
+  }
+  EXPECT_GT(crashes, 0u) << "the spec should hold a node crash, to show one is seen in a cloned node";
 }
 
 TEST(FaultCampaign, ATrialRerunsAloneFromItsCommandWithTheSameOutcome) {

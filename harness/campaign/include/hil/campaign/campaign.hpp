@@ -17,6 +17,8 @@
 
 namespace hil::harness {
 
+class NodeStarter;  // hil/report/child_process.hpp
+
 // The paper's figures for one row of a table (any may be absent).
 struct PaperRow {
   std::optional<double> me_angle_deg, max_angle_deg, sd_angle_deg;
@@ -102,8 +104,9 @@ enum class Twins { shared, per_trial };
 // A fault campaign's trials classify against golden twins kept in campaign_dir/twins (a temporary folder
 // when campaign_dir is empty); an index past the trials, total_trials() + i, runs twin i alone and answers
 // {"twin": i, "status": ...}.
+// Process nodes are started through `node_starter` when given (a worker's fork servers), else executed.
 nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir = {},
-                         Twins twins = Twins::shared);
+                         Twins twins = Twins::shared, NodeStarter* node_starter = nullptr);
 
 // --shard I/N (0-based I < N); or the environment: SLURM_ARRAY_TASK_ID with SLURM_ARRAY_TASK_COUNT, or
 // JOB_COMPLETION_INDEX (Kubernetes indexed Jobs) with HIL_SHARD_COUNT. Shard I runs trials k ≡ I mod N.
@@ -124,6 +127,7 @@ struct CampaignOptions {
   std::filesystem::path profiles_dir;       // passed on to the workers when not empty
   bool progress_bar = false;                // a terminal: one redrawn line; otherwise plain lines
   Twins twins = Twins::shared;              // a fault campaign's golden twins
+  bool exec_nodes = false;                  // every node process executed anew, not cloned by a fork server
 };
 
 struct CampaignOutcome {
@@ -139,8 +143,9 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
 
 // `hil campaign-worker SPEC`: reads trial indices from stdin, one per line, answers one JSON line each;
 // every answer is "input_changed" when the spec's fingerprint is not the parent's `expected_fingerprint`.
+// Its nodes are cloned by fork servers unless `exec_nodes`.
 int campaign_worker(const CampaignSpec& spec, const std::string& expected_fingerprint,
-                    const std::filesystem::path& campaign_dir = {}, Twins twins = Twins::shared);
+                    const std::filesystem::path& campaign_dir = {}, Twins twins = Twins::shared, bool exec_nodes = false);
 
 // Reads every results.jsonl of the shard folders and writes the report of their union into out_dir;
 // refuses folders of different specs or inputs, running ones, and two different results for a trial;

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <memory>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -17,6 +18,7 @@ struct ChildLimits {
   std::chrono::milliseconds wall{0};  // run_tool kills the child after this; 0: the caller supervises it
   uint64_t address_space_bytes = 0;   // RLIMIT_AS of the child; 0: unlimited
   std::string output_file;            // the child's stdout and stderr, created or truncated; empty: inherited
+  int control_fd = -1;                // given to the child as its fd 3 (a fork server's socket); -1: none
 };
 
 // A child that could not start, or a tool that ended badly (limit exceeded, signal, status != 0).
@@ -40,6 +42,9 @@ class ChildProcess {
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
+  // A child of this process that another one made (a fork server's clone): supervised and reaped here.
+  static ChildProcess adopt(pid_t pid);
+
   // The child's pid (still valid after it was reaped, for reports).
   pid_t pid() const { return pid_; }
   // The wait status once the child has ended (it is then reaped); nullopt while it runs. Never blocks.
@@ -51,8 +56,34 @@ class ChildProcess {
   int kill_and_reap();
 
  private:
+  ChildProcess() = default;
   pid_t pid_ = -1;
   std::optional<int> status_;
+};
+
+// Starts node processes, from one fork server per program where the program is one
+// (hil::transport::serve_forks_if_asked; docs/protocol.md, "Fork servers"), by exec otherwise. A clone
+// costs a fraction of an exec and its dynamic linking, which dominate a short node's life (a campaign's
+// 4-s trial). Either way the node is a child of this process, supervised as a ChildProcess, and the
+// same program from its first line of main: the same bits. One per thread: not thread-safe.
+class NodeStarter {
+ public:
+  NodeStarter();
+  ~NodeStarter();
+  NodeStarter(const NodeStarter&) = delete;
+  NodeStarter& operator=(const NodeStarter&) = delete;
+  // argv[0] with `argv`, without limits (a node's answers are bounded by the node timeout). Throws
+  // ChildError naming the program when it can be started neither way.
+  ChildProcess start(const std::vector<std::string>& argv);
+  // Node processes made by a fork server so far, and by exec (a program that is no fork server).
+  size_t cloned() const { return cloned_; }
+  size_t executed() const { return executed_; }
+
+ private:
+  struct Server;
+  Server* server_for(const std::string& program);
+  std::vector<std::unique_ptr<Server>> servers_;
+  size_t cloned_ = 0, executed_ = 0;
 };
 
 // Runs a helper tool to completion within `limits` (a wall time is required); throws ChildError naming

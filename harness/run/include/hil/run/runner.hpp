@@ -20,6 +20,7 @@
 namespace hil::harness {
 
 class Receiver;
+class NodeStarter;  // hil/report/child_process.hpp
 
 // A node died, stopped answering or reported an error. Names the node and the virtual time it reached.
 class NodeFailure : public std::runtime_error {
@@ -75,6 +76,9 @@ struct RunOptions {
   // when this run's samples.csv and truth.csv are the twin's byte for byte, its pose.csv and summary
   // "pose" (with "from_twin") are copied instead of reconstructed again. Only with plots off.
   std::filesystem::path pose_twin_dir;
+  // Process nodes started through this (a campaign worker's fork servers); null: each executed. Either
+  // way the same programs from their first line: the same bits.
+  NodeStarter* node_starter = nullptr;
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
