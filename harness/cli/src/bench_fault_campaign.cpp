@@ -95,34 +95,47 @@ nlohmann::json campaign_rate_figures(const std::string& spec_file, const std::st
 
 nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::string& shard, int jobs,
                                       const std::filesystem::path& scratch) {
-  auto argv_for = [&](const std::filesystem::path& out, bool twin_per_trial) {
-    auto argv = campaign_argv(spec_file, shard, jobs, out);
-    if (twin_per_trial) argv.push_back("--twin-per-trial");
-    return argv;
+  // The naive baseline, the campaign's way, and the campaign's way with every node executed anew (what
+  // the workers' fork servers save).
+  struct Variant {
+    std::string name, label;
+    std::vector<std::string> flags;
   };
+  const std::vector<Variant> variants = {
+      {"per_trial_exec_nodes", "one per trial, nodes executed", {"--twin-per-trial", "--exec-nodes"}},
+      {"per_trial", "one per trial (naive)", {"--twin-per-trial"}},
+      {"shared", "one per seed, shared", {}},
+      {"shared_exec_nodes", "shared, nodes executed", {"--exec-nodes"}}};
   std::cout << "\nfault campaign " << spec_file << (shard.empty() ? "" : ", shard " + shard) << ", -j" << jobs << "\n"
             << std::left << std::setw(34) << "golden twins" << std::right << std::setw(10) << "trials" << std::setw(12)
             << "wall s" << std::setw(12) << "cpu s" << std::setw(14) << "cpu s/trial" << "\n";
   nlohmann::json figures = {{"spec", spec_file}, {"shard", shard}, {"jobs", jobs}};
   std::map<std::string, CampaignFigures> runs;
-  for (const bool per_trial : {true, false}) {
-    const std::string name = per_trial ? "per_trial" : "shared";
-    const auto out = scratch / ("faults-" + name);
-    const CampaignFigures f = run_campaign(argv_for(out, per_trial), out);
+  for (const Variant& v : variants) {
+    const auto out = scratch / ("faults-" + v.name);
+    auto argv = campaign_argv(spec_file, shard, jobs, out);
+    argv.insert(argv.end(), v.flags.begin(), v.flags.end());
+    const CampaignFigures f = run_campaign(argv, out);
     const double trials = static_cast<double>(f.outcomes.size());
-    std::cout << std::left << std::setw(34) << (per_trial ? "one per trial (naive)" : "one per seed, shared") << std::right
-              << std::setw(10) << f.outcomes.size() << std::fixed << std::setprecision(1) << std::setw(12) << f.wall_s
-              << std::setw(12) << f.cpu_s << std::setprecision(3) << std::setw(14) << f.cpu_s / trials << "\n";
-    figures[name] = {{"trials", f.outcomes.size()}, {"wall_s", f.wall_s}, {"cpu_s", f.cpu_s}};
-    runs[name] = f;
+    std::cout << std::left << std::setw(34) << v.label << std::right << std::setw(10) << f.outcomes.size() << std::fixed
+              << std::setprecision(1) << std::setw(12) << f.wall_s << std::setw(12) << f.cpu_s << std::setprecision(3)
+              << std::setw(14) << f.cpu_s / trials << "\n";
+    figures[v.name] = {{"trials", f.outcomes.size()}, {"wall_s", f.wall_s}, {"cpu_s", f.cpu_s}};
+    runs[v.name] = f;
   }
-  const bool same = runs["per_trial"].outcomes == runs["shared"].outcomes;
+  bool same = true;
+  for (const auto& [name, f] : runs) same = same && f.outcomes == runs["shared"].outcomes;
   const double saving = runs["per_trial"].cpu_s / runs["shared"].cpu_s;
-  std::cout << "CPU seconds, naive / shared: " << std::setprecision(2) << saving << "x; outcomes "
+  const double fork_saving = runs["shared_exec_nodes"].cpu_s / runs["shared"].cpu_s;
+  const double all_saving = runs["per_trial_exec_nodes"].cpu_s / runs["shared"].cpu_s;
+  std::cout << "CPU seconds, naive / shared: " << std::setprecision(2) << saving << "x; nodes executed / from fork servers: "
+            << fork_saving << "x; naive with nodes executed / shared: " << all_saving << "x; outcomes "
             << (same ? "identical" : "DIFFERENT") << " trial for trial\n";
   figures["cpu_ratio_naive_over_shared"] = saving;
+  figures["cpu_ratio_exec_nodes_over_fork_servers"] = fork_saving;
+  figures["cpu_ratio_naive_exec_nodes_over_shared"] = all_saving;
   figures["outcomes_identical"] = same;
-  if (!same) throw std::runtime_error("benchmark: the two campaigns gave different outcomes");
+  if (!same) throw std::runtime_error("benchmark: the campaigns gave different outcomes");
   return figures;
 }
 

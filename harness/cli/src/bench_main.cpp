@@ -4,7 +4,8 @@
 //   - the end-to-end wall time of the 4-s default scenario, start-up included;
 //   - the whole `hil run` process started as a child and timed from outside, beside its loop's figure;
 //   - with --long: the whole run's cost per device second and peak RSS at several durations;
-//   - with --fault-campaign: a fault campaign with its golden twins shared against one per trial.
+//   - with --fault-campaign: a fault campaign with its golden twins shared against one per trial, and
+//     with its node processes executed against cloned by fork servers.
 // All figures come from one invocation, so they compare as ratios on a shared, noisy machine.
 #include <CLI/CLI.hpp>
 
@@ -456,7 +457,8 @@ int main(int argc, char** argv) {
   app.add_option("--long-durations", args.long_durations_s, "device seconds of the --long runs (default 60 3600 10000)")
       ->check(CLI::PositiveNumber);
   app.add_option("--fault-campaign", args.fault_campaign,
-                 "only this fault campaign spec, its golden twins shared against one per trial (CPU seconds, outcomes)");
+                 "only this fault campaign spec: its golden twins shared against one per trial, its nodes from fork "
+                 "servers against executed (CPU seconds, outcomes)");
   app.add_option("--fault-shard", args.fault_shard, "I/N: only that shard of the --fault-campaign's trials");
   app.add_option("-j,--jobs", args.jobs, "workers of the campaign runs (default 2)")->check(CLI::Range(1, 256));
   app.add_option("--campaign", args.campaign,

@@ -33,4 +33,5 @@ with tempfile.TemporaryDirectory() as scratch:
                              "--fault-shard", "0/500"], capture_output=True, text=True, timeout=600)
     assert faults.returncode == 0, faults.stdout + faults.stderr
     assert "outcomes identical trial for trial" in faults.stdout, faults.stdout
+    assert "shared, nodes executed" in faults.stdout, faults.stdout
 print("hil-bench: every row measured")
