@@ -87,6 +87,8 @@ TEST(NodeLoss, NodeKilledWhileHilIsStoppedEndsTheRunNamedAndBounded) {
   const std::vector<Try> tries = {{"device", "ipc"}, {"device", "tcp"},   {"firmware", "ipc"}, {"device", "ipc"},
                                   {"rig", "tcp"},    {"device", "ipc"},   {"device", "tcp"},   {"firmware", "tcp"},
                                   {"device", "ipc"}, {"rig", "ipc"},      {"device", "tcp"},   {"device", "ipc"}};
+  // The runs are long enough (2 device hours) that none can end before its node is killed, at any speed
+  // the loop reaches: the kill comes about half a second after the node starts.
   const auto base = scratch("node-loss");
   std::filesystem::create_directories(base);
   int hung = 0;
@@ -95,7 +97,7 @@ TEST(NodeLoss, NodeKilledWhileHilIsStoppedEndsTheRunNamedAndBounded) {
     SCOPED_TRACE("try " + std::to_string(i) + ": kill -9 of " + t.node + " over " + t.transport);
     const auto out = base / ("run-" + std::to_string(i));
     const auto err = base / ("run-" + std::to_string(i) + ".err");
-    const pid_t hil = start_hil({"run", "scenarios/static_level.yaml", "--duration", "600", "--transport", t.transport,
+    const pid_t hil = start_hil({"run", "scenarios/static_level.yaml", "--duration", "7200", "--transport", t.transport,
                                  "--node-timeout-s", "2", "--out", out.string(), "--force"},
                                 err);
     ASSERT_GT(hil, 0);
