@@ -50,18 +50,14 @@ TrialCount sort_and_count_trials(std::vector<nlohmann::json>& results, const std
   return count;
 }
 
-// An SVG plot drawn by `draw` and its PNG copy (when rsvg-convert is installed), each staged and renamed.
-// The tables are the report: a PNG that cannot be made is said on stderr, not fatal.
-void write_plot(const std::filesystem::path& svg, const std::function<void(const std::filesystem::path&)>& draw) {
+void ReportPlots::add(const std::filesystem::path& svg, const std::function<void(const std::filesystem::path&)>& draw) {
   write_staged(svg, draw);
-  const auto tool = find_on_path("rsvg-convert");
-  if (!tool) return;
-  const auto png = std::filesystem::path(svg).replace_extension(".png");
-  try {
-    write_staged(png, [&](const std::filesystem::path& staged) { svg_to_png(*tool, svg, staged); });
-  } catch (const std::runtime_error& e) {
-    std::cerr << "warning: " << e.what() << "\n";
-  }
+  svgs_.push_back(svg);
+}
+
+void ReportPlots::make_pngs() {
+  for (const std::string& warning : pngs_beside(svgs_, parallel_)) std::cerr << "warning: " << warning << "\n";
+  svgs_.clear();
 }
 
 namespace {
@@ -133,6 +129,8 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
   if (spec.faults) return write_fault_campaign_report(spec, std::move(results), expected, dir, timing, interrupted);
   const TrialCount count = sort_and_count_trials(results, expected);
   const size_t missing = count.missing;
+  // The PNGs converted side by side, as many at once as the campaign had workers.
+  ReportPlots plots(std::max(1, timing.jobs));
 
   // trials.csv: every trial, in trial order.
   write_staged(dir / "trials.csv", [&](const std::filesystem::path& staged) {
@@ -251,7 +249,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
         eq7[i] = kEq7A + kEq7B * t[i] + kEq7C * t[i] * t[i];
         fitted[i] = c[0] + c[1] * t[i] + c[2] * t[i] * t[i];
       }
-      write_plot(dir / ("growth_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
+      plots.add(dir / ("growth_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
         write_svg_plot(svg, spec.name + " / " + row.name + ": orientation error over time",
                        {{"angle error [deg]",
                          {{"mean + SD", "#bbbbbb", t, sd_band_hi},
@@ -262,11 +260,11 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       });
     }
     if (!angle.empty()) {
-      write_plot(dir / ("angle_errors_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
+      plots.add(dir / ("angle_errors_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
         write_svg_plot(svg, spec.name + " / " + row.name + ": distribution of the angle error over trials",
                        {{"trials per bin", {histogram_series(angle, "angle error", "#1f5fbf")}}}, "deg");
       });
-      write_plot(dir / ("displacement_errors_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
+      plots.add(dir / ("displacement_errors_" + row.name + ".svg"), [&](const std::filesystem::path& svg) {
         write_svg_plot(svg, spec.name + " / " + row.name + ": distribution of the displacement error over trials",
                        {{"trials per bin", {histogram_series(displacement, "displacement error", "#1f5fbf")}}}, "m");
       });
@@ -274,6 +272,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
     rows.push_back(entry);
   }
   md << "\n";
+  plots.make_pngs();
   if (spec.displacement_candidates) write_candidates_table(md, rows);
   for (const auto& entry : rows) {
     const std::string name = entry["name"];

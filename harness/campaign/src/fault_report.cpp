@@ -173,9 +173,11 @@ bool write_fault_campaign_report(const CampaignSpec& spec, std::vector<nlohmann:
     }
   }
   if (!panels.empty()) {
-    write_plot(dir / "detection_latency.svg", [&](const std::filesystem::path& svg) {
+    ReportPlots plots(std::max(1, timing.jobs));
+    plots.add(dir / "detection_latency.svg", [&](const std::filesystem::path& svg) {
       write_svg_plot(svg, spec.name + ": detection latency per fault kind", panels, "s");
     });
+    plots.make_pngs();
     md << "\n![detection latency](detection_latency.svg)\n";
   }
   for (const auto& [title, list] : {std::pair<const char*, const nlohmann::json*>{"Silent data corruption", &sdc_trials},

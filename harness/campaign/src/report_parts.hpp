@@ -11,9 +11,19 @@
 
 namespace hil::harness {
 
-// An SVG plot drawn by `draw` and its PNG copy (when rsvg-convert is installed), each staged and renamed.
-// The tables are the report: a PNG that cannot be made is said on stderr, not fatal.
-void write_plot(const std::filesystem::path& svg, const std::function<void(const std::filesystem::path&)>& draw);
+// A report's plots: each SVG drawn by `draw` at once, staged and renamed; their PNG copies (when
+// rsvg-convert is installed) made together by make_pngs(), up to `parallel` conversions at a time. The
+// tables are the report: a PNG that cannot be made is said on stderr, not fatal.
+class ReportPlots {
+ public:
+  explicit ReportPlots(int parallel) : parallel_(parallel) {}
+  void add(const std::filesystem::path& svg, const std::function<void(const std::filesystem::path&)>& draw);
+  void make_pngs();
+
+ private:
+  int parallel_;
+  std::vector<std::filesystem::path> svgs_;
+};
 
 // A number as the report's tables print it: `precision` significant digits.
 std::string format(double x, int precision = 3);

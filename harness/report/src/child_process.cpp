@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <thread>
@@ -149,18 +150,31 @@ std::string limits_text(const ChildLimits& limits) {
 }
 }  // namespace
 
-void run_tool(const std::vector<std::string>& argv, const ChildLimits& limits, const std::string& what) {
-  if (limits.wall.count() <= 0) throw ChildError(what + ": a helper tool needs a wall-time limit");
-  ChildProcess child(argv, limits);
-  const auto status = child.wait_for(limits.wall);
+ToolRun::ToolRun(const std::vector<std::string>& argv, const ChildLimits& limits, std::string what)
+    : program_(argv.empty() ? std::string() : argv[0]),
+      what_(std::move(what)),
+      limits_(limits),
+      deadline_(Clock::now() + limits.wall),
+      child_(limits.wall.count() > 0 ? ChildProcess(argv, limits)
+                                     : throw ChildError(what_ + ": a helper tool needs a wall-time limit")) {}
+
+bool ToolRun::finished() { return child_.poll().has_value() || Clock::now() >= deadline_; }
+
+void ToolRun::check() {
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline_ - Clock::now());
+  const auto status = child_.wait_for(std::max(left, std::chrono::milliseconds(0)));
   if (!status) {
-    child.kill_and_reap();
-    throw ChildError(what + ": " + argv[0] + " was killed after its wall-time limit of " + seconds(limits.wall) +
-                     " (" + limits_text(limits) + ")");
+    child_.kill_and_reap();
+    throw ChildError(what_ + ": " + program_ + " was killed after its wall-time limit of " + seconds(limits_.wall) +
+                     " (" + limits_text(limits_) + ")");
   }
   if (!WIFEXITED(*status) || WEXITSTATUS(*status) != 0) {
-    throw ChildError(what + ": " + argv[0] + " " + describe_exit(*status) + " (" + limits_text(limits) + ")");
+    throw ChildError(what_ + ": " + program_ + " " + describe_exit(*status) + " (" + limits_text(limits_) + ")");
   }
+}
+
+void run_tool(const std::vector<std::string>& argv, const ChildLimits& limits, const std::string& what) {
+  ToolRun(argv, limits, what).check();
 }
 
 }  // namespace hil::harness

@@ -17,11 +17,6 @@ namespace fs = std::filesystem;
   throw std::runtime_error(step + " " + file.string() + " failed: " + std::strerror(error));
 }
 
-// name.partial.ext beside the file: a tool that goes by the extension (rsvg-convert) still can.
-fs::path staging_name(const fs::path& file) {
-  return file.parent_path() / (file.stem().string() + ".partial" + file.extension().string());
-}
-
 void write_all(const fs::path& file, const std::string& bytes) {
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("creating", file, errno);
@@ -61,6 +56,11 @@ void sync_and_rename(const fs::path& staged, const fs::path& file) {
 
 void write_file_atomically(const fs::path& file, const std::string& bytes) {
   write_staged(file, [&](const fs::path& staged) { write_all(staged, bytes); });
+}
+
+// name.partial.ext beside the file: a tool that goes by the extension (rsvg-convert) still can.
+fs::path staging_name(const fs::path& file) {
+  return file.parent_path() / (file.stem().string() + ".partial" + file.extension().string());
 }
 
 void write_staged(const fs::path& file, const std::function<void(const fs::path&)>& write) {

@@ -12,8 +12,10 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <list>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 
 namespace hil::harness {
@@ -336,11 +338,24 @@ std::filesystem::path require_rsvg_convert() {
   return *tool;
 }
 
+namespace {
+
+std::vector<std::string> png_argv(const std::filesystem::path& tool, const std::filesystem::path& svg,
+                                  const std::filesystem::path& png) {
+  return {tool.string(), "--format=png", "--background-color=white", "-o", png.string(), svg.string()};
+}
+
+// A conversion's name in its errors: the file's own name, since a run's folder is still under its
+// temporary name while its plots are made.
+std::string conversion_what(const std::filesystem::path& tool, const std::filesystem::path& svg) {
+  return tool.filename().string() + " converting " + svg.filename().string() + " to PNG";
+}
+
+}  // namespace
+
 void svg_to_png(const std::filesystem::path& tool, const std::filesystem::path& svg, const std::filesystem::path& png) {
-  // The file's own name: a run's folder is still under its temporary name while its plots are made.
-  const std::string what = tool.filename().string() + " converting " + svg.filename().string() + " to PNG";
-  run_tool({tool.string(), "--format=png", "--background-color=white", "-o", png.string(), svg.string()}, kPngToolLimits,
-           what);
+  const std::string what = conversion_what(tool, svg);
+  run_tool(png_argv(tool, svg, png), kPngToolLimits, what);
   if (!std::filesystem::exists(png)) throw ChildError(what + ": " + png.string() + " was not written");
 }
 
@@ -354,6 +369,61 @@ std::optional<std::string> svg_to_png_or_warning(const std::filesystem::path& to
     std::filesystem::remove(png, ignored);  // no half-written picture
     return std::string(e.what());
   }
+}
+
+std::vector<std::string> pngs_beside(const std::vector<std::filesystem::path>& svgs, int parallel) {
+  const auto tool = find_on_path("rsvg-convert");
+  if (!tool) return {};
+  struct Conversion {
+    size_t index = 0;
+    std::filesystem::path png;
+    std::optional<ToolRun> run;
+    std::string error;  // the tool could not even start
+  };
+  std::vector<std::optional<std::string>> warnings(svgs.size());
+  std::list<Conversion> running;  // a ToolRun is not movable once started
+  size_t next = 0;
+  // Renames a finished conversion's PNG into place, or keeps its warning.
+  auto finish = [&](Conversion& c) {
+    try {
+      write_staged(c.png, [&](const std::filesystem::path& staged) {
+        if (!c.error.empty()) throw ChildError(c.error);
+        c.run->check();
+        if (!std::filesystem::exists(staged)) throw ChildError(conversion_what(*tool, svgs[c.index]) + ": " + staged.string() + " was not written");
+      });
+    } catch (const std::exception& e) {
+      warnings[c.index] = e.what();
+    }
+  };
+  while (next < svgs.size() || !running.empty()) {
+    while (next < svgs.size() && static_cast<int>(running.size()) < std::max(parallel, 1)) {
+      Conversion& c = running.emplace_back();
+      c.index = next;
+      c.png = std::filesystem::path(svgs[next]).replace_extension(".png");
+      try {
+        c.run.emplace(png_argv(*tool, svgs[next], staging_name(c.png)), kPngToolLimits, conversion_what(*tool, svgs[next]));
+      } catch (const ChildError& e) {
+        c.error = e.what();
+      }
+      ++next;
+    }
+    bool any = false;
+    for (auto c = running.begin(); c != running.end();) {
+      if (c->run && !c->run->finished()) {
+        ++c;
+        continue;
+      }
+      finish(*c);
+      c = running.erase(c);
+      any = true;
+    }
+    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  std::vector<std::string> out;
+  for (auto& w : warnings) {
+    if (w) out.push_back(std::move(*w));
+  }
+  return out;
 }
 
 std::optional<std::string> png_beside(const std::filesystem::path& svg) {

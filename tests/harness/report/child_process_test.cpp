@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "hil/report/child_process.hpp"
 #include "hil/report/plot.hpp"
@@ -21,6 +22,11 @@ using hil::harness::ChildLimits;
 using hil::harness::ChildProcess;
 using hil::harness::run_tool;
 using Clock = std::chrono::steady_clock;
+
+std::string read_bytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -114,6 +120,32 @@ TEST(SvgToPng, PathologicalPlotEndsInBoundedTimeAndAFailureIsAWarning) {
   } else {
     EXPECT_TRUE(std::filesystem::exists(dir / "huge.png"));
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SvgToPng, SeveralAtOnceMakeEachPngWholeAndNameTheOneThatFailed) {
+  if (!hil::harness::find_on_path("rsvg-convert")) GTEST_SKIP() << "rsvg-convert (librsvg2-bin) missing";
+  const auto dir = std::filesystem::temp_directory_path() / ("hil-pngs-test-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::vector<std::filesystem::path> svgs;
+  for (int i = 0; i < 5; ++i) {
+    svgs.push_back(dir / ("plot" + std::to_string(i) + ".svg"));
+    std::ofstream(svgs.back()) << "<svg xmlns='http://www.w3.org/2000/svg' width='80' height='20'><text x='1' y='15'>"
+                               << i << "</text></svg>\n";
+  }
+  std::ofstream(dir / "plot3.svg") << "not an svg\n";  // the fourth fails
+  const auto warnings = hil::harness::pngs_beside(svgs, 2);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("rsvg-convert converting plot3.svg to PNG"), std::string::npos) << warnings[0];
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(std::filesystem::exists(dir / ("plot" + std::to_string(i) + ".png")), i != 3) << i;
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().string().find(".partial"), std::string::npos) << entry.path() << " left behind";
+  }
+  // The same PNG as one conversion alone makes.
+  ASSERT_FALSE(hil::harness::svg_to_png_or_warning(*hil::harness::find_on_path("rsvg-convert"), svgs[0], dir / "alone.png"));
+  EXPECT_EQ(read_bytes(dir / "alone.png"), read_bytes(dir / "plot0.png"));
   std::filesystem::remove_all(dir);
 }
 

@@ -91,4 +91,20 @@ class NodeStarter {
 // or memory, or fails.
 void run_tool(const std::vector<std::string>& argv, const ChildLimits& limits, const std::string& what);
 
+// run_tool in two halves, for a caller that runs several tools at once: the constructor starts the tool
+// (or throws as run_tool), finished() tells without blocking whether it has ended or run past its wall
+// time, and check() waits for the rest of the wall time at most and throws as run_tool would.
+class ToolRun {
+ public:
+  ToolRun(const std::vector<std::string>& argv, const ChildLimits& limits, std::string what);
+  bool finished();
+  void check();
+
+ private:
+  std::string program_, what_;
+  ChildLimits limits_;
+  std::chrono::steady_clock::time_point deadline_;
+  ChildProcess child_;
+};
+
 }  // namespace hil::harness

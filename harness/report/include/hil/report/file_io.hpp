@@ -37,6 +37,8 @@ void write_file_atomically(const std::filesystem::path& file, const std::string&
 // Runs `write` on a staging path beside `file`, then syncs and renames it to `file`, as above: for a file
 // another tool writes (rsvg-convert) or a writer of its own (CsvWriter).
 void write_staged(const std::filesystem::path& file, const std::function<void(const std::filesystem::path&)>& write);
+// The staging name write_staged gives `file` (NAME.partial.EXT beside it).
+std::filesystem::path staging_name(const std::filesystem::path& file);
 
 // Removes what a killed writer left staged in `dir` (the names write_staged uses).
 void remove_staging_files(const std::filesystem::path& dir);

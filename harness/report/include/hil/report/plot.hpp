@@ -108,5 +108,9 @@ inline const ChildLimits kPngToolLimits{std::chrono::seconds(60), 1ull << 30};
 // The PNG beside `svg` (same name, .png) when rsvg-convert is installed; the warning's text when it could
 // not be made, nothing otherwise.
 std::optional<std::string> png_beside(const std::filesystem::path& svg);
+// The PNGs beside `svgs`, made by up to `parallel` rsvg-convert processes at once, each within
+// kPngToolLimits and written under its staging name, renamed when whole. One warning per PNG that could
+// not be made (none written), in the order of `svgs`; nothing when rsvg-convert is not installed.
+std::vector<std::string> pngs_beside(const std::vector<std::filesystem::path>& svgs, int parallel);
 
 }  // namespace hil::harness
