@@ -38,11 +38,6 @@ bool write_all(int fd, const void* data, size_t size) {
   return true;
 }
 
-uint32_t le32(const unsigned char* b) {
-  return static_cast<uint32_t>(b[0]) | static_cast<uint32_t>(b[1]) << 8 | static_cast<uint32_t>(b[2]) << 16 |
-         static_cast<uint32_t>(b[3]) << 24;
-}
-
 // The arguments of a request body (each ended by a NUL); empty when the body is malformed.
 std::vector<std::string> split_arguments(const std::string& body) {
   std::vector<std::string> args;
@@ -65,16 +60,23 @@ pid_t clone_as_sibling() {
 
 }  // namespace
 
+std::string encode_le32(uint32_t value) {
+  return {static_cast<char>(value & 0xFF), static_cast<char>(value >> 8 & 0xFF), static_cast<char>(value >> 16 & 0xFF),
+          static_cast<char>(value >> 24 & 0xFF)};
+}
+
+uint32_t decode_le32(const unsigned char* bytes) {
+  return static_cast<uint32_t>(bytes[0]) | static_cast<uint32_t>(bytes[1]) << 8 | static_cast<uint32_t>(bytes[2]) << 16 |
+         static_cast<uint32_t>(bytes[3]) << 24;
+}
+
 std::string encode_fork_request(const std::vector<std::string>& argv) {
   std::string body;
   for (const auto& a : argv) {
     body += a;
     body += '\0';
   }
-  const auto n = static_cast<uint32_t>(body.size());
-  std::string out{static_cast<char>(n & 0xFF), static_cast<char>(n >> 8 & 0xFF), static_cast<char>(n >> 16 & 0xFF),
-                  static_cast<char>(n >> 24 & 0xFF)};
-  return out + body;
+  return encode_le32(static_cast<uint32_t>(body.size())) + body;
 }
 
 void serve_forks_if_asked(int& argc, char**& argv) {
@@ -85,7 +87,7 @@ void serve_forks_if_asked(int& argc, char**& argv) {
   for (;;) {
     unsigned char length[4];
     if (!read_all(kForkServerFd, length, sizeof length)) std::_Exit(0);  // the harness is done
-    const uint32_t n = le32(length);
+    const uint32_t n = decode_le32(length);
     if (n == 0 || n > kForkRequestMaxBytes) std::_Exit(2);
     std::string body(n, '\0');
     if (!read_all(kForkServerFd, body.data(), n)) std::_Exit(0);
@@ -105,11 +107,9 @@ void serve_forks_if_asked(int& argc, char**& argv) {
       argv = pointers.data();
       return;
     }
-    // The new process's pid, or the clone's errno negated (int32, little-endian).
-    const auto reply = static_cast<uint32_t>(pid > 0 ? pid : -errno);
-    const unsigned char bytes[4] = {static_cast<unsigned char>(reply & 0xFF), static_cast<unsigned char>(reply >> 8 & 0xFF),
-                                    static_cast<unsigned char>(reply >> 16 & 0xFF), static_cast<unsigned char>(reply >> 24)};
-    if (!write_all(kForkServerFd, bytes, sizeof bytes)) std::_Exit(0);
+    // The new process's pid, or the clone's errno negated.
+    const std::string reply = encode_le32(static_cast<uint32_t>(pid > 0 ? pid : -errno));
+    if (!write_all(kForkServerFd, reply.data(), reply.size())) std::_Exit(0);
   }
 }
 

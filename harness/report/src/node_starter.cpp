@@ -109,10 +109,7 @@ ChildProcess NodeStarter::start(const std::vector<std::string>& argv) {
   unsigned char bytes[4];
   const bool answered = send_all(server->fd, hil::transport::encode_fork_request(argv)) &&
                         receive_all(server->fd, bytes, sizeof bytes);
-  if (answered) {
-    reply = static_cast<int32_t>(static_cast<uint32_t>(bytes[0]) | static_cast<uint32_t>(bytes[1]) << 8 |
-                                 static_cast<uint32_t>(bytes[2]) << 16 | static_cast<uint32_t>(bytes[3]) << 24);
-  }
+  if (answered) reply = static_cast<int32_t>(hil::transport::decode_le32(bytes));
   if (reply > 0) {
     ++cloned_;
     return ChildProcess::adopt(reply);

@@ -27,4 +27,9 @@ void serve_forks_if_asked(int& argc, char**& argv);
 // A request's bytes: the length (uint32, little-endian) and the arguments, each ended by a NUL.
 std::string encode_fork_request(const std::vector<std::string>& argv);
 
+// A uint32 as the wire carries it (a request's length; a reply, the int32 pid or negated errno): four
+// bytes, little-endian, and back.
+std::string encode_le32(uint32_t value);
+uint32_t decode_le32(const unsigned char* bytes);
+
 }  // namespace hil::transport
