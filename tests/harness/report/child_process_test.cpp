@@ -13,6 +13,7 @@
 
 #include "hil/report/child_process.hpp"
 #include "hil/report/plot.hpp"
+#include "../run_helpers.hpp"
 
 namespace {
 
@@ -22,11 +23,6 @@ using hil::harness::ChildLimits;
 using hil::harness::ChildProcess;
 using hil::harness::run_tool;
 using Clock = std::chrono::steady_clock;
-
-std::string read_bytes(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -145,7 +141,7 @@ TEST(SvgToPng, SeveralAtOnceMakeEachPngWholeAndNameTheOneThatFailed) {
   }
   // The same PNG as one conversion alone makes.
   ASSERT_FALSE(hil::harness::svg_to_png_or_warning(*hil::harness::find_on_path("rsvg-convert"), svgs[0], dir / "alone.png"));
-  EXPECT_EQ(read_bytes(dir / "alone.png"), read_bytes(dir / "plot0.png"));
+  EXPECT_EQ(hil::test::read_file(dir / "alone.png"), hil::test::read_file(dir / "plot0.png"));
   std::filesystem::remove_all(dir);
 }
 

@@ -9,14 +9,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <thread>
 
 #include "hil/report/child_process.hpp"
+#include "../process_table.hpp"
 
 namespace {
 
@@ -25,31 +23,19 @@ using hil::harness::NodeStarter;
 
 const std::string kRig = std::string(HIL_BIN_DIR) + "/hil-rig";
 
-// The parent pid of `pid` (field 4 of /proc/PID/stat), or -1.
+// The parent pid of `pid`, or -1 once it is gone.
 pid_t parent_of(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t close = text.rfind(')');
-  if (close == std::string::npos) return -1;
-  std::istringstream rest(text.substr(close + 2));
-  char state = 0;
-  pid_t ppid = -1;
-  rest >> state >> ppid;
-  return ppid;
+  const auto e = hil::test::process_entry(pid);
+  return e ? e->ppid : -1;
 }
 
 // This process's children whose command line holds `word`, but for `except`. (A clone shows its fork
 // server's command line: it is a copy of that process.)
 std::vector<pid_t> children_with(const std::string& word, const std::vector<pid_t>& except = {}) {
   std::vector<pid_t> found;
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string name = entry.path().filename();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    const auto pid = static_cast<pid_t>(std::stol(name));
-    if (parent_of(pid) != ::getpid() || std::find(except.begin(), except.end(), pid) != except.end()) continue;
-    std::ifstream in(entry.path() / "cmdline");
-    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (cmdline.find(word) != std::string::npos) found.push_back(pid);
+  for (const auto& child : hil::test::children_of(::getpid())) {
+    if (std::find(except.begin(), except.end(), child.pid) != except.end()) continue;
+    if (hil::test::command_line(child.pid).find(word) != std::string::npos) found.push_back(child.pid);
   }
   return found;
 }
@@ -106,11 +92,10 @@ TEST(NodeStarter, AForkServerKilledFromOutsideIsReplacedByExec) {
   const auto servers = children_with("--fork-server");
   ASSERT_EQ(servers.size(), 1u);
   ::kill(servers.front(), SIGKILL);
-  for (int i = 0; i < 200 && parent_of(servers.front()) == ::getpid(); ++i) {
+  for (int i = 0; i < 200; ++i) {
     // A zombie until the starter reaps it: wait until the kill has landed.
-    std::ifstream in("/proc/" + std::to_string(servers.front()) + "/stat");
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (text.find(") Z") != std::string::npos) break;
+    const auto e = hil::test::process_entry(servers.front());
+    if (!e || e->state == 'Z') break;
     std::this_thread::sleep_for(5ms);
   }
   auto node = starter.start(waiting_rig());

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "../process_table.hpp"
 #include "../run_helpers.hpp"
 
 extern char** environ;
@@ -31,19 +32,8 @@ using hil::test::scratch;
 
 // The pid of the child of `parent` whose command name is `comm`, if there is one.
 std::optional<pid_t> child_named(pid_t parent, const std::string& comm) {
-  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
-    const std::string name = entry.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(entry.path() / "stat");
-    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    // pid (comm) state ppid ...
-    const auto open = stat.find('('), close = stat.rfind(')');
-    if (open == std::string::npos || close == std::string::npos) continue;
-    std::istringstream rest(stat.substr(close + 2));
-    char state = 0;
-    pid_t ppid = 0;
-    rest >> state >> ppid;
-    if (ppid == parent && stat.substr(open + 1, close - open - 1) == comm) return std::stoi(name);
+  for (const auto& child : hil::test::children_of(parent)) {
+    if (child.comm == comm) return child.pid;
   }
   return std::nullopt;
 }
