@@ -187,6 +187,7 @@ double AnalogChain::step(double input_unit) {
   if (!std::isfinite(input_unit)) {
     throw std::invalid_argument("channel " + name_ + ": input is not finite");
   }
+  if (input_unit < range_min_unit_ || input_unit > range_max_unit_) ++over_range_steps_;
   double v_sensor = sensor_v(input_unit);
   // A noiseless chain draws nothing, so that it costs nothing.
   if (noise_sigma_per_step_v_ > 0.0) v_sensor += noise_sigma_per_step_v_ * rng_.normal();
@@ -210,6 +211,7 @@ double AnalogChain::step(double input_unit, const ChainFaultEffects& f) {
   double v_sensor = 0.0;
   switch (f.sensor_output) {
     case ChainFaultEffects::SensorOutput::kSensor: {
+      if (input_unit < range_min_unit_ || input_unit > range_max_unit_) ++over_range_steps_;
       const double clamped = std::clamp(input_unit, range_min_unit_, range_max_unit_);
       v_sensor = null_v_ + sensitivity_v_per_unit_ * f.sensitivity_factor * (clamped - input_at_null_) + sensor_offset_v_ +
                  sensitivity_v_per_unit_ * f.sensor_offset_unit + noise_v + f.sensor_noise_v;

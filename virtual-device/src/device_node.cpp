@@ -272,6 +272,7 @@ void DeviceNode::fill_counters(hil::v1::DeviceOutput& out) const {
   for (const auto& chain : chains_) {
     saturated += chain.saturated_steps();
     c->add_saturated_by_channel(chain.saturated_steps());
+    c->add_over_range_by_channel(chain.over_range_steps());
   }
   c->set_saturated_samples(saturated);
   c->set_unit_temperature_c(unit_temperature_c_);

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -769,6 +770,7 @@ nlohmann::json device_json(const hil::v1::DeviceCounters& c) {
           {"saturated_samples", c.saturated_samples()},
           {"unit_temperature_c", c.unit_temperature_c()},
           {"saturated_by_channel", std::vector<uint64_t>(c.saturated_by_channel().begin(), c.saturated_by_channel().end())},
+          {"over_range_by_channel", std::vector<uint64_t>(c.over_range_by_channel().begin(), c.over_range_by_channel().end())},
           {"dac_writes", c.dac_writes()},
           {"modem_uart_bytes_in", c.uart_bytes_in()},
           {"modem_radio_bytes_out", c.radio_bytes_out()},
@@ -776,6 +778,35 @@ nlohmann::json device_json(const hil::v1::DeviceCounters& c) {
           {"modem_bytes_queued", c.modem_bytes_queued()},
           {"downlink_bytes_in", c.downlink_bytes_in()},
           {"downlink_bytes_out", c.downlink_bytes_out()}};
+}
+
+// A warning for each chain whose reading was clipped, by its sensor (the motion or the temperature went
+// beyond what it measures) or by its amplifier's rails: the samples then understate the input, which
+// explains a large error better than the error itself does.
+void add_clipping_warnings(const hil::v1::DeviceProfile& profile, const hil::v1::DeviceCounters& c, nlohmann::json& summary) {
+  const uint64_t steps = c.analog_steps();
+  auto share = [steps](uint64_t n) {
+    std::ostringstream s;
+    s << n << " of " << steps << " analog steps (" << std::fixed << std::setprecision(1)
+      << (steps > 0 ? 100.0 * static_cast<double>(n) / static_cast<double>(steps) : 0.0) << " %)";
+    return s.str();
+  };
+  for (int i = 0; i < profile.channels_size(); ++i) {
+    const auto& channel = profile.channels(i);
+    const bool gyro = channel.kind() == hil::v1::CHANNEL_KIND_GYROSCOPE;
+    const double to_shown = gyro ? 180.0 / std::numbers::pi : 1.0;  // gyroscope ranges are in rad/s
+    const char* unit = gyro ? "deg/s" : channel.kind() == hil::v1::CHANNEL_KIND_ACCELEROMETER ? "m/s²" : "°C";
+    if (i < c.over_range_by_channel_size() && c.over_range_by_channel(i) > 0) {
+      std::ostringstream range;
+      range << std::setprecision(4) << "[" << channel.range_min_unit() * to_shown << ", "
+            << channel.range_max_unit() * to_shown << "] " << unit;
+      summary["warnings"].push_back(channel.name() + ": input beyond the sensor's measuring range " + range.str() +
+                                    " in " + share(c.over_range_by_channel(i)) + ": its samples are clamped there");
+    }
+    if (i < c.saturated_by_channel_size() && c.saturated_by_channel(i) > 0) {
+      summary["warnings"].push_back(channel.name() + ": amplifier output at a rail in " + share(c.saturated_by_channel(i)));
+    }
+  }
 }
 
 // Everything a run records while it steps: the PC side, the truth and the firmware's output.
@@ -1012,6 +1043,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   // A receiver that accepted other packets than the channel delivered intact is a defect of the run.
   const bool radio_defect = !record.link.receiver_agrees(record.receiver.counters());
   summary["device"] = device_json(record.last_device.counters());
+  add_clipping_warnings(scenario.profile, record.last_device.counters(), summary);
   record.receiver.report(summary);
   RunResult result;
   result.radio_accounting_failed = radio_defect;

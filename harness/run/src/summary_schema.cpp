@@ -62,6 +62,7 @@ const std::vector<SummaryPath>& summary_schema() {
       {"device.modem_radio_bytes_out", SummaryValue::number},
       {"device.modem_uart_bytes_in", SummaryValue::number},
       {"device.saturated_by_channel", SummaryValue::list},
+      {"device.over_range_by_channel", SummaryValue::list},
       {"device.saturated_samples", SummaryValue::number},
       {"device.unit_temperature_c", SummaryValue::number},
       {"device_profile", SummaryValue::text},

@@ -225,6 +225,41 @@ TEST(Run, AHugeNameIsRefusedAtOnceWithAShortMessage) {
   EXPECT_FALSE(std::filesystem::exists(dir));
 }
 
+TEST(Run, AMotionBeyondASensorsRangeIsCountedAndSaid) {
+  // ±5° at 20 Hz peaks near 630 deg/s, beyond the gyroscopes' ±300 deg/s: gyro_z's sensor clamps the rate
+  // on each swing. Only that chain is counted, and the warning names it with its range.
+  const auto dir = scratch("over-range");
+  const auto file = dir.string() + ".yaml";
+  std::ofstream(file) << "name: fast_swing\nduration_s: 1\nseed: 3\nmotion:\n  kind: rotation\n  axis: z\n"
+                         "  amplitude_deg: 5\n  frequency_hz: 20\ndevice:\n  profile: paper\n";
+  const auto r = hil(file + " --no-plots --out " + dir.string(), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = summary(dir);
+  const auto& over = s["device"]["over_range_by_channel"];
+  ASSERT_EQ(over.size(), 7u);
+  for (size_t i = 0; i < 7; ++i) {
+    if (i == 5) {  // gyro_z, in profile order
+      EXPECT_GT(over[i].get<uint64_t>(), 500u);
+      EXPECT_LT(over[i].get<uint64_t>(), s["device"]["analog_steps"].get<uint64_t>() / 2);
+    } else {
+      EXPECT_EQ(over[i], 0) << i;
+    }
+  }
+  ASSERT_TRUE(s.contains("warnings"));
+  ASSERT_EQ(s["warnings"].size(), 1u) << s["warnings"].dump();
+  const std::string warning = s["warnings"][0];
+  EXPECT_EQ(warning.find("gyro_z: input beyond the sensor's measuring range [-300, 300] deg/s in "), 0u) << warning;
+  EXPECT_NE(r.out.find("warning: gyro_z: input beyond"), std::string::npos) << r.out;
+
+  // The default scenario stays within every range and rail.
+  const auto plain = scratch("within-range");
+  ASSERT_EQ(hil(kDefault + " --duration 1 --no-plots --out " + plain.string(), plain).exit_code, 0);
+  const auto d = summary(plain);
+  EXPECT_EQ(d["device"]["over_range_by_channel"], nlohmann::json(std::vector<int>(7, 0)));
+  EXPECT_EQ(d["device"]["saturated_by_channel"], nlohmann::json(std::vector<int>(7, 0)));
+  EXPECT_FALSE(d.contains("warnings")) << d["warnings"].dump();
+}
+
 TEST(Run, APlotThatCannotBeMadeIsAWarningNotAFailure) {
   // An rsvg-convert that fails (first on PATH): the run ends ok, and each missing PNG is said, with the
   // tool and the file, in summary.json and on stdout. (Its time and memory bounds: ChildProcess tests.)

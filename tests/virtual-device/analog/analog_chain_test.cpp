@@ -131,6 +131,11 @@ TEST(AnalogChain, SensorRangeClampsBeforeTheAmplifier) {
   for (int k = 0; k < 20'000; ++k) y = chain.step(50.0);
   EXPECT_NEAR(y, 2.5 + 10.0 * 0.01 * 5.0, 1e-12);
   EXPECT_EQ(chain.saturated_steps(), 0U);  // the sensor saturated, the amplifier did not
+  EXPECT_EQ(chain.over_range_steps(), 20'000U);
+  for (int k = 0; k < 1'000; ++k) chain.step(-5.0);  // at the range's end, not beyond it
+  EXPECT_EQ(chain.over_range_steps(), 20'000U);
+  for (int k = 0; k < 3'000; ++k) chain.step(-5.001);
+  EXPECT_EQ(chain.over_range_steps(), 23'000U);
 }
 
 TEST(AnalogChain, RailsClipAndAreCounted) {
@@ -144,6 +149,7 @@ TEST(AnalogChain, RailsClipAndAreCounted) {
   double y = 0.0;
   for (int k = 0; k < 20'000; ++k) y = chain.step(30.0);
   EXPECT_EQ(chain.saturated_steps(), 20'000U);
+  EXPECT_EQ(chain.over_range_steps(), 0U);  // the amplifier clipped, the sensor did not
   EXPECT_NEAR(y, profile.amplifier_rail_high_v(), 1e-12);
   for (int k = 0; k < 5'000; ++k) chain.step(10.0);
   EXPECT_EQ(chain.saturated_steps(), 20'000U);

@@ -80,6 +80,8 @@ class AnalogChain {
 
   // Steps whose amplifier output was beyond a rail and clipped.
   std::uint64_t saturated_steps() const { return saturated_steps_; }
+  // Steps whose input was beyond the sensor's measuring range, so that the sensor clamped it.
+  std::uint64_t over_range_steps() const { return over_range_steps_; }
   std::uint64_t steps() const { return steps_; }
 
   double output_v() const { return filter_.output(); }
@@ -133,6 +135,7 @@ class AnalogChain {
   double dac_trim_v_ = 0.0;
   double sensor_offset_v_ = 0.0;
   std::uint64_t saturated_steps_ = 0;
+  std::uint64_t over_range_steps_ = 0;
   std::uint64_t steps_ = 0;
   hil::v1::ChainErrors chain_errors_;  // before the filter and the offset: both come from it
   double amplifier_offset_v_;
