@@ -115,13 +115,22 @@ std::string fault_text(const std::string& kind, const std::vector<std::pair<std:
   return text;
 }
 
-// Checks one possible fault against the row's scenario; a refusal names the field that was varied.
-void check_fault(Fields& e, const YAML::Node& at, const std::string& field, const Scenario& scenario, const std::string& text) {
+// Checks one possible fault against the row's scenario. A refusal names the field that was varied, or,
+// with no field varied (`entry` given), the entry's field that the refusal names ("target: ..."), at its
+// line; the fault's text is said once, not again in the option's own words.
+void check_fault(Fields& e, const YAML::Node& at, const std::string& field, const Scenario& scenario, const std::string& text,
+                 const YAML::Node* entry = nullptr) {
   try {
     Scenario copy = scenario;
     add_fault_text(copy, text);
   } catch (const std::exception& ex) {
-    e.fail(at, field, "the fault " + text + " is refused: " + ex.what());
+    const std::string what = ex.what(), option = "--fault '" + text + "': ";
+    const std::string why = what.starts_with(option) ? what.substr(option.size()) : what;
+    const std::string named = why.substr(0, why.find(": "));
+    if (entry != nullptr && named != why && named.find_first_of(" ,'") == std::string::npos && (*entry)[named]) {
+      e.fail((*entry)[named], e.name(named), "the fault " + text + " is refused: " + why);
+    }
+    e.fail(at, field, "the fault " + text + " is refused: " + why);
   }
 }
 
@@ -185,23 +194,26 @@ FaultSpace read_fault_space(Fields& top, const Scenario& scenario) {
   const YAML::Node list = f.raw(list_key);
   if (!list.IsSequence() || list.size() == 0) f.fail(list, f.name(list_key), "must be a list of faults (kind, target, ...)");
   for (size_t i = 0; i < list.size(); ++i) {
-    Fields e(list[i], f.name(list_key) + "[" + std::to_string(i) + "]", f.file());
-    FaultSpaceEntry entry = read_entry(e, list[i], space.exhaustive);
+    const YAML::Node item = list[i];
+    Fields e(item, f.name(list_key) + "[" + std::to_string(i) + "]", f.file());
+    FaultSpaceEntry entry = read_entry(e, item, space.exhaustive);
     if (space.exhaustive) {
       const size_t first = space.combinations.size();
-      add_combinations(entry, space.combinations, e, list[i]);
-      for (size_t k = first; k < space.combinations.size(); ++k) check_fault(e, list[i], e.name("kind"), scenario, space.combinations[k]);
+      add_combinations(entry, space.combinations, e, item);
+      for (size_t k = first; k < space.combinations.size(); ++k) {
+        check_fault(e, item, e.name("kind"), scenario, space.combinations[k], &item);
+      }
     } else {
       // Every value a field can take that decides validity (each listed one, a range's ends), one field
       // at a time with the others at their first.
       std::vector<std::pair<std::string, std::string>> base;
       for (const auto& c : entry.fields) base.push_back({c.field, corner_values(c).front()});
-      check_fault(e, list[i], e.name("kind"), scenario, fault_text(entry.kind, base));
+      check_fault(e, item, e.name("kind"), scenario, fault_text(entry.kind, base), &item);
       for (size_t k = 0; k < entry.fields.size(); ++k) {
         for (const auto& v : corner_values(entry.fields[k])) {
           auto fields = base;
           fields[k].second = v;
-          const YAML::Node at = list[i][entry.fields[k].field];
+          const YAML::Node at = item[entry.fields[k].field];
           check_fault(e, at, e.name(entry.fields[k].field), scenario, fault_text(entry.kind, fields));
         }
       }

@@ -229,6 +229,9 @@ TEST(FaultCampaign, BadFaultSpacesExitTwoNamingFileLineAndField) {
   expect_spec_refused("bad-target",
                       "faults:\n  draw:\n    - kind: radio_fade\n      target: [uplink, sideways]\n      start_s: 0.5\n",
                       "11: faults.draw[0].target");
+  expect_spec_refused("bad-fixed-target",
+                      "faults:\n  draw:\n    - kind: radio_fade\n      target: sideways\n      start_s: 0.5\n",
+                      "11: faults.draw[0].target: the fault kind=radio_fade,target=sideways,start_s=0.5 is refused: target: ");
   expect_spec_refused("past-the-end",
                       "faults:\n  draw:\n    - kind: radio_fade\n      target: uplink\n      start_s: {uniform: [0.5, 3.0]}\n",
                       "12: faults.draw[0].start_s");
