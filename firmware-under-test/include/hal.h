@@ -33,7 +33,8 @@ typedef enum {
 /* End-of-sequence interrupt of a timer-triggered scan: one 12-bit code per mux input. */
 typedef void (*hal_adc_scan_isr_t)(const uint16_t codes[HAL_ADC_CHANNELS], uint32_t flags);
 
-/* Brings the backend up. Called once, first thing in fw_main. */
+/* Brings the backend up. Called once, first thing in fw_main. HAL_STOP: the board was powered down before
+   it booted (return from main). */
 hal_status_t hal_init(void);
 
 /* Device time in ns since power-up (virtual time on the host). */

@@ -613,7 +613,7 @@ int fw_main(void)
     hal_status_t status = hal_init();
     reset_state();
     if (status != HAL_OK) {
-        return error_from_hal(status);
+        return status == HAL_STOP ? FW_OK : error_from_hal(status);
     }
     boot_time_ns = hal_time_ns();
     reset_cause = hal_reset_cause();

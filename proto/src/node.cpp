@@ -40,6 +40,10 @@ void handshake(Link& link, const NodeIdentity& identity, std::chrono::millisecon
   if (!reply->hello_ack().accepted()) {
     throw TransportError("the harness refused node '" + identity.name + "': " + reply->hello_ack().reason());
   }
+  if (reply->hello_ack().protocol_version() != hil::v1::PROTOCOL_VERSION_CURRENT) {
+    throw TransportError("the harness speaks protocol version " + std::to_string(reply->hello_ack().protocol_version()) +
+                         ", node '" + identity.name + "' version " + std::to_string(hil::v1::PROTOCOL_VERSION_CURRENT));
+  }
 }
 
 hil::v1::Frame error_frame(const std::string& node_name, int32_t code, const std::string& what, int64_t t_ns) {
@@ -81,7 +85,12 @@ hil::v1::Frame await_frame(Link& link) {
 
 int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler) {
   try {
-    handshake(link, identity, 30s);
+    try {
+      handshake(link, identity, 30s);
+    } catch (const TransportError& e) {
+      std::cerr << identity.name << ": " << e.what() << "\n";  // refused, or no harness answered
+      return 1;
+    }
     FaultPlan faults;
     bool hung = false;
     for (;;) {

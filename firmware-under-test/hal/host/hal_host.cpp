@@ -183,8 +183,19 @@ hal_status_t hal_init(void) {
   if (board.warm) return HAL_OK;  // a warm reset: the link and the run go on
   reset_board();
   try {
-    hil::transport::handshake(*board.link, {hil::v1::NODE_KIND_FIRMWARE, board.name}, 30s);
+    try {
+      hil::transport::handshake(*board.link, {hil::v1::NODE_KIND_FIRMWARE, board.name}, 30s);
+    } catch (const hil::transport::TransportError& e) {
+      std::cerr << board.name << ": " << e.what() << "\n";  // refused, or no harness answered
+      return HAL_ERR_IO;
+    }
     const hil::v1::Frame frame = next_frame();
+    if (frame.has_stop()) {  // a run ended before it was configured (another node failed first)
+      hil::v1::Frame stopped;
+      stopped.mutable_stopped()->set_t_ns(0);
+      send(stopped);
+      return HAL_STOP;
+    }
     if (!frame.has_configure() || !frame.configure().has_firmware()) {
       send(hil::transport::error_frame(board.name, HAL_ERR_IO, "expected Configure with FirmwareConfig", 0));
       return HAL_ERR_IO;

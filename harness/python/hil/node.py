@@ -73,6 +73,9 @@ def serve(link, kind, name, handler, parent_pid=0):
         raise HarnessGone(f"no HelloAck from the harness on {link.endpoint}")
     if not ack.hello_ack.accepted:
         raise HarnessGone(f"the harness refused node '{name}': {ack.hello_ack.reason}")
+    if ack.hello_ack.protocol_version != PROTOCOL_VERSION:
+        raise HarnessGone(f"the harness speaks protocol version {ack.hello_ack.protocol_version}, "
+                          f"node '{name}' version {PROTOCOL_VERSION}")
     while True:
         frame = link.receive(POLL_MS)
         if frame is None:
