@@ -131,8 +131,7 @@ void Receiver::on_status(const DecodedPacket& packet, const StatusPayload& statu
   const bool rebooted =
       !last_status_ || status.resets != last_status_->resets || packet.verdict == PacketVerdict::reboot;
   if (rebooted && (last_status_ || status.resets != 0)) reboots_.emplace_back(packet.device_time_us, status);
-  const bool gap = decoder_.counters().sequence_gaps != gaps_at_previous_status_;
-  if (e2e_clean_ && !gap && !rebooted) {
+  if (e2e_clean_ && !gap_since_status_ && !rebooted) {
     ++e2e_checked_;
     if (status.sample_packets != e2e_packets_ || status.sample_crc32 != ~e2e_crc_state_) ++e2e_failed_;
   } else if (last_status_) {
@@ -141,7 +140,7 @@ void Receiver::on_status(const DecodedPacket& packet, const StatusPayload& statu
   e2e_clean_ = true;
   e2e_crc_state_ = kRadioCrc32Init;
   e2e_packets_ = 0;
-  gaps_at_previous_status_ = decoder_.counters().sequence_gaps;
+  gap_since_status_ = false;
   fault_flags_seen_ |= status.fault_flags;
   const uint16_t before = last_status_ ? last_status_->fault_flags : 0;
   if (const uint16_t raised = status.fault_flags & ~before; raised != 0) {
@@ -153,6 +152,9 @@ void Receiver::on_status(const DecodedPacket& packet, const StatusPayload& statu
 
 void Receiver::on_packets() {
   for (const DecodedPacket& packet : decoder_.take_packets()) {
+    // Per packet, not per chunk fed: a chunk may hold a status packet and a gap after it, which belongs
+    // to the next interval.
+    if (packet.missing_before > 0) gap_since_status_ = true;
     if (packet.type == RadioPacketType::status) {
       if (auto status = parse_status(packet)) on_status(packet, *status);
       continue;

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "../run_helpers.hpp"
+#include "hil/radio/decoder.hpp"
 #include "hil/radio/pcapng_reader.hpp"
 #include "hil/run/scenario.hpp"
 
@@ -125,6 +126,42 @@ TEST(RadioRun, ReplayOfAnImpairedRunEqualsTheOriginal) {
   const auto run = scratch("lossy");
   ASSERT_EQ(hil(kImpaired + " --duration 3 --out " + run.string(), run).exit_code, 0);
   expect_replay_equals(run, "radio.pcapng");
+}
+
+// A packet lost just after a status packet makes the next interval unverifiable, not failed, however the
+// bytes come: radio.bin replays as one chunk, in which the status packet and the gap after it arrive
+// together. (The receiver once judged the gap at the end of the chunk and so failed the next interval.)
+TEST(RadioRun, AGapMakesItsOwnIntervalUnverifiableWhateverTheChunks) {
+  const auto run = scratch("gap-source");
+  ASSERT_EQ(hil(kDefault + " --out " + run.string(), run).exit_code, 0);
+  const std::string bytes = hil::test::read_file(run / "radio.bin");
+  hil::harness::RadioDecoder decoder;
+  decoder.feed(std::span(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
+  decoder.finish();
+  const auto packets = decoder.take_packets();
+  // The second status packet (the first is the boot's), and the sample packet after it.
+  size_t status = 0, seen = 0;
+  for (size_t i = 0; i < packets.size() && seen < 2; ++i) {
+    if (packets[i].type == hil::harness::RadioPacketType::status && ++seen == 2) status = i;
+  }
+  ASSERT_EQ(seen, 2u);
+  ASSERT_LT(status + 2, packets.size());
+  ASSERT_EQ(packets[status + 1].type, hil::harness::RadioPacketType::samples);
+  const size_t cut_begin = packets[status + 1].stream_offset, cut_end = packets[status + 2].stream_offset;
+  {
+    std::ofstream cut(run / "gap.bin", std::ios::binary);
+    cut << bytes.substr(0, cut_begin) << bytes.substr(cut_end);
+  }
+  const auto out = scratch("gap-replay");
+  const auto r = hil_command("radio replay " + (run / "gap.bin").string() + " --out " + out.string(), out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto replayed = summary(out)["radio"];
+  EXPECT_EQ(replayed["sequence_gaps"], 1);
+  const auto original = summary(run)["radio"]["end_to_end"];
+  EXPECT_EQ(original["intervals_failed"], 0);
+  EXPECT_EQ(replayed["end_to_end"]["intervals_failed"], 0) << replayed["end_to_end"].dump();
+  EXPECT_EQ(replayed["end_to_end"]["intervals_unverifiable"], original["intervals_unverifiable"].get<int>() + 1);
+  EXPECT_EQ(replayed["end_to_end"]["intervals_checked"], original["intervals_checked"].get<int>() - 1);
 }
 
 TEST(RadioRun, ReplayRefusesACutCaptureAndWritesNothing) {

@@ -105,7 +105,7 @@ class Receiver {
   uint64_t e2e_packets_ = 0;
   bool e2e_clean_ = false;  // no gap since the previous status packet: its interval can be checked
   uint64_t e2e_checked_ = 0, e2e_failed_ = 0, e2e_unverifiable_ = 0;
-  uint64_t gaps_at_previous_status_ = 0;
+  bool gap_since_status_ = false;  // a packet since the previous status packet had missing_before > 0
 };
 
 // Names for summary.json: a status packet's fields, its fault bits, a reset cause.
