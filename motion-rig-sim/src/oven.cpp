@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -20,14 +21,19 @@ OvenProfile::OvenProfile(OvenOptions options) : options_(std::move(options)) {
   const OvenOptions& o = options_;
   require(std::isfinite(o.min_c) && std::isfinite(o.max_c) && o.min_c < o.max_c, "min_c", "must be below max_c");
   require(o.max_rate_c_per_s > 0.0 && std::isfinite(o.max_rate_c_per_s), "max_rate_c_per_s", "must be > 0");
-  require(o.initial_c >= o.min_c && o.initial_c <= o.max_c, "initial_c", "must be within [min_c, max_c]");
+  const auto within = [&o](double c) {
+    std::ostringstream m;
+    m << "must be within the oven's [" << o.min_c << ", " << o.max_c << "] °C, got " << c;
+    return m.str();
+  };
+  require(o.initial_c >= o.min_c && o.initial_c <= o.max_c, "initial_c", within(o.initial_c).c_str());
   double t = 0.0, from = o.initial_c;
   for (std::size_t k = 0; k < o.stages.size(); ++k) {
     const OvenStage& s = o.stages[k];
     const std::string f = "stages[" + std::to_string(k) + "].";
     require(s.kind == OvenStage::Kind::step || s.kind == OvenStage::Kind::ramp, f + "kind", "must be step or ramp");
     require(std::isfinite(s.target_c) && s.target_c >= o.min_c && s.target_c <= o.max_c, f + "target_c",
-            "must be within [min_c, max_c]");
+            within(s.target_c).c_str());
     if (s.kind == OvenStage::Kind::ramp) {
       require(s.rate_c_per_s > 0.0 && std::isfinite(s.rate_c_per_s), f + "rate_c_per_s", "must be > 0");
       require(s.rate_c_per_s <= o.max_rate_c_per_s, f + "rate_c_per_s", "must not exceed max_rate_c_per_s");

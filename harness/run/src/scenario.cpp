@@ -136,7 +136,7 @@ void read_motion_program(Fields& m, const std::string& kind, uint64_t seed, hil:
   const auto task_name = m.choice("task", {"sit_to_stand", "stand_to_sit", "gait_initiation"});
   const auto task = hil::rig::locomotion_task_from_name(task_name, m.name("task"));
   const bool variability = m.optional<bool>("variability", true);
-  const auto subject = static_cast<uint64_t>(m.number("subject", 0, 1e9, 0.0));
+  const auto subject = static_cast<uint64_t>(m.whole_number("subject", 0, 1e9, 0.0));
   hil::rig::LocomotionParams p =
       variability ? hil::rig::draw_subject(task, seed, subject) : hil::rig::nominal_locomotion(task);
   p.duration_s = m.number("duration_s", 0, 100, p.duration_s);
@@ -358,9 +358,7 @@ void read_firmware_sections(Fields& top, FirmwareScenario& fw) {
   if (top.has("downlink")) {
     Fields d = top.child("downlink");
     fw.retransmission.ack_timeout_s = d.number("ack_timeout_s", 0.001, 60, fw.retransmission.ack_timeout_s);
-    const double retries = d.number("retries", 0, 10, fw.retransmission.retries);
-    if (retries != std::floor(retries)) d.fail(d.raw("retries"), "downlink.retries", "must be a whole number");
-    fw.retransmission.retries = static_cast<unsigned>(retries);
+    fw.retransmission.retries = static_cast<unsigned>(d.whole_number("retries", 0, 10, fw.retransmission.retries));
     d.finish();
   }
   if (!top.has("commands")) return;
@@ -602,7 +600,7 @@ void read_periodic_law(Fields& m, const std::string& kind, hil::v1::MotionLaw& l
     read_combined_translation(m, law);
   }
   law.set_frequency_hz(m.number("frequency_hz", 1e-3, 100));
-  law.set_periods(static_cast<uint32_t>(m.number("periods", 0, 1e6, 0.0)));
+  law.set_periods(static_cast<uint32_t>(m.whole_number("periods", 0, 1e6, 0.0)));
 }
 
 // motion.kind recorded: the file's samples (read here, recorded as an input so campaigns fingerprint it;

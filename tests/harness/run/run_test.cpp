@@ -179,6 +179,14 @@ INSTANTIATE_TEST_SUITE_P(
                     "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: static\nenvironment:\n  oven:\n    stages:\n"
                     "      - {kind: ramp, target_c: 250}\ndevice:\n  profile: paper\n",
                     "9: environment.oven.stages[0].target_c: must be in [-40, 100], got 250"},
+        BadScenario{"oven_beyond_its_range",
+                    "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: static\nenvironment:\n  oven:\n    stages:\n"
+                    "      - {kind: ramp, target_c: 80}\ndevice:\n  profile: paper\n",
+                    "7: environment.oven: oven.stages[0].target_c: must be within the oven's [0, 70] °C, got 80"},
+        BadScenario{"fractional_periods",
+                    "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: rotation\n  axis: z\n  amplitude_deg: 60\n"
+                    "  frequency_hz: 1\n  periods: 1.5\ndevice:\n  profile: paper\n",
+                    "9: motion.periods: must be a whole number, got 1.5"},
         BadScenario{"unknown_shape",
                     "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: rotation\n  axis: z\n  shape: square\n"
                     "  amplitude_deg: 60\n  frequency_hz: 1\ndevice:\n  profile: paper\n",

@@ -95,6 +95,13 @@ class Fields {
     return x;
   }
 
+  // number(), and a whole one (a count: periods, retries, a subject's index).
+  double whole_number(const std::string& key, double lo, double hi, std::optional<double> fallback = std::nullopt) {
+    const double x = number(key, lo, hi, fallback);
+    if (has(key) && x != std::floor(x)) fail(node_[key], name(key), "must be a whole number, got " + node_[key].Scalar());
+    return x;
+  }
+
   // A list of exactly `count` numbers; `shape` says what is expected ("must be [x, y, z] in mm").
   std::vector<double> numbers(const std::string& key, size_t count, const std::string& shape) {
     const YAML::Node at = has(key) ? raw(key) : YAML::Node();
