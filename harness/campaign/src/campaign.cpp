@@ -358,6 +358,15 @@ std::unique_ptr<FolderLock> open_campaign_folder(const std::filesystem::path& di
     if (const auto pid = FolderLock::holder(dir)) throw UsageError(FolderLock::in_use(dir, *pid));
     throw UsageError("campaign folder " + dir.string() + " exists: pass --resume to continue it or --force to restart");
   }
+  const auto not_a_campaign_folder = [&dir] {
+    return UsageError("cannot resume in " + dir.string() + ": it has no campaign.json, so it is not a campaign folder "
+                      "(choose another --out, or --force to empty it)");
+  };
+  // Refused before the lock file is made: nothing is written into a folder that is not a campaign's.
+  if (!options.force && std::filesystem::exists(dir) && !std::filesystem::exists(dir / "campaign.json") &&
+      !holds_nothing_but_the_lock(dir)) {
+    throw not_a_campaign_folder();
+  }
   std::filesystem::create_directories(dir);
   auto lock = std::make_unique<FolderLock>(dir);
   if (options.force) clear_folder(dir);
@@ -365,10 +374,7 @@ std::unique_ptr<FolderLock> open_campaign_folder(const std::filesystem::path& di
     write_file_atomically(dir / "campaign.json", identity.dump(2) + "\n");
     return lock;
   }
-  if (!std::filesystem::exists(dir / "campaign.json")) {
-    throw UsageError("cannot resume in " + dir.string() + ": it has no campaign.json, so it is not a campaign folder "
-                     "(choose another --out, or --force to empty it)");
-  }
+  if (!std::filesystem::exists(dir / "campaign.json")) throw not_a_campaign_folder();
   check_same_campaign(dir, identity, true);
   remove_staging_files(dir);
   return lock;
@@ -852,6 +858,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
     Progress progress(mine.size(), outcome.trials_skipped, options.progress_bar);
     pool = run_pending(spec, options, pending, [&](nlohmann::json result) {
       if (result.value("status", "") != "ok") ++outcome.trials_failed;
+      timing.device_s_run += result.value("device_time_s", 0.0);
       log.append(result);
       results.push_back(std::move(result));
       ++outcome.trials_run;

@@ -337,13 +337,11 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       {"passed", passed}};
   if (!criteria.empty()) summary["pass"] = criteria;
   if (timing.wall_s > 0) {
-    double device_s = 0;
-    for (const auto& r : results) device_s += r.value("device_time_s", 0.0);
     summary["timing"] = {{"wall_s", timing.wall_s},
                          {"trials_run", timing.trials_run},
                          {"jobs", timing.jobs},
                          {"trials_per_s", static_cast<double>(timing.trials_run) / timing.wall_s},
-                         {"device_s_per_wall_s_per_job", device_s / timing.wall_s / std::max(1, timing.jobs)},
+                         {"device_s_per_wall_s_per_job", timing.device_s_run / timing.wall_s / std::max(1, timing.jobs)},
                          {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
   }
   write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");

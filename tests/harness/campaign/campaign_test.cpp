@@ -130,6 +130,13 @@ TEST(Campaign, ResumeAfterAKillRepeatsAndLosesNothing) {
   EXPECT_NE(r.err.find("resuming, " + std::to_string(before) + " of 12"), std::string::npos) << r.err;
   EXPECT_EQ(lines_in(dir / "results.jsonl"), 12u);
   EXPECT_EQ(results_of(dir), results_of(reference()));
+  // The resume's speed is that of the trials it ran, not of every trial in the folder.
+  const auto timing = summary(dir)["timing"];
+  ASSERT_EQ(timing["trials_run"].get<size_t>(), 12 - before);
+  double device_s = 0;
+  for (const auto& [trial, result] : results_of(reference())) device_s += result.value("device_time_s", 0.0);
+  EXPECT_NEAR(timing["device_s_per_wall_s_per_job"].get<double>(),
+              device_s / 12 * static_cast<double>(12 - before) / timing["wall_s"].get<double>() / 2, 1e-9);
 }
 
 TEST(Campaign, TwoShardsMergedEqualOneUnshardedRun) {
@@ -286,6 +293,7 @@ TEST(Campaign, ResumeOfAFolderWithoutCampaignJsonIsABadInput) {
   EXPECT_NE(r.err.find(dir.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("campaign.json"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "results.jsonl"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "campaign.lock")) << "nothing is written into a folder not a campaign's";
 }
 
 // A tmpfs of its own: a disk that a test can fill.

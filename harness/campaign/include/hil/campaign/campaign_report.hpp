@@ -19,6 +19,7 @@ namespace hil::harness {
 struct ReportTiming {
   double wall_s = 0;  // 0: not measured (a merge)
   size_t trials_run = 0;
+  double device_s_run = 0;  // the device time of those trials (not of trials a resume found done)
   int jobs = 1;
   long worker_peak_rss_kb = 0;  // the largest worker's peak resident set (getrusage of the children)
   size_t duplicates_dropped = 0;  // result lines of a trial already recorded (two campaigns in a folder)
