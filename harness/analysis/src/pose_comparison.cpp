@@ -168,7 +168,7 @@ nlohmann::json compare_pose(const DecodedScans& scans, const TruthPoses& truth, 
     const double d_m = (estimate.position_m - t.position_m).norm();
     if (samples == 0) {
       t_first = estimate.t_s;
-      next_t = std::ceil(t_first / kSeriesStepS) * kSeriesStepS;
+      next_t = std::ceil(t_first / kSeriesStepS) * kSeriesStepS + 0.0;  // + 0.0: 0, not -0, from a first pose before 0
     }
     ++samples;
     t_last = estimate.t_s;

@@ -126,8 +126,10 @@ std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, c
   if (row.duration_s) command += " --duration " + format_number(*row.duration_s);
   command += " --transport " + spec.transport;
   if (spec.node_timeout_s != 10.0) command += " --node-timeout-s " + format_number(spec.node_timeout_s);
-  command += " --fault '" + fault_text + "' --twin runs/twin-" +
-             twin_name(spec, row_index, seed);
+  // A folder per trial: two trials of one seed rerun one after the other must not meet in the default
+  // runs/<scenario>-seed<N>.
+  command += " --fault '" + fault_text + "' --twin runs/twin-" + twin_name(spec, row_index, seed) + " --out runs/" +
+             spec.name + "-trial" + std::to_string(trial_index);
   return command;
 }
 
