@@ -17,7 +17,8 @@ add_library(hil_transport STATIC
   src/fault_window.cpp
   src/fork_server.cpp
   src/link.cpp
-  src/node.cpp)
+  src/node.cpp
+  src/rig_batch.cpp)
 target_include_directories(hil_transport PUBLIC include)
 target_link_libraries(hil_transport PUBLIC hil_proto PRIVATE cppzmq PkgConfig::LIBZMQ CLI11::CLI11 Threads::Threads)
 

@@ -1,4 +1,5 @@
 #include "hil/device/device_node.hpp"
+#include "hil/transport/rig_batch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -120,6 +121,9 @@ void DeviceNode::apply_firmware(const hil::v1::FirmwareOutput& firmware, int64_t
 
 void DeviceNode::step_analog(const hil::v1::RigStateBatch& rig) {
   const int64_t step_ns = profile_.analog_step_ns();
+  if (const std::string problem = hil::transport::rig_batch_shape_problem(rig); !problem.empty()) {
+    throw std::invalid_argument("device node: the rig's inputs are malformed: " + problem);
+  }
   if (rig.sample_count() == 0) return;
   if (rig.sample_period_ns() != step_ns) {
     throw std::invalid_argument("RigStateBatch.sample_period_ns: " + std::to_string(rig.sample_period_ns()) +

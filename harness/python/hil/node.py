@@ -279,6 +279,9 @@ def run_node(make_handler, kind=pb.NODE_KIND_RIG, default_name="rig"):
     """The main of a Python node process: `make_handler(context)` builds the handler, served on the link
     `hil run` names. Returns the exit code."""
     args = node_arguments(default_name)
+    if args.parent_pid and os.getppid() != args.parent_pid:  # as the C++ nodes: not the harness's child
+        print(f"{args.name}: the harness (pid {args.parent_pid}) is not this node's parent", file=sys.stderr)
+        return 1
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the harness decides how the run ends
     context = zmq.Context()
     link = Link(context, args.connect)

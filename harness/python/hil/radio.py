@@ -181,7 +181,9 @@ def decode(stream: bytes, report_all: bool = False) -> Decoded:
 
 
 def parse_samples(payload: bytes):
-    """(scan period µs, codes as an array of shape (k, 7)) of a sample payload."""
+    """(scan period µs, codes as an array of shape (k, 7)) of a sample payload; ValueError if malformed."""
+    if len(payload) < 3:
+        raise ValueError(f"sample payload of {len(payload)} bytes: too short for its header")
     scans, period_us = payload[0], struct.unpack_from("<H", payload, 1)[0]
     if not 1 <= scans <= MAX_SCANS or sample_payload_bytes(scans) != len(payload):
         raise ValueError(f"sample payload of {len(payload)} bytes cannot hold {scans} scans")
@@ -212,7 +214,10 @@ def parse_status(payload: bytes) -> dict:
 
 
 def parse_ack(payload: bytes) -> dict:
-    """An acknowledgement (type 3): the command's sequence and type, its status, and NVM data if any."""
+    """An acknowledgement (type 3): the command's sequence and type, its status, and NVM data if any;
+    ValueError if malformed."""
+    if len(payload) < ACK_BASE_BYTES or (len(payload) > ACK_BASE_BYTES and len(payload) < ACK_BASE_BYTES + 3):
+        raise ValueError(f"acknowledgement payload of {len(payload)} bytes: N is 4 or 7 … 70")
     command_sequence, command_type, status = struct.unpack_from("<HBB", payload, 0)
     ack = {"command_sequence": command_sequence, "command_type": command_type, "status": status}
     if len(payload) > ACK_BASE_BYTES:

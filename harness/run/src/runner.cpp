@@ -32,6 +32,7 @@
 #include "hil/report/sha256.hpp"
 #include "hil/run/rig_outputs.hpp"
 #include "hil/run/run_faults.hpp"
+#include "hil/transport/rig_batch.hpp"
 #include "hil/run/run_phases.hpp"
 #include "hil/rig/rig_node.hpp"
 #include "hil/transport/node.hpp"
@@ -958,6 +959,9 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
     // next quantum, and the truth at the pose rate.
     hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
     rig_pending = false;
+    if (const std::string problem = hil::transport::rig_batch_shape_problem(rig_frame.rig_state()); !problem.empty()) {
+      throw NodeFailure(run.rig().name, record.t_ns, "node '" + run.rig().name + "' sent a malformed RigStateBatch: " + problem);
+    }
     run.rig().t_reached_ns = t_next;
     if (t_next < end_ns) {
       rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
