@@ -10,7 +10,8 @@ is kept. Inside it each campaign's block starts with "<!-- campaign NAME -->": a
 in DIR keeps the block the page has (named on stderr as not regenerated), so that one campaign can be
 re-run and its tables renewed without re-running the others. Every cell is ours, and beside it ours/paper; a ratio outside [0.5, 2] is marked with "!" so that
 each one needs its reason in the page's prose. --check exits 1, writing nothing, when the page differs
-from what the reports give (the page drifted from the code), 2 on a missing or malformed report.
+from what the reports give (the page drifted from the code), 2 on a missing or malformed report; the line
+of each campaign's wall time is not compared (it differs from run to run of the same code).
 """
 import argparse
 import json
@@ -77,6 +78,12 @@ def table(summary):
     return "\n".join(lines)
 
 
+def without_timing(text):
+    """The text without the lines table() writes for a campaign's wall time."""
+    return "\n".join(line for line in text.split("\n")
+                     if not (line.endswith(" workers.") and " trials in " in line and line.split(" ", 1)[0].isdigit()))
+
+
 def marker(name):
     return f"<!-- campaign {name} -->"
 
@@ -139,7 +146,7 @@ def main():
         print(f"{name}: no report in {args.runs}; its block of {args.doc} is kept as it is", file=sys.stderr)
     new_page = head + BEGIN + "\n" + body + "\n" + END + tail
     if args.check:
-        if new_page != page:
+        if without_timing(new_page) != without_timing(page):
             print(f"{args.doc}: differs from the reports in {args.runs}", file=sys.stderr)
             return 1
         return 0

@@ -74,6 +74,11 @@ class ReproductionTables(unittest.TestCase):
         self.assertTrue(page.endswith("Prose after.\n"))
         self.assertEqual(self.run_script("--check").returncode, 0)
 
+    def test_check_passes_a_page_whose_only_difference_is_a_wall_time(self):
+        self.assertEqual(self.run_script().returncode, 0)
+        self.write_summary(dict(SUMMARY, timing={"trials_run": 2, "wall_s": 9.25, "jobs": 2}))
+        self.assertEqual(self.run_script("--check").returncode, 0)
+
     def test_check_finds_a_page_edited_by_hand(self):
         self.assertEqual(self.run_script().returncode, 0)
         edited = self.page().replace("0.003 (1.5)", "0.002 (1)")
