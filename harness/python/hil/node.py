@@ -107,6 +107,12 @@ class Kinematics:
     specific_force_m_s2: tuple   # device frame: Rᵀ(a − g)
     temperature_c: float
 
+    def __post_init__(self):
+        for name, size in (("position_m", 3), ("orientation_wxyz", 4), ("angular_velocity_rad_s", 3),
+                           ("angular_acceleration_rad_s2", 3), ("specific_force_m_s2", 3)):
+            if len(getattr(self, name)) != size:
+                raise ValueError(f"Kinematics.{name}: {size} numbers, got {len(getattr(self, name))}")
+
 
 class Motion:
     """What a Python rig publishes: kinematics(t_s) for any t ≥ 0 (the device is still at t < 0)."""
