@@ -139,10 +139,18 @@ void read_motion_program(Fields& m, const std::string& kind, uint64_t seed, hil:
   const auto subject = static_cast<uint64_t>(m.whole_number("subject", 0, 1e9, 0.0));
   hil::rig::LocomotionParams p =
       variability ? hil::rig::draw_subject(task, seed, subject) : hil::rig::nominal_locomotion(task);
-  p.duration_s = m.number("duration_s", 0, 100, p.duration_s);
-  p.peak_pitch_rad = m.number("peak_pitch_deg", -90, 90, p.peak_pitch_rad / kDegToRad) * kDegToRad;
-  p.anteroposterior_m = m.number("anteroposterior_m", -10, 10, p.anteroposterior_m);
-  p.vertical_m = m.number("vertical_m", -10, 10, p.vertical_m);
+  // A parameter the scenario sets is checked at its own line against the task's range (II.D's subjects).
+  const hil::rig::LocomotionRanges ranges = hil::rig::locomotion_ranges(task);
+  const auto task_parameter = [&](const std::string& key, const hil::rig::ParameterRange& range, double scale,
+                                  double drawn) {
+    if (!m.has(key)) return drawn;
+    const double lo = range.min / scale, hi = range.max / scale;
+    return m.number(key, lo, hi) * scale;  // "must be in [lo, hi]", named and at its line
+  };
+  p.duration_s = task_parameter("duration_s", ranges.duration_s, 1.0, p.duration_s);
+  p.peak_pitch_rad = task_parameter("peak_pitch_deg", ranges.peak_pitch_rad, kDegToRad, p.peak_pitch_rad);
+  p.anteroposterior_m = task_parameter("anteroposterior_m", ranges.anteroposterior_m, 1.0, p.anteroposterior_m);
+  p.vertical_m = task_parameter("vertical_m", ranges.vertical_m, 1.0, p.vertical_m);
   try {
     hil::rig::validate(p);
   } catch (const std::invalid_argument& e) {
