@@ -183,6 +183,10 @@ INSTANTIATE_TEST_SUITE_P(
                     "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: static\nenvironment:\n  oven:\n    stages:\n"
                     "      - {kind: ramp, target_c: 80}\ndevice:\n  profile: paper\n",
                     "7: environment.oven: oven.stages[0].target_c: must be within the oven's [0, 70] °C, got 80"},
+        BadScenario{"locomotion_beyond_its_task",
+                    "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: locomotion\n  task: sit_to_stand\n"
+                    "  duration_s: 3\ndevice:\n  profile: paper\n",
+                    "7: motion.duration_s: must be in [0.9, 2], got 3"},
         BadScenario{"fractional_periods",
                     "name: x\nduration_s: 4\nseed: 1\nmotion:\n  kind: rotation\n  axis: z\n  amplitude_deg: 60\n"
                     "  frequency_hz: 1\n  periods: 1.5\ndevice:\n  profile: paper\n",
