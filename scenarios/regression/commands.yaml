@@ -11,7 +11,8 @@ device:
 commands:
   - {at_s: 0.3, command: set_rate, value: 200}               # while transmitting: refused
   - {at_s: 0.5, command: set_scan_period_us, value: 500}     # below 1000 us: bad argument
-  # "start" with sequence 0x7777 and its CRC's last byte changed: no acknowledgement, a CRC reject.
+  # "start" with sequence 0x7777 and its CRC replaced by 00 00 (the right one is 1A 85): no
+  # acknowledgement, a CRC reject.
   - {at_s: 0.7, command: raw, bytes: [0x14, 0x6F, 0x18, 0x00, 0x77, 0x77, 0x00, 0x00]}
   # A CRC-good packet of type 7 (no such command), sequence 0x7777: acknowledged as unknown.
   - {at_s: 0.9, command: raw, bytes: [0x14, 0x6F, 0x17, 0x00, 0x77, 0x77, 0xF4, 0x51]}
