@@ -29,6 +29,9 @@ void validate_profile(const hil::v1::DeviceProfile& p) {
     require(c.mux_input() < 7, "channels." + c.name() + ".mux_input: must be 0..6");
     require(mux.insert(c.mux_input()).second, "channels." + c.name() + ".mux_input: used twice");
     require(c.dac_channel() < 3, "channels." + c.name() + ".dac_channel: must be -1..2");
+    // The chain's own checks (its transfer, the filter's band against the step rate): refused when the
+    // profile is loaded, not when the device node builds the chain mid-run.
+    AnalogChain check(c, p, 0);
   }
 }
 

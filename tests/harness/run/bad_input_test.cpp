@@ -176,6 +176,16 @@ TEST(BadInput, ADuplicateKeyIsRefusedAtTheSecond) {
   // yaml-cpp keeps the first: the out-of-range second value would be silently ignored.
   auto dir = folder("dup", {{"s.yaml", kStatic + "duration_s: 1e9\n"}});
   expect_refused((dir / "s.yaml").string(), dir, (dir / "s.yaml").string() + ":8: duration_s: duplicate key (first at line 2)");
+  // A filter the analog step cannot carry (fc above 1/100 of the step rate) is refused with the profile,
+  // not by the device node mid-run.
+  std::string paper = hil::test::read_file(kProfiles / "paper.yaml");
+  const auto cutoff = paper.find("cutoff_hz:");
+  ASSERT_NE(cutoff, std::string::npos);
+  paper.replace(cutoff, paper.find('\n', cutoff) - cutoff, "cutoff_hz: 200");
+  dir = folder("fast-filter", {{"s.yaml", "name: x\nduration_s: 0.5\nseed: 1\nmotion:\n  kind: static\ndevice:\n  profile: p.yaml\n"},
+                               {"p.yaml", paper}});
+  expect_refused((dir / "s.yaml").string(), dir, "p.yaml:");
+  expect_refused((dir / "s.yaml").string(), dir, "filter_cutoff_hz");
   dir = folder("dup-nested", {{"s.yaml", kStatic + "  profile: worn\n"}});
   expect_refused((dir / "s.yaml").string(), dir, ":8: device.profile: duplicate key (first at line 7)");
   dir = folder("dup-list", {{"s.yaml", kStatic + "commands:\n  - {at_s: 1, command: start, at_s: 2}\n"}});
