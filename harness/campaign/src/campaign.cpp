@@ -386,13 +386,6 @@ std::string sha256_of_file(const std::filesystem::path& file) {
   return hash.hex();
 }
 
-// A count or a seed: in [lo, hi] and whole (`trials: 2.5` must be refused, not run as 2).
-uint64_t whole_number(Fields& f, const std::string& key, double lo, double hi) {
-  const double x = f.number(key, lo, hi);
-  if (x != std::floor(x)) f.fail(f.raw(key), f.name(key), "must be a whole number, got " + f.raw(key).Scalar());
-  return static_cast<uint64_t>(x);
-}
-
 // A name that becomes part of file names (the folder, the plots) and CSV fields: no separators, no quotes.
 void check_name(Fields& f, const std::string& key, const std::string& value) {
   const bool plain = std::all_of(value.begin(), value.end(), [](unsigned char c) {
@@ -468,7 +461,7 @@ PassCriterion read_fault_criterion(Fields& c, const CampaignSpec& spec) {
   if (c.has("sdc_at_most") == c.has("coverage_at_least")) {
     c.fail(at, c.name("kinds"), "give one of sdc_at_most (a count) and coverage_at_least (0 to 1)");
   }
-  if (c.has("sdc_at_most")) criterion.sdc_at_most = static_cast<double>(whole_number(c, "sdc_at_most", 0, 1e9));
+  if (c.has("sdc_at_most")) criterion.sdc_at_most = c.whole_number("sdc_at_most", 0, 1e9);
   if (c.has("coverage_at_least")) criterion.coverage_at_least = c.number("coverage_at_least", 0, 1);
   c.finish();
   return criterion;
@@ -487,10 +480,10 @@ CampaignSpec load_campaign_spec(const std::filesystem::path& file, const std::fi
   spec.name = top.required<std::string>("name");
   check_name(top, "name", spec.name);
   spec.title = top.optional<std::string>("title", spec.name);
-  spec.seed = whole_number(top, "seed", 0, 9.0e15);
+  spec.seed = static_cast<uint64_t>(top.whole_number("seed", 0, 9.0e15));  // `seed: 2.5` is refused, not run as 2
   // An exhaustive fault list sets the trials itself (every combination on every seed).
   const bool exhaustive_faults = top.has("faults") && top.raw("faults").IsMap() && top.raw("faults")["exhaustive"];
-  if (!exhaustive_faults || top.has("trials")) spec.trials = static_cast<uint32_t>(whole_number(top, "trials", 1, 1e7));
+  if (!exhaustive_faults || top.has("trials")) spec.trials = static_cast<uint32_t>(top.whole_number("trials", 1, 1e7));
   spec.transport = top.choice("transport", {"inproc", "ipc", "tcp"}, "inproc");
   spec.node_timeout_s = top.has("node_timeout_s") ? top.number("node_timeout_s", 0.1, 3600) : 10.0;
   spec.error_statistic = top.choice("error_statistic", {"max", "final"}, "max");
