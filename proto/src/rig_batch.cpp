@@ -31,9 +31,10 @@ std::string rig_batch_shape_problem(const hil::v1::RigStateBatch& b) {
         count_problem("rest_specific_force_m_s2", b.rest_specific_force_m_s2_size(), 3, 1, "batch", true)}) {
     if (!problem.empty()) return problem;
   }
-  // The reader of a pose looks its rates up on the sample grid: each pose instant must be one of its points.
-  for (const std::uint32_t j : {0u, m > 0 ? m - 1 : 0u}) {
-    if (m == 0) break;
+  // The reader of a pose looks its rates up on the sample grid, at (t - t_first_ns) / sample_period_ns:
+  // the first and the last pose instants must be points of it, so that every lookup lies inside it.
+  if (m == 0) return "";
+  for (const std::uint32_t j : {0u, m - 1}) {
     const std::int64_t t = b.pose_t_first_ns() + static_cast<std::int64_t>(j) * b.pose_sample_period_ns();
     const std::int64_t offset = t - b.t_first_ns();
     if (n == 0 || offset < 0 || offset % b.sample_period_ns() != 0 || offset / b.sample_period_ns() >= n) {

@@ -12,7 +12,7 @@ namespace hil::transport {
 // RigStateBatch): per sample of its grid t_first_ns + i·sample_period_ns, i < sample_count, 3 numbers of
 // angular_velocity_rad_s and specific_force_m_s2, 1 of temperature_c, and 3 or none of
 // angular_acceleration_rad_s2; per pose of pose_t_first_ns + j·pose_sample_period_ns, j <
-// pose_sample_count, 3 of position_m and 4 of orientation_wxyz, every pose instant on the sample grid;
+// pose_sample_count, 3 of position_m and 4 of orientation_wxyz, the first and last pose on the sample grid;
 // rest_specific_force_m_s2 3 or none. Names the field, what it holds and what it should.
 std::string rig_batch_shape_problem(const hil::v1::RigStateBatch& batch);
 
