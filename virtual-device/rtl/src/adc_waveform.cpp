@@ -62,6 +62,7 @@ AdcWaveform::AdcWaveform(const std::filesystem::path& fst_file, int64_t t_begin_
   }
   Model& m = *model_;
   m.context = std::make_unique<VerilatedContext>();
+  m.context->threads(1);  // single-threaded model: no idle worker thread (sar_adc.cpp)
   m.context->traceEverOn(true);
   m.top = std::make_unique<Vsar_adc_waveform>(m.context.get(), "TOP");
   Vsar_adc_waveform& t = *m.top;

@@ -187,6 +187,9 @@ SarAdc::SarAdc(const Params& params) {
   }
   impl_ = std::make_unique<Impl>(params, static_cast<int64_t>(hz));
   impl_->context = std::make_unique<VerilatedContext>();
+  // The model is Verilated single-threaded; a context left at its default (one thread per core) starts
+  // an idle worker thread per model, which a forked device (docs/protocol.md) would then wait on forever.
+  impl_->context->threads(1);
   impl_->model = std::make_unique<Vsar_adc>(impl_->context.get(), "sar_adc");
   impl_->pending.reserve(4);
   impl_->reset();
