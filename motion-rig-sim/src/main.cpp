@@ -10,5 +10,5 @@ int main(int argc, char** argv) {
   hil::transport::Context context;
   auto link = hil::transport::Link::connect(context, args.connect);
   hil::rig::RigNode node(&context);
-  return hil::transport::serve(link, {hil::v1::NODE_KIND_RIG, args.name}, node);
+  return hil::transport::serve(link, {hil::v1::NODE_KIND_RIG, args.name}, node, &context);
 }

@@ -45,6 +45,25 @@ hil::v1::Frame RigNode::configure(const hil::v1::Configure& configure) {
   return ready;
 }
 
+hil::v1::Frame RigNode::forked(const hil::v1::Fork& fork, hil::transport::Context& context) {
+  if (device_link_) {
+    if (fork.device_input_endpoint().empty()) throw std::invalid_argument("rig node: Fork carries no device_input_endpoint");
+    device_link_->abandon_after_fork();
+    device_link_.emplace(hil::transport::Link::connect(context, fork.device_input_endpoint()));
+  }
+  // The parent's capture stays its own (each frame was flushed: nothing is pending); the clone appends
+  // to the copy the harness made.
+  capture_.reset();
+  capture_file_ = fork.record_frames_file();
+  if (!capture_file_.empty()) {
+    capture_.emplace(capture_file_, std::ios::binary | std::ios::app);
+    if (!*capture_) throw std::runtime_error("rig: cannot append to the frame capture " + capture_file_);
+  }
+  hil::v1::Frame ready;
+  ready.mutable_ready();
+  return ready;
+}
+
 hil::v1::Frame RigNode::step(const hil::v1::Frame& frame) {
   if (!frame.has_rig_step()) throw std::invalid_argument("rig node: expected RigStep");
   if (!source_) throw std::logic_error("rig node: step before Configure");

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <system_error>
 #include <unistd.h>
+#include <vector>
 #include <zmq.hpp>
 
 namespace hil::transport {
@@ -37,6 +38,19 @@ Context::Context() : impl_(std::make_unique<Impl>()) {}
 Context::~Context() = default;
 void Context::shutdown() { impl_->context.shutdown(); }
 void* Context::native() { return &impl_->context; }
+
+namespace {
+// What a forked process let go of: kept reachable (a leak checker sees no leak) and never destroyed.
+std::vector<const void*>& abandoned_after_fork() {
+  static auto* kept = new std::vector<const void*>;
+  return *kept;
+}
+}  // namespace
+
+void Context::renew_after_fork() {
+  abandoned_after_fork().push_back(impl_.release());
+  impl_ = std::make_unique<Impl>();
+}
 
 bool process_is_gone(long pid) {
   if (pid <= 0) return false;
@@ -162,6 +176,8 @@ Link Link::connect(Context& context, const std::string& endpoint) {
 }
 
 const std::string& Link::endpoint() const { return impl_->endpoint; }
+
+void Link::abandon_after_fork() { abandoned_after_fork().push_back(impl_.release()); }
 
 namespace {
 using Clock = std::chrono::steady_clock;

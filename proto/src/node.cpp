@@ -1,11 +1,14 @@
 #include "hil/transport/node.hpp"
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <malloc.h>
 #include <sys/prctl.h>
+#include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
 
@@ -68,14 +71,56 @@ int64_t end_time_of(const hil::v1::Frame& frame) {
   }
 }
 
-// The harness named by --parent-pid (0: none, an in-process node, ended by the context's shutdown).
+// The harness named by --parent-pid (0: none, an in-process node, ended by the context's shutdown), or
+// in a clone the Fork's harness.
 int harness_pid = 0;
+bool is_clone = false;
+// Clones this process made; the ended ones are reaped at the next frame, by when their harness has
+// read their exit status (docs/protocol.md, "Forking a run").
+size_t clones_made = 0;
+
+void reap_ended_clones() {
+  while (::waitpid(-1, nullptr, WNOHANG) > 0) {
+  }
+}
 
 }  // namespace
 
+hil::v1::Frame NodeHandler::forked(const hil::v1::Fork&, Context&) {
+  throw std::runtime_error("this node cannot fork");
+}
+
+bool fork_node(const hil::v1::Fork& fork, int64_t t_ns, Context& context, Link& link, const NodeIdentity& identity) {
+  std::cout.flush();
+  std::fflush(nullptr);
+  // glibc's fork, not a raw clone: it takes malloc's locks around the fork, and ZeroMQ's threads exist.
+  const pid_t pid = ::fork();
+  if (pid < 0) throw TransportError("node '" + identity.name + "' cannot fork: " + std::strerror(errno));
+  if (pid > 0) {
+    ++clones_made;
+    hil::v1::Frame forked;
+    forked.mutable_forked()->set_clone_pid(static_cast<uint32_t>(pid));
+    forked.mutable_forked()->set_t_ns(t_ns);
+    link.send(forked);
+    return false;
+  }
+  // The clone: only this thread was copied. The parent's context and link stay as they are, unused.
+  is_clone = true;
+  clones_made = 0;
+  harness_pid = static_cast<int>(fork.harness_pid());
+  link.abandon_after_fork();
+  context.renew_after_fork();
+  link = Link::connect(context, fork.harness_endpoint());
+  handshake(link, identity, 30s);
+  return true;
+}
+
 hil::v1::Frame await_frame(Link& link) {
   for (;;) {
-    if (auto frame = link.receive(1000ms)) return std::move(*frame);
+    if (auto frame = link.receive(1000ms)) {
+      if (clones_made > 0) reap_ended_clones();
+      return std::move(*frame);
+    }
     if (harness_gone()) {
       throw TransportError("the harness (pid " + std::to_string(harness_pid) + ") is gone; no frame will come on " +
                            link.endpoint());
@@ -83,7 +128,7 @@ hil::v1::Frame await_frame(Link& link) {
   }
 }
 
-int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler) {
+int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler, Context* forkable) {
   try {
     try {
       handshake(link, identity, 30s);
@@ -106,6 +151,14 @@ int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler) {
         if (frame.has_configure()) {
           faults.load(frame.configure().faults());
           link.send(handler.configure(frame.configure()));
+          continue;
+        }
+        if (frame.has_fork()) {
+          if (forkable == nullptr) throw std::runtime_error("an in-process node cannot fork");
+          if (fork_node(frame.fork(), handler.time_ns(), *forkable, link, identity)) {
+            faults.load(frame.fork().faults());
+            link.send(handler.forked(frame.fork(), *forkable));
+          }
           continue;
         }
         if (faults.due(end_time_of(frame))) {
@@ -153,7 +206,10 @@ void exit_with_parent(int parent_pid) {
 
 // PR_SET_PDEATHSIG covers the usual case; this covers a harness whose death it missed (the signal goes
 // with the parent's thread, not its process).
-bool harness_gone() { return harness_pid > 0 && ::getppid() != harness_pid; }
+bool harness_gone() {
+  if (harness_pid <= 0) return false;
+  return is_clone ? process_is_gone(harness_pid) : ::getppid() != harness_pid;
+}
 
 void keep_large_buffers_on_heap() {
   ::mallopt(M_MMAP_THRESHOLD, 64 << 20);

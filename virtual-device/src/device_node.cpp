@@ -95,6 +95,22 @@ hil::v1::Frame DeviceNode::configure(const hil::v1::Configure& configure) {
   return ready;
 }
 
+hil::v1::Frame DeviceNode::forked(const hil::v1::Fork& fork, hil::transport::Context& context) {
+  // The trace file is the parent's, and a traced run is looked at, not repeated.
+  if (waveform_) throw std::invalid_argument("device node: a run with a waveform trace cannot fork");
+  hil::v1::Frame ready;
+  ready.mutable_ready();
+  if (input_link_) {
+    if (fork.device_input_endpoint().empty()) throw std::invalid_argument("device node: Fork carries no device_input_endpoint");
+    input_link_->abandon_after_fork();
+    input_link_.emplace(hil::transport::Link::bind(context, fork.device_input_endpoint()));
+    ready.mutable_ready()->set_input_endpoint(input_link_->endpoint());
+  }
+  faults_ = DeviceFaults(fork.injected_faults(), profile_, ready.mutable_ready()->mutable_rejected_faults());
+  adc_faults_sampled_ns_ = -1;
+  return ready;
+}
+
 void DeviceNode::apply_firmware(const hil::v1::FirmwareOutput& firmware, int64_t t_begin_ns,
                                 hil::v1::DeviceOutput& out) {
   for (const auto& write : firmware.dac()) {

@@ -40,6 +40,7 @@ constexpr int64_t kNever = std::numeric_limits<int64_t>::max();
 // One firmware per process, as on the chip: the HAL's state is the board's state.
 struct Board {
   std::optional<hil::transport::Link> link;
+  hil::transport::Context* context = nullptr;  // the link's, when the firmware may fork (a process node)
   std::string name = "firmware";
   hil::transport::FaultPlan faults;
   bool ready_sent = false;
@@ -90,9 +91,11 @@ std::jmp_buf restart_point;
 
 void reset_board() {
   std::optional<hil::transport::Link> link = std::move(board.link);
+  hil::transport::Context* context = board.context;
   std::string name = board.name;
   board = Board{};
   board.link = std::move(link);
+  board.context = context;
   board.name = name;
 }
 
@@ -158,9 +161,10 @@ hil::v1::Frame next_frame() { return hil::transport::await_frame(*board.link); }
 
 namespace hil::firmware_host {
 
-void attach(hil::transport::Link link, std::string node_name) {
+void attach(hil::transport::Link link, std::string node_name, hil::transport::Context* forkable) {
   board = Board{};
   board.link.emplace(std::move(link));
+  board.context = forkable;
   board.name = std::move(node_name);
 }
 
@@ -385,6 +389,26 @@ bool apply_fault_edges(int64_t t_ns) {
   return true;
 }
 
+// A Fork frame between two quanta (docs/protocol.md, "Forking a run"). The parent has answered Forked;
+// the clone takes the Fork's NVM file and faults, as Configure's, and says Ready. False: it cannot fork.
+bool fork_board(const hil::v1::Fork& fork) {
+  const auto t_ns = static_cast<int64_t>(board.time_ns);
+  if (board.context == nullptr) {
+    send(hil::transport::error_frame(board.name, HAL_ERR_IO, "an in-process firmware cannot fork", t_ns));
+    return false;
+  }
+  if (!hil::transport::fork_node(fork, t_ns, *board.context, *board.link, {hil::v1::NODE_KIND_FIRMWARE, board.name})) {
+    return true;  // the parent: serves on
+  }
+  board.faults.load(fork.faults());
+  board.nvm_file = fork.nvm_file();
+  hil::v1::Frame ready;
+  board.faults_injected.load(fork.injected_faults(), {&board.nvm, store_nvm, board.battery_mv, board.uart_baud},
+                             ready.mutable_ready()->mutable_rejected_faults());
+  send(ready);
+  return true;
+}
+
 // The events of the current quantum in time order: received bytes (an RX interrupt each) and scans; a
 // watchdog deadline before the next event resets the MCU instead. HAL_OK: an event was delivered.
 hal_status_t next_event() {
@@ -454,6 +478,10 @@ hal_status_t next_event() {
         board.step_open = false;
       }
       hil::v1::Frame frame = next_frame();
+      if (frame.has_fork()) {
+        if (!fork_board(frame.fork())) return HAL_ERR_IO;
+        continue;
+      }
       if (frame.has_stop()) {
         hil::v1::Frame stopped;
         stopped.mutable_stopped()->set_t_ns(static_cast<int64_t>(board.time_ns));

@@ -9,6 +9,6 @@ int main(int argc, char** argv) {
   hil::transport::exit_with_parent(args.parent_pid);
   hil::transport::keep_large_buffers_on_heap();
   hil::transport::Context context;
-  hil::firmware_host::attach(hil::transport::Link::connect(context, args.connect), args.name);
+  hil::firmware_host::attach(hil::transport::Link::connect(context, args.connect), args.name, &context);
   return hil::firmware_host::run_firmware();
 }

@@ -23,6 +23,8 @@ class RigNode : public hil::transport::NodeHandler {
   // Every grid point t with t <= t_end_ns not yet published (the first batch starts at t = 0).
   hil::v1::Frame step(const hil::v1::Frame& frame) override;
   int64_t time_ns() const override { return time_ns_; }
+  // The clone's link to the device's clone (Fork.device_input_endpoint) and its frame capture.
+  hil::v1::Frame forked(const hil::v1::Fork& fork, hil::transport::Context& context) override;
 
   // Where a captured frame went (docs/protocol.md, "The rig's frame capture").
   enum class CaptureDestination : uint8_t { device = 1, harness = 2 };

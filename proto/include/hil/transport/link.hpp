@@ -37,6 +37,10 @@ class Context {
   // in-process nodes when a run is aborted).
   void shutdown();
   void* native();
+  // In a process made by fork() while this context was alive (a node's clone, docs/protocol.md,
+  // "Forking a run"): lets go of the parent's context without terminating it (its threads were not
+  // copied, and terminating it would signal the parent's) and makes a fresh one in its place.
+  void renew_after_fork();
 
  private:
   struct Impl;
@@ -85,6 +89,9 @@ class Link {
   ~Link();
 
   const std::string& endpoint() const;
+  // In a process made by fork(): lets go of the parent's socket without closing it (closing would write
+  // into the parent's context). Nothing but assignment may follow.
+  void abandon_after_fork();
   // Sends within `timeout`: false when no peer took the frame in time (the peer is gone, or not yet
   // connected); a signal during the wait is retried within the timeout. Throws TransportError when the
   // link is broken or the context was shut down.

@@ -26,6 +26,10 @@ class NodeHandler {
   virtual hil::v1::Frame step(const hil::v1::Frame& frame) = 0;
   // Virtual time the node has reached, for error reports.
   virtual int64_t time_ns() const = 0;
+  // In a clone made by a Fork frame, once the new harness accepted it: takes the Fork's endpoints, files
+  // and faults (`context` is the clone's own) and returns the Ready frame the clone sends first. Throws
+  // std::exception when it cannot (the default: the node does not fork).
+  virtual hil::v1::Frame forked(const hil::v1::Fork& fork, Context& context);
 };
 
 // Faults a node applies to itself (hil.v1.NodeFault), checked at the end time of each step.
@@ -49,8 +53,16 @@ hil::v1::Frame error_frame(const std::string& node_name, int32_t code, const std
 // harness is gone (checked every second), so that a node never outlives its run by more than that.
 hil::v1::Frame await_frame(Link& link);
 
-// Runs a node until Stop: handshake, Configure, steps. Returns the exit code (0 after Stop).
-int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler);
+// Runs a node until Stop: handshake, Configure, steps, and Fork frames when `forkable` (the context of
+// `link`) is given: a process node's. Returns the exit code (0 after Stop), in a clone too.
+int serve(Link& link, const NodeIdentity& identity, NodeHandler& handler, Context* forkable = nullptr);
+
+// The node's side of a Fork frame (docs/protocol.md, "Forking a run"), at virtual time `t_ns`. In the
+// parent: answers Forked on `link` and returns false. In the clone: renews `context`, puts a link to
+// the Fork's harness endpoint in place of `link` (the parent's is let go, never closed), ends with the
+// Fork's harness from now on, says Hello and returns true once accepted. Throws TransportError when the
+// fork fails or the new harness refuses the clone.
+bool fork_node(const hil::v1::Fork& fork, int64_t t_ns, Context& context, Link& link, const NodeIdentity& identity);
 
 // Command line of a node process: --connect ENDPOINT [--name NAME] [--parent-pid PID].
 struct NodeArgs {
@@ -62,7 +74,8 @@ struct NodeArgs {
 NodeArgs parse_node_args(int argc, char** argv, const std::string& default_name);
 // The node process ends with the harness: a node never outlives the run that started it.
 void exit_with_parent(int parent_pid);
-// True when exit_with_parent named a harness that has since ended (this process was re-parented).
+// True when the harness this process ends with has ended: exit_with_parent's (this process was
+// re-parented), or in a clone the Fork's (checked by its pid: it is not the clone's parent).
 bool harness_gone();
 
 // Frames of a quantum are large (hundreds of kB) and made anew each quantum. Keeps them on the heap

@@ -31,6 +31,9 @@ class DeviceNode : public hil::transport::NodeHandler {
   hil::v1::Frame configure(const hil::v1::Configure& configure) override;
   hil::v1::Frame step(const hil::v1::Frame& frame) override;
   int64_t time_ns() const override { return time_ns_; }
+  // The clone binds Fork.device_input_endpoint (its Ready names the bound one) and applies the Fork's
+  // faults as Configure's would be.
+  hil::v1::Frame forked(const hil::v1::Fork& fork, hil::transport::Context& context) override;
 
  private:
   // The sensor inputs of the step: inside it, or the next batch on the input link.

@@ -10,8 +10,9 @@
 
 namespace hil::firmware_host {
 
-// Gives the HAL its link before fw_main() runs (hal_init() does the handshake on it).
-void attach(hil::transport::Link link, std::string node_name);
+// Gives the HAL its link before fw_main() runs (hal_init() does the handshake on it). With `forkable`
+// (the link's context: a process node's), the HAL forks the firmware on a Fork frame.
+void attach(hil::transport::Link link, std::string node_name, hil::transport::Context* forkable = nullptr);
 
 // Runs the firmware (fw_main) on the attached link and returns its exit code. The HAL is detached after.
 int run_firmware();
