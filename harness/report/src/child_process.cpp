@@ -10,6 +10,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -91,16 +94,51 @@ ChildProcess ChildProcess::adopt(pid_t pid) {
   return child;
 }
 
+ChildProcess ChildProcess::watch_not_a_child(pid_t pid) {
+  ChildProcess process;
+  process.pid_ = pid;
+  process.child_ = false;
+  return process;
+}
+
+std::optional<int> ChildProcess::poll_not_a_child() {
+  std::ifstream in("/proc/" + std::to_string(pid_) + "/stat");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) {
+    // Already reaped by its parent, which reaps only after the run let it go: its status is lost.
+    status_ = W_EXITCODE(255, 0);
+    return status_;
+  }
+  std::istringstream fields(text.substr(close + 1));
+  std::string state;
+  fields >> state;  // field 3
+  if (state != "Z" && state != "X") return std::nullopt;
+  // Field 52, exit_code: the wait status (proc(5), Linux 3.5 and later).
+  std::string field;
+  for (int i = 4; i <= 52 && fields >> field; ++i) {
+  }
+  int status = W_EXITCODE(255, 0);
+  try {
+    status = std::stoi(field);
+  } catch (const std::exception&) {
+  }
+  status_ = status;
+  return status_;
+}
+
 ChildProcess::~ChildProcess() {
   if (pid_ > 0) kill_and_reap();
 }
 
-ChildProcess::ChildProcess(ChildProcess&& other) noexcept : pid_(other.pid_), status_(other.status_) {
+ChildProcess::ChildProcess(ChildProcess&& other) noexcept
+    : pid_(other.pid_), child_(other.child_), status_(other.status_) {
   other.pid_ = -1;
 }
 
 std::optional<int> ChildProcess::poll() {
   if (status_ || pid_ <= 0) return status_;
+  if (!child_) return poll_not_a_child();
   int status = 0;
   pid_t r;
   do {
@@ -125,6 +163,11 @@ std::optional<int> ChildProcess::wait_for(std::chrono::milliseconds timeout) {
 
 int ChildProcess::kill_and_reap() {
   if (pid_ <= 0) return status_.value_or(0);
+  if (!poll() && !child_) {
+    ::kill(pid_, SIGKILL);
+    // Its parent reaps it; it is ended once a zombie (SIGKILL cannot be caught).
+    if (!wait_for(std::chrono::seconds(5))) status_ = W_EXITCODE(255, 0);
+  }
   if (!poll()) {
     ::kill(pid_, SIGKILL);
     int status = 0;

@@ -220,6 +220,11 @@ class Coordinator {
     for (auto& node : nodes_) send(node, stop);
     for (auto& node : nodes_) await(node, hil::v1::Frame::kStopped);
     for (auto& node : nodes_) reap(node, 5s);
+    // The parents of forked nodes last: they reap their clones when this frame comes.
+    for (auto& node : parents_) node.stopping = true;
+    for (auto& node : parents_) send(node, stop);
+    for (auto& node : parents_) await(node, hil::v1::Frame::kStopped);
+    for (auto& node : parents_) reap(node, 5s);
   }
 
   // A fresh endpoint of this run's transport (for the rig -> device input link).
@@ -227,16 +232,46 @@ class Coordinator {
     return hil::transport::fresh_endpoint(options_.transport, name, scratch_ ? &*scratch_ : nullptr);
   }
 
+  // Forks `node` between two quanta (docs/protocol.md, "Forking a run") and goes on with its clone, on a
+  // link of its own; the parent waits, untouched, until the run's end. Returns the clone's Ready.
+  hil::v1::Ready fork(Node& node, hil::v1::Fork fork) {
+    if (options_.transport == hil::transport::Kind::inproc) throw UsageError("in-process nodes cannot fork: use ipc or tcp");
+    auto clone_link = hil::transport::Link::listen(context_, options_.transport, node.name + "-clone-" + std::to_string(forks_++),
+                                                   scratch_ ? &*scratch_ : nullptr);
+    fork.set_harness_endpoint(clone_link.endpoint());
+    fork.set_harness_pid(static_cast<uint32_t>(::getpid()));
+    hil::v1::Frame frame;
+    *frame.mutable_fork() = std::move(fork);
+    send(node, frame);
+    const hil::v1::Frame forked = await(node, hil::v1::Frame::kForked);
+    Node& parent = parents_.emplace_back();
+    parent.name = node.name;
+    parent.kind = node.kind;
+    parent.link = std::move(node.link);
+    if (node.process) parent.process.emplace(std::move(*node.process));
+    node.process.reset();
+    parent.t_reached_ns = node.t_reached_ns;
+    node.link.emplace(std::move(clone_link));
+    node.process.emplace(ChildProcess::watch_not_a_child(static_cast<pid_t>(forked.forked().clone_pid())));
+    accept(node);
+    return await(node, hil::v1::Frame::kReady).ready();
+  }
+
+  // Each node's frames and bytes, its clones' included.
   nlohmann::json link_report() const {
     nlohmann::json report;
-    for (const auto& node : nodes_) {
-      if (!node.link) continue;
-      report[node.name] = {{"frames_sent", node.link->frames_sent()},
-                           {"frames_received", node.link->frames_received()},
-                           {"bytes_sent", node.link->bytes_sent()},
-                           {"bytes_received", node.link->bytes_received()},
-                           {"endpoint_kind", std::string(hil::transport::to_string(options_.transport))}};
-    }
+    auto add = [&](const Node& node) {
+      if (!node.link) return;
+      auto& r = report[node.name];
+      auto count = [&](const char* key, uint64_t n) { r[key] = (r.contains(key) ? r[key].get<uint64_t>() : 0) + n; };
+      count("frames_sent", node.link->frames_sent());
+      count("frames_received", node.link->frames_received());
+      count("bytes_sent", node.link->bytes_sent());
+      count("bytes_received", node.link->bytes_received());
+      r["endpoint_kind"] = std::string(hil::transport::to_string(options_.transport));
+    };
+    for (const auto& node : parents_) add(node);
+    for (const auto& node : nodes_) add(node);
     return report;
   }
 
@@ -351,6 +386,9 @@ class Coordinator {
     for (auto& node : nodes_) {
       if (node.process) node.process->kill_and_reap();
     }
+    for (auto& node : parents_) {
+      if (node.process) node.process->kill_and_reap();
+    }
     bool threads = false;
     for (auto& node : nodes_) threads = threads || node.thread.joinable();
     if (threads) {
@@ -370,6 +408,8 @@ class Coordinator {
   hil::transport::Context context_;          // destroyed last: every link of it is gone by then
   std::optional<hil::transport::ScratchDir> scratch_;
   std::array<Node, 3> nodes_;
+  std::vector<Node> parents_;  // nodes forked at some quantum, waiting for the run's end
+  int forks_ = 0;
 };
 
 
@@ -836,6 +876,9 @@ struct RunRecord {
   hil::v1::FirmwareOutput firmware_out;  // the firmware's output of the last quantum, for the device's next
   int64_t t_ns = 0;                   // virtual time reached by every node
   int64_t device_t_ns = 0;            // reached by the device (ahead of t_ns while the firmware steps)
+  // RunOptions::fork_nodes_at_ns: what each node's clone is given (its faults, its files).
+  std::optional<int64_t> fork_at_ns;
+  hil::v1::Fork rig_fork, device_fork, firmware_fork;
 
   // The radio channel's confirmations due by now.
   void take_radio_fault_reports() {
@@ -845,12 +888,29 @@ struct RunRecord {
   }
 };
 
+// What each node's clone is given when the run forks (RunOptions::fork_nodes_at_ns): the faults its
+// Configure went without, and the files it writes on.
+void prepare_forks(RunRecord& record, const std::string& rig_frames_file, const std::string& nvm_file) {
+  auto faults_of = [&](const std::string& node, hil::v1::Fork& fork) {
+    hil::v1::Configure carrier;
+    add_node_faults(record.routed, node, carrier);
+    fork.mutable_faults()->Swap(carrier.mutable_faults());
+    fork.mutable_injected_faults()->Swap(carrier.mutable_injected_faults());
+  };
+  faults_of("rig", record.rig_fork);
+  faults_of("device", record.device_fork);
+  faults_of("firmware", record.firmware_fork);
+  record.rig_fork.set_record_frames_file(rig_frames_file);
+  record.firmware_fork.set_nvm_file(nvm_file);
+}
+
 // Configures the three nodes (the device first: it binds the endpoint on which the rig then sends it the
 // sensor inputs) and records what the device drew and what the firmware did while booting.
 void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOptions& options, const OutputFolder& folder,
                      const NvmFile& nvm_file, RunRecord& record, nlohmann::json& summary) {
   auto configure = [&](Node& node, hil::v1::Frame frame) {
-    add_node_faults(record.routed, node.name, *frame.mutable_configure());
+    // A run forked at some quantum gives its nodes their faults with the Fork (fork_the_nodes).
+    if (!options.fork_nodes_at_ns) add_node_faults(record.routed, node.name, *frame.mutable_configure());
     run.send(node, frame);
   };
   hil::v1::Frame device;
@@ -880,6 +940,10 @@ void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOption
   firmware_config->set_adc_channels(7);
   configure_firmware_extras(*firmware_config, scenario, nvm_file);
   configure(run.firmware(), firmware);
+  if (options.fork_nodes_at_ns) {
+    record.fork_at_ns = options.fork_nodes_at_ns;
+    prepare_forks(record, rig_config->record_frames_file(), firmware_config->nvm_file());
+  }
 
   run.await(run.rig(), hil::v1::Frame::kReady);
   hil::v1::Frame firmware_ready = run.await(run.firmware(), hil::v1::Frame::kReady);
@@ -936,6 +1000,18 @@ void finish_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& rec
   record.take_radio_fault_reports();
 }
 
+// Forks the three nodes at record.t_ns, a quantum boundary where none has a step pending, and goes on
+// with the clones: the device's first, since the rig's clone sends its inputs to where that one bound.
+void fork_the_nodes(Coordinator& run, const Scenario& scenario, RunRecord& record) {
+  record.device_fork.set_device_input_endpoint(run.fresh_endpoint("device-input-" + std::to_string(record.t_ns)));
+  const hil::v1::Ready device = run.fork(run.device(), record.device_fork);
+  check_rejected_faults(scenario, "device", device);
+  record.rig_fork.set_device_input_endpoint(device.input_endpoint());
+  run.fork(run.rig(), record.rig_fork);
+  const hil::v1::Ready firmware = run.fork(run.firmware(), record.firmware_fork);
+  check_rejected_faults(scenario, "firmware", firmware);
+}
+
 // The lockstep loop to the end of the run (or a stop request). The rig needs nothing from the others:
 // its next quantum is computed while the device and the firmware work on this one.
 void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& record) {
@@ -948,12 +1024,19 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
     run.send(run.rig(), f);
   };
   bool rig_pending = false;  // a RigStep whose answer has not been read yet
-  if (record.t_ns < end_ns) {
+  // The rig runs a quantum ahead, except into a fork: every node is between two quanta then.
+  const int64_t fork_at_ns = record.fork_at_ns.value_or(-1);
+  if (record.t_ns < end_ns && record.t_ns != fork_at_ns) {
     rig_step(0, std::min(quantum_ns, end_ns));
     rig_pending = true;
   }
   while (record.t_ns < end_ns && !stop_requested) {
     const int64_t t_next = std::min(record.t_ns + quantum_ns, end_ns);
+    if (record.t_ns == fork_at_ns) {
+      fork_the_nodes(run, scenario, record);
+      rig_step(record.t_ns, t_next);
+      rig_pending = true;
+    }
     send_device_step(run, t_next, record);
     // While the device computes: the rig's answer (its sensor inputs went straight to the device), its
     // next quantum, and the truth at the pose rate.
@@ -963,7 +1046,7 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
       throw NodeFailure(run.rig().name, record.t_ns, "node '" + run.rig().name + "' sent a malformed RigStateBatch: " + problem);
     }
     run.rig().t_reached_ns = t_next;
-    if (t_next < end_ns) {
+    if (t_next < end_ns && t_next != fork_at_ns) {
       rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
       rig_pending = true;
     }
@@ -1010,7 +1093,36 @@ std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOpti
 
 }  // namespace
 
+namespace {
+
+// RunOptions::fork_nodes_at_ns must be a quantum boundary inside the run, before every fault a node
+// applies (a device fault at the fork's instant would act on its grid point, the quantum before it).
+void check_fork_point(const Scenario& scenario, const RunOptions& options) {
+  if (!options.fork_nodes_at_ns) return;
+  const int64_t t_ns = *options.fork_nodes_at_ns;
+  const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
+  if (options.transport == hil::transport::Kind::inproc) throw UsageError("in-process nodes cannot fork: use ipc or tcp");
+  if (options.trace) throw UsageError("a run with a waveform trace cannot fork");
+  if (t_ns <= 0 || t_ns >= end_ns || t_ns % scenario.quantum_ns != 0) {
+    throw UsageError("fork time " + seconds_text(t_ns) + ": must be a multiple of the quantum (" +
+                     seconds_text(scenario.quantum_ns) + ") inside the run (0, " + seconds_text(end_ns) + ")");
+  }
+  const RoutedFaults routed = route_faults(scenario, options.faults);
+  auto check = [&](int64_t start_ns, const std::string& what) {
+    if (start_ns <= t_ns) {
+      throw UsageError(what + " starts at " + seconds_text(start_ns) + ", not after the fork at " + seconds_text(t_ns));
+    }
+  };
+  for (const auto* faults : {&routed.device, &routed.firmware}) {
+    for (const auto& f : *faults) check(f.start_ns(), "fault " + std::to_string(f.id()) + " (" + hil::v1::Fault::Kind_Name(f.kind()) + ")");
+  }
+  for (const auto& f : routed.nodes) check(f.fault.at_t_ns(), "the " + f.node + " node's fault");
+}
+
+}  // namespace
+
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
+  check_fork_point(scenario, options);
   OutputFolder folder(options.out_dir, options.force);
   RunPhases phases;
   const auto wall_start = phases.start;

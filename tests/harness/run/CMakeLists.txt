@@ -38,5 +38,8 @@ hil_add_test(fault_section_test SOURCES fault_section_test.cpp LIBS hil_run)
 hil_add_test(run_faults_test SOURCES run_faults_test.cpp LIBS hil_run nlohmann_json::nlohmann_json)
 # A fault trial's pose taken from its golden twin when the inputs are the twin's (RunOptions::pose_twin_dir).
 hil_add_test(pose_from_twin_test SOURCES pose_from_twin_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+# Forking a run's nodes at a quantum (RunOptions::fork_nodes_at_ns): the same bits as without.
+hil_add_test(fork_run_test SOURCES fork_run_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(fork_run_test hil)
 hil_add_test(fault_run_test SOURCES fault_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(fault_run_test hil)

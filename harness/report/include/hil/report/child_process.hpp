@@ -44,6 +44,10 @@ class ChildProcess {
 
   // A child of this process that another one made (a fork server's clone): supervised and reaped here.
   static ChildProcess adopt(pid_t pid);
+  // A process that is not this one's child and that its parent reaps only once this one is done with it
+  // (a node's clone, docs/protocol.md, "Forking a run"): watched through /proc/PID/stat, whose exit code
+  // it keeps while a zombie; killed, never reaped, here.
+  static ChildProcess watch_not_a_child(pid_t pid);
 
   // The child's pid (still valid after it was reaped, for reports).
   pid_t pid() const { return pid_; }
@@ -57,7 +61,10 @@ class ChildProcess {
 
  private:
   ChildProcess() = default;
+  // A zombie's or a gone process's wait status, read from /proc (watch_not_a_child); nullopt while it runs.
+  std::optional<int> poll_not_a_child();
   pid_t pid_ = -1;
+  bool child_ = true;  // false: watch_not_a_child
   std::optional<int> status_;
 };
 

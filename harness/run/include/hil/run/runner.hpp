@@ -79,6 +79,11 @@ struct RunOptions {
   // Process nodes started through this (a campaign worker's fork servers); null: each executed. Either
   // way the same programs from their first line: the same bits.
   NodeStarter* node_starter = nullptr;
+  // Forks every node at this virtual time, a quantum boundary (docs/protocol.md, "Forking a run"), and
+  // runs the rest on the clones, the nodes' faults given with the Fork instead of Configure (none may
+  // start before it). Process transports only. The run's outputs are the same bits as without: what a
+  // campaign reuses a golden twin's prefix by.
+  std::optional<int64_t> fork_nodes_at_ns;
 };
 
 // Asks a running run_scenario to stop at the end of its current quantum, keep everything written so far
