@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <sys/stat.h>
 #include <system_error>
 #include <unistd.h>
@@ -57,10 +58,20 @@ bool process_is_gone(long pid) {
   if (::kill(static_cast<pid_t>(pid), 0) == -1) return errno == ESRCH;
   // A zombie answers kill(pid, 0) but will never touch its folder again (a killed run whose parent
   // was killed too waits for a reaper that may never come).
+  const auto fields = process_stat_fields(pid);
+  return fields && !fields->empty() && (*fields)[0] == "Z";
+}
+
+std::optional<std::vector<std::string>> process_stat_fields(long pid) {
   std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  // The command name, in parentheses, may hold spaces and parentheses itself: it ends at the last ')'.
   const auto close = text.rfind(')');
-  return close != std::string::npos && close + 2 < text.size() && text[close + 2] == 'Z';
+  if (close == std::string::npos) return std::nullopt;
+  std::istringstream rest(text.substr(close + 1));
+  std::vector<std::string> fields;
+  for (std::string field; rest >> field;) fields.push_back(std::move(field));
+  return fields;
 }
 
 namespace {

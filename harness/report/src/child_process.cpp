@@ -1,4 +1,5 @@
 #include "hil/report/child_process.hpp"
+#include "hil/transport/link.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -10,9 +11,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
-#include <iterator>
-#include <sstream>
 #include <thread>
 
 extern char** environ;
@@ -102,29 +100,19 @@ ChildProcess ChildProcess::watch_not_a_child(pid_t pid) {
 }
 
 std::optional<int> ChildProcess::poll_not_a_child() {
-  std::ifstream in("/proc/" + std::to_string(pid_) + "/stat");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto close = text.rfind(')');
-  if (close == std::string::npos) {
-    // Already reaped by its parent, which reaps only after the run let it go: its status is lost.
-    status_ = W_EXITCODE(255, 0);
-    return status_;
-  }
-  std::istringstream fields(text.substr(close + 1));
-  std::string state;
-  fields >> state;  // field 3
-  if (state != "Z" && state != "X") return std::nullopt;
+  const auto fields = hil::transport::process_stat_fields(pid_);
+  // Gone: already reaped by its parent, which reaps only after the run let it go, so its status is lost.
+  if (!fields || fields->empty()) return status_ = W_EXITCODE(255, 0);
+  if ((*fields)[0] != "Z" && (*fields)[0] != "X") return std::nullopt;
   // Field 52, exit_code: the wait status (proc(5), Linux 3.5 and later).
-  std::string field;
-  for (int i = 4; i <= 52 && fields >> field; ++i) {
-  }
   int status = W_EXITCODE(255, 0);
-  try {
-    status = std::stoi(field);
-  } catch (const std::exception&) {
+  if (fields->size() > 49) {
+    try {
+      status = std::stoi((*fields)[49]);
+    } catch (const std::exception&) {
+    }
   }
-  status_ = status;
-  return status_;
+  return status_ = status;
 }
 
 ChildProcess::~ChildProcess() {
@@ -163,18 +151,17 @@ std::optional<int> ChildProcess::wait_for(std::chrono::milliseconds timeout) {
 
 int ChildProcess::kill_and_reap() {
   if (pid_ <= 0) return status_.value_or(0);
-  if (!poll() && !child_) {
-    ::kill(pid_, SIGKILL);
-    // Its parent reaps it; it is ended once a zombie (SIGKILL cannot be caught).
+  if (poll()) return *status_;
+  ::kill(pid_, SIGKILL);
+  if (!child_) {
+    // Its parent reaps it; it has ended once a zombie (SIGKILL cannot be caught).
     if (!wait_for(std::chrono::seconds(5))) status_ = W_EXITCODE(255, 0);
+    return *status_;
   }
-  if (!poll()) {
-    ::kill(pid_, SIGKILL);
-    int status = 0;
-    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
-    status_ = status;
+  int status = 0;
+  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
   }
+  status_ = status;
   return *status_;
 }
 

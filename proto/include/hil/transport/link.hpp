@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "hil/v1/frames.pb.h"
 
@@ -69,6 +70,10 @@ size_t remove_stale_scratch_dirs(const std::filesystem::path& parent);
 // True when no process has this pid (kill(pid, 0) fails with ESRCH) or it is a zombie: the owner of a
 // leftover is dead.
 bool process_is_gone(long pid);
+
+// The fields of /proc/PID/stat after the command name: [0] is field 3 (the state: R, S, Z, ...), [k] is
+// field k + 3 (proc(5)); nullopt when no process has this pid.
+std::optional<std::vector<std::string>> process_stat_fields(long pid);
 
 // A fresh endpoint for `name` that no other run uses: inproc a name unique in this process, ipc a socket
 // file in `scratch`, tcp 127.0.0.1 with the port left to the system at bind time.
