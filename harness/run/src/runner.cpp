@@ -235,7 +235,6 @@ class Coordinator {
   // Forks `node` between two quanta (docs/protocol.md, "Forking a run") and goes on with its clone, on a
   // link of its own; the parent waits, untouched, until the run's end. Returns the clone's Ready.
   hil::v1::Ready fork(Node& node, hil::v1::Fork fork) {
-    if (options_.transport == hil::transport::Kind::inproc) throw UsageError("in-process nodes cannot fork: use ipc or tcp");
     auto clone_link = hil::transport::Link::listen(context_, options_.transport, node.name + "-clone-" + std::to_string(forks_++),
                                                    scratch_ ? &*scratch_ : nullptr);
     fork.set_harness_endpoint(clone_link.endpoint());
@@ -876,9 +875,12 @@ struct RunRecord {
   hil::v1::FirmwareOutput firmware_out;  // the firmware's output of the last quantum, for the device's next
   int64_t t_ns = 0;                   // virtual time reached by every node
   int64_t device_t_ns = 0;            // reached by the device (ahead of t_ns while the firmware steps)
-  // RunOptions::fork_nodes_at_ns: what each node's clone is given (its faults, its files).
-  std::optional<int64_t> fork_at_ns;
-  hil::v1::Fork rig_fork, device_fork, firmware_fork;
+  // RunOptions::fork_nodes_at_ns: when the nodes fork, and what each clone is given (its faults, its files).
+  struct ForkPlan {
+    int64_t t_ns = 0;
+    hil::v1::Fork rig, device, firmware;
+  };
+  std::optional<ForkPlan> fork;
 
   // The radio channel's confirmations due by now.
   void take_radio_fault_reports() {
@@ -888,20 +890,24 @@ struct RunRecord {
   }
 };
 
-// What each node's clone is given when the run forks (RunOptions::fork_nodes_at_ns): the faults its
-// Configure went without, and the files it writes on.
-void prepare_forks(RunRecord& record, const std::string& rig_frames_file, const std::string& nvm_file) {
+// What each node's clone is given when the run forks at `t_ns` (RunOptions::fork_nodes_at_ns): the
+// faults its Configure went without, and the files it writes on.
+RunRecord::ForkPlan plan_forks(const RoutedFaults& routed, int64_t t_ns, const std::string& rig_frames_file,
+                               const std::string& nvm_file) {
+  RunRecord::ForkPlan plan;
+  plan.t_ns = t_ns;
   auto faults_of = [&](const std::string& node, hil::v1::Fork& fork) {
     hil::v1::Configure carrier;
-    add_node_faults(record.routed, node, carrier);
+    add_node_faults(routed, node, carrier);
     fork.mutable_faults()->Swap(carrier.mutable_faults());
     fork.mutable_injected_faults()->Swap(carrier.mutable_injected_faults());
   };
-  faults_of("rig", record.rig_fork);
-  faults_of("device", record.device_fork);
-  faults_of("firmware", record.firmware_fork);
-  record.rig_fork.set_record_frames_file(rig_frames_file);
-  record.firmware_fork.set_nvm_file(nvm_file);
+  faults_of("rig", plan.rig);
+  faults_of("device", plan.device);
+  faults_of("firmware", plan.firmware);
+  plan.rig.set_record_frames_file(rig_frames_file);
+  plan.firmware.set_nvm_file(nvm_file);
+  return plan;
 }
 
 // Configures the three nodes (the device first: it binds the endpoint on which the rig then sends it the
@@ -941,8 +947,8 @@ void configure_nodes(Coordinator& run, const Scenario& scenario, const RunOption
   configure_firmware_extras(*firmware_config, scenario, nvm_file);
   configure(run.firmware(), firmware);
   if (options.fork_nodes_at_ns) {
-    record.fork_at_ns = options.fork_nodes_at_ns;
-    prepare_forks(record, rig_config->record_frames_file(), firmware_config->nvm_file());
+    record.fork = plan_forks(record.routed, *options.fork_nodes_at_ns, rig_config->record_frames_file(),
+                             firmware_config->nvm_file());
   }
 
   run.await(run.rig(), hil::v1::Frame::kReady);
@@ -1002,13 +1008,13 @@ void finish_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& rec
 
 // Forks the three nodes at record.t_ns, a quantum boundary where none has a step pending, and goes on
 // with the clones: the device's first, since the rig's clone sends its inputs to where that one bound.
-void fork_the_nodes(Coordinator& run, const Scenario& scenario, RunRecord& record) {
-  record.device_fork.set_device_input_endpoint(run.fresh_endpoint("device-input-" + std::to_string(record.t_ns)));
-  const hil::v1::Ready device = run.fork(run.device(), record.device_fork);
+void fork_the_nodes(Coordinator& run, const Scenario& scenario, RunRecord::ForkPlan& plan) {
+  plan.device.set_device_input_endpoint(run.fresh_endpoint("device-input-" + std::to_string(plan.t_ns)));
+  const hil::v1::Ready device = run.fork(run.device(), plan.device);
   check_rejected_faults(scenario, "device", device);
-  record.rig_fork.set_device_input_endpoint(device.input_endpoint());
-  run.fork(run.rig(), record.rig_fork);
-  const hil::v1::Ready firmware = run.fork(run.firmware(), record.firmware_fork);
+  plan.rig.set_device_input_endpoint(device.input_endpoint());
+  run.fork(run.rig(), plan.rig);
+  const hil::v1::Ready firmware = run.fork(run.firmware(), plan.firmware);
   check_rejected_faults(scenario, "firmware", firmware);
 }
 
@@ -1025,7 +1031,7 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
   };
   bool rig_pending = false;  // a RigStep whose answer has not been read yet
   // The rig runs a quantum ahead, except into a fork: every node is between two quanta then.
-  const int64_t fork_at_ns = record.fork_at_ns.value_or(-1);
+  const int64_t fork_at_ns = record.fork ? record.fork->t_ns : -1;
   if (record.t_ns < end_ns && record.t_ns != fork_at_ns) {
     rig_step(0, std::min(quantum_ns, end_ns));
     rig_pending = true;
@@ -1033,7 +1039,7 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
   while (record.t_ns < end_ns && !stop_requested) {
     const int64_t t_next = std::min(record.t_ns + quantum_ns, end_ns);
     if (record.t_ns == fork_at_ns) {
-      fork_the_nodes(run, scenario, record);
+      fork_the_nodes(run, scenario, *record.fork);
       rig_step(record.t_ns, t_next);
       rig_pending = true;
     }
@@ -1090,10 +1096,6 @@ std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOpti
   summary["links"] = run.link_report();
   return failure;
 }
-
-}  // namespace
-
-namespace {
 
 // RunOptions::fork_nodes_at_ns must be a quantum boundary inside the run, before every fault a node
 // applies (a device fault at the fork's instant would act on its grid point, the quantum before it).
