@@ -974,9 +974,10 @@ void send_device_step(Coordinator& run, int64_t t_next, RunRecord& record) {
 }
 
 // The rest of the quantum once the device has its frame: its answer, then the firmware's quantum. The
-// harness's own work (the uplink, the receiver) is done while the firmware computes, not between one
-// node's answer and the next one's frame.
-void finish_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& record) {
+// harness's own work (the rig's truth, the uplink, the receiver) is done while the firmware computes, not
+// between one node's answer and the next one's frame. The truth of a quantum is recorded once the device
+// has answered it: a device that fails in it loses it whatever the timing of the rig's answer was.
+void finish_device_and_firmware(Coordinator& run, int64_t t_next, const hil::v1::RigStateBatch& rig_state, RunRecord& record) {
   google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> received;
   hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
   run.device().t_reached_ns = t_next;
@@ -992,6 +993,8 @@ void finish_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& rec
   fstep->mutable_uart_rx()->Swap(device_out->mutable_uart_rx());
   record.last_device.Swap(device_out);
   run.send(run.firmware(), firmware_frame);
+  record.truth.record(rig_state, record.receiver);
+  record.rig_outputs.record(rig_state);
   // The modem's bytes of this step come from the firmware's UART bytes of the previous quantum: later
   // steps bring none before this one's start. The acknowledgements go into the next quantum's downlink.
   record.link.uplink(record.last_device.radio(), record.t_ns, received);
@@ -1044,8 +1047,8 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
       rig_pending = true;
     }
     send_device_step(run, t_next, record);
-    // While the device computes: the rig's answer (its sensor inputs went straight to the device), its
-    // next quantum, and the truth at the pose rate.
+    // While the device computes: the rig's answer (its sensor inputs went straight to the device) and
+    // its next quantum.
     hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
     rig_pending = false;
     if (const std::string problem = hil::transport::rig_batch_shape_problem(rig_frame.rig_state()); !problem.empty()) {
@@ -1056,9 +1059,7 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
       rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
       rig_pending = true;
     }
-    record.truth.record(rig_frame.rig_state(), record.receiver);
-    record.rig_outputs.record(rig_frame.rig_state());
-    finish_device_and_firmware(run, t_next, record);
+    finish_device_and_firmware(run, t_next, rig_frame.rig_state(), record);
   }
   if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
 }
