@@ -185,7 +185,7 @@ RunOutputs read_run_outputs(const std::filesystem::path& run_dir) {
 RunOutputs read_run_outputs_with_summary(const std::filesystem::path& run_dir, const nlohmann::json& summary) {
   RunOutputs out;
   out.summary = summary;
-  for (Stream& s : read_run_streams(run_dir, {.radio = true, .truth = false, .pose = true})) {
+  for (Stream& s : read_run_streams(run_dir, {.radio = true, .packets = false, .truth = false, .pose = true})) {
     if (s.name == "status") out.status = std::move(s);
     if (s.name == "pose") out.pose = std::move(s);
   }

@@ -16,7 +16,22 @@ namespace {
 const std::vector<std::string> kCodeFields = {"scan_period_us", "acc_x_code", "acc_y_code", "acc_z_code", "gyro_x_code",
                                               "gyro_y_code", "gyro_z_code", "temp_code"};
 
-void read_radio(const std::filesystem::path& file, Stream& radio, Stream& scans, Stream& status, Stream& acks) {
+StreamRecord status_record(double t_s, int64_t sequence, const StatusPayload& st) {
+  return {t_s, sequence,
+          {double(st.packets_sent), double(st.tx_overflows), double(st.adc_overruns), double(st.fault_flags),
+           double(st.last_temperature_code), double(st.firmware_version_major), double(st.firmware_version_minor),
+           double(st.uptime_ms), double(st.battery_mv), double(st.commands_received), double(st.commands_rejected),
+           double(st.resets), double(st.reset_cause), double(st.state), double(st.scan_period_us), double(st.dac_codes[0]),
+           double(st.dac_codes[1]), double(st.dac_codes[2]), double(st.sample_packets), double(st.sample_crc32)}};
+}
+
+StreamRecord ack_record(double t_s, int64_t sequence, const AckPayload& ack) {
+  return {t_s, sequence, {double(ack.command_sequence), double(ack.command_type), double(ack.status),
+                          double(ack.nvm_offset), double(ack.data.size())}};
+}
+
+// radio.bin's streams; without `packets` only status and acks (radio and scans stay empty).
+void read_radio(const std::filesystem::path& file, bool packets, Stream& radio, Stream& scans, Stream& status, Stream& acks) {
   if (!std::filesystem::exists(file)) return;
   const std::string bytes = read_file(file);
   RadioDecoder decoder;
@@ -24,6 +39,14 @@ void read_radio(const std::filesystem::path& file, Stream& radio, Stream& scans,
   decoder.finish();
   for (const DecodedPacket& p : decoder.take_packets()) {
     const double t_s = static_cast<double>(p.device_time_us) * 1e-6;
+    if (!packets) {
+      if (const auto st = parse_status(p)) {
+        status.records.push_back(status_record(t_s, p.sequence, *st));
+      } else if (const auto ack = parse_ack(p)) {
+        acks.records.push_back(ack_record(t_s, p.sequence, *ack));
+      }
+      continue;
+    }
     StreamRecord packet{t_s, p.sequence, {}};
     const size_t size = kRadioHeaderBytes + p.payload.size() + kRadioCrcBytes;
     for (size_t i = 0; i < size && p.stream_offset + i < bytes.size(); ++i) {
@@ -38,19 +61,9 @@ void read_radio(const std::filesystem::path& file, Stream& radio, Stream& scans,
         scans.records.push_back(std::move(scan));
       }
     } else if (const auto st = parse_status(p)) {
-      status.records.push_back({t_s, p.sequence,
-                                {double(st->packets_sent), double(st->tx_overflows), double(st->adc_overruns),
-                                 double(st->fault_flags), double(st->last_temperature_code),
-                                 double(st->firmware_version_major), double(st->firmware_version_minor),
-                                 double(st->uptime_ms), double(st->battery_mv), double(st->commands_received),
-                                 double(st->commands_rejected), double(st->resets), double(st->reset_cause),
-                                 double(st->state), double(st->scan_period_us), double(st->dac_codes[0]),
-                                 double(st->dac_codes[1]), double(st->dac_codes[2]), double(st->sample_packets),
-                                 double(st->sample_crc32)}});
+      status.records.push_back(status_record(t_s, p.sequence, *st));
     } else if (const auto ack = parse_ack(p)) {
-      StreamRecord r{t_s, p.sequence, {double(ack->command_sequence), double(ack->command_type), double(ack->status),
-                                       double(ack->nvm_offset), double(ack->data.size())}};
-      acks.records.push_back(std::move(r));
+      acks.records.push_back(ack_record(t_s, p.sequence, *ack));
     }
   }
 }
@@ -101,6 +114,7 @@ void read_csv_stream(const std::filesystem::path& file, Stream& stream) {
   for_each_cell(line, [&](std::string_view field) { stream.fields.emplace_back(field); });
   if (stream.fields.empty()) throw std::runtime_error(file.string() + ":1: no header");
   stream.fields.erase(stream.fields.begin());  // the time is the record's own
+  stream.records.reserve(stream.records.size() + static_cast<size_t>(std::count(text.begin() + static_cast<std::ptrdiff_t>(at), text.end(), '\n')) + 1);
   int line_number = 1;
   while (next_line(text, at, line)) {
     ++line_number;
@@ -140,10 +154,14 @@ std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir, const
              {}},
       acks{"acks", {"command_sequence", "command_type", "status", "nvm_offset", "data_bytes"}, {}},
       truth{"truth", {}, {}}, pose{"pose", {}, {}};
-  if (files.radio) read_radio(run_dir / "radio.bin", radio, scans, status, acks);
+  if (files.radio) read_radio(run_dir / "radio.bin", files.packets, radio, scans, status, acks);
   if (files.truth) read_csv_stream(run_dir / "truth.csv", truth);
   if (files.pose) read_csv_stream(run_dir / "pose.csv", pose);
-  return {radio, scans, status, acks, truth, pose};
+  // Moved, not copied: a 60-s run's streams are megabytes of records.
+  std::vector<Stream> streams;
+  streams.reserve(6);
+  for (Stream* s : {&radio, &scans, &status, &acks, &truth, &pose}) streams.push_back(std::move(*s));
+  return streams;
 }
 
 }  // namespace hil::harness

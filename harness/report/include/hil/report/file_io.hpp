@@ -12,9 +12,19 @@
 namespace hil::harness {
 
 // The file's bytes; throws std::runtime_error naming the file when it cannot be read.
+// A regular file is read into a string of its size at once (a stream's copy would grow it by doubling).
 inline std::string read_file(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + file.string());
+  std::error_code ec;
+  const auto size = std::filesystem::is_regular_file(file, ec) ? std::filesystem::file_size(file, ec) : 0;
+  if (!ec && size > 0) {
+    std::string bytes(static_cast<size_t>(size), '\0');
+    in.read(bytes.data(), static_cast<std::streamsize>(size));
+    if (in.gcount() == static_cast<std::streamsize>(size) && in.peek() == std::char_traits<char>::eof()) return bytes;
+    in.clear();
+    in.seekg(0);  // it changed while read: the whole of what it holds now
+  }
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();

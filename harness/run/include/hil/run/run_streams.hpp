@@ -31,7 +31,8 @@ std::vector<Stream> read_run_streams(const std::filesystem::path& run_dir);
 // Which files read_run_streams reads: a reader that needs only some streams skips the others' files
 // (truth.csv is a run's largest), and gets those streams empty.
 struct RunStreamFiles {
-  bool radio = true;  // radio.bin: the radio, scans, status and acks streams
+  bool radio = true;    // radio.bin: the radio, scans, status and acks streams
+  bool packets = true;  // with radio: the radio and scans streams too (every packet's bytes, every scan)
   bool truth = true;  // truth.csv
   bool pose = true;   // pose.csv
 };
