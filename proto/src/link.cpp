@@ -116,6 +116,7 @@ ScratchDir::ScratchDir() {
 }
 
 ScratchDir::~ScratchDir() {
+  if (!owned_) return;
   std::error_code ignored;
   std::filesystem::remove_all(path_, ignored);
 }
@@ -133,6 +134,9 @@ struct Link::Impl {
     // Lockstep keeps at most a few frames in flight; never drop one because of a high-water mark.
     socket.set(zmq::sockopt::sndhwm, 0);
     socket.set(zmq::sockopt::rcvhwm, 0);
+    // A connect that comes before its peer binds (a forked node's clone and its new harness) retries
+    // soon: ZeroMQ's default of 100 ms would be most of a short run's wall time.
+    socket.set(zmq::sockopt::reconnect_ivl, 10);
   }
 };
 

@@ -58,9 +58,13 @@ class ScratchDir {
   ScratchDir(const ScratchDir&) = delete;
   ScratchDir& operator=(const ScratchDir&) = delete;
   const std::filesystem::path& path() const { return path_; }
+  // In a process made by fork(): the folder stays the parent's, which removes it; this one only makes
+  // endpoints in it.
+  void abandon_after_fork() { owned_ = false; }
 
  private:
   std::filesystem::path path_;
+  bool owned_ = true;
 };
 
 // Removes the scratch folders in `parent` whose owner (the PID in the name) is dead, and returns how many;

@@ -58,6 +58,9 @@ class ChildProcess {
   // Kills (SIGKILL) and reaps the child if it still runs, and returns its wait status. Bounded: SIGKILL
   // cannot be caught.
   int kill_and_reap();
+  // In a process made by fork(): lets go of a process that belongs to the parent, neither killed nor
+  // reaped here (its destructor then does nothing).
+  void abandon_after_fork() { pid_ = -1; }
 
  private:
   ChildProcess() = default;

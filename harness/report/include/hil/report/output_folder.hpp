@@ -25,8 +25,16 @@ class OutputFolder {
   const std::filesystem::path& partial_dir() const { return partial_; }
   // Renames the folder to its final name (replacing an old one with force).
   void commit();
+  // In a process made by fork() (a branch of a run, docs/fault-injection.md, "Prefix reuse"): becomes the
+  // folder `final_dir` instead, its partial folder a copy of the parent's, and every descriptor of this
+  // process open on a file of the parent's partial folder now writes on the copy, at the same offset.
+  // What a writer had buffered and not yet written lands in the copy then, and the parent's own in the
+  // parent's. The parent's folder is left to the parent. Throws when a copy cannot be made.
+  void move_after_fork(const std::filesystem::path& final_dir, bool force);
 
  private:
+  // Checks final_ (exists without force_), then makes partial_ beside it, named after this process.
+  void make_partial();
   std::filesystem::path final_, partial_;
   bool force_ = false;
 };
