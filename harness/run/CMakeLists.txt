@@ -5,6 +5,7 @@ add_library(hil_run STATIC
   src/run_faults.cpp
   src/run_phases.cpp
   src/radio_section.cpp
+  src/branch_pipe.cpp
   src/runner.cpp
   src/scenario.cpp
   src/summary_schema.cpp

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -38,6 +40,8 @@
 #include "hil/transport/node.hpp"
 #include "hil/report/file_io.hpp"
 #include "hil/report/output_folder.hpp"
+#include "hil/run/yaml_fields.hpp"
+#include "branch_pipe.hpp"
 
 namespace hil::harness {
 
@@ -232,17 +236,37 @@ class Coordinator {
     return hil::transport::fresh_endpoint(options_.transport, name, scratch_ ? &*scratch_ : nullptr);
   }
 
-  // Forks `node` between two quanta (docs/protocol.md, "Forking a run") and goes on with its clone, on a
-  // link of its own; the parent waits, untouched, until the run's end. Returns the clone's Ready.
-  hil::v1::Ready fork(Node& node, hil::v1::Fork fork) {
-    auto clone_link = hil::transport::Link::listen(context_, options_.transport, node.name + "-clone-" + std::to_string(forks_++),
-                                                   scratch_ ? &*scratch_ : nullptr);
-    fork.set_harness_endpoint(clone_link.endpoint());
-    fork.set_harness_pid(static_cast<uint32_t>(::getpid()));
+  // Listens for a clone of `node` (the link its Fork names).
+  hil::transport::Link listen_for_clone(const Node& node) {
+    return hil::transport::Link::listen(context_, options_.transport,
+                                        node.name + "-clone-" + std::to_string(::getpid()) + "-" + std::to_string(forks_++),
+                                        scratch_ ? &*scratch_ : nullptr);
+  }
+
+  // Sends `node` a Fork (docs/protocol.md, "Forking a run") and returns its clone's pid once the node
+  // answered Forked; `node` goes on as it was.
+  pid_t request_fork(Node& node, hil::v1::Fork fork) {
     hil::v1::Frame frame;
     *frame.mutable_fork() = std::move(fork);
     send(node, frame);
-    const hil::v1::Frame forked = await(node, hil::v1::Frame::kForked);
+    return static_cast<pid_t>(await(node, hil::v1::Frame::kForked).forked().clone_pid());
+  }
+
+  // Goes on with the clone `clone_pid` of `node`, on `clone_link`: its handshake, then its Ready.
+  hil::v1::Ready adopt_clone(Node& node, hil::transport::Link clone_link, pid_t clone_pid) {
+    node.link.emplace(std::move(clone_link));
+    node.process.emplace(ChildProcess::watch_not_a_child(clone_pid));
+    accept(node);
+    return await(node, hil::v1::Frame::kReady).ready();
+  }
+
+  // Forks `node` between two quanta and goes on with its clone; the parent waits, untouched, until the
+  // run's end. Returns the clone's Ready.
+  hil::v1::Ready fork(Node& node, hil::v1::Fork fork) {
+    auto clone_link = listen_for_clone(node);
+    fork.set_harness_endpoint(clone_link.endpoint());
+    fork.set_harness_pid(static_cast<uint32_t>(::getpid()));
+    const pid_t clone = request_fork(node, std::move(fork));
     Node& parent = parents_.emplace_back();
     parent.name = node.name;
     parent.kind = node.kind;
@@ -250,15 +274,24 @@ class Coordinator {
     if (node.process) parent.process.emplace(std::move(*node.process));
     node.process.reset();
     parent.t_reached_ns = node.t_reached_ns;
-    node.link.emplace(std::move(clone_link));
-    node.process.emplace(ChildProcess::watch_not_a_child(static_cast<pid_t>(forked.forked().clone_pid())));
-    accept(node);
-    return await(node, hil::v1::Frame::kReady).ready();
+    return adopt_clone(node, std::move(clone_link), clone);
+  }
+
+  // In a branch's process (made by fork()): the nodes, their links and the ipc folder are the parent's,
+  // let go without closing or killing anything; their frames so far stay counted in link_report. The
+  // context is made anew for the clones' links.
+  void let_go_after_fork() {
+    links_before_fork_ = link_report();
+    for (auto& node : nodes_) let_go(node);
+    for (auto& node : parents_) let_go(node);
+    parents_.clear();
+    context_.renew_after_fork();
+    if (scratch_) scratch_->abandon_after_fork();
   }
 
   // Each node's frames and bytes, its clones' included.
   nlohmann::json link_report() const {
-    nlohmann::json report;
+    nlohmann::json report = links_before_fork_;
     auto add = [&](const Node& node) {
       if (!node.link) return;
       auto& r = report[node.name];
@@ -275,6 +308,13 @@ class Coordinator {
   }
 
  private:
+  static void let_go(Node& node) {
+    if (node.link) node.link->abandon_after_fork();
+    node.link.reset();
+    if (node.process) node.process->abandon_after_fork();
+    node.process.reset();
+  }
+
   void launch(Node& node) {
     const std::string endpoint = node.link->endpoint();
     if (options_.transport == hil::transport::Kind::inproc) {
@@ -409,6 +449,7 @@ class Coordinator {
   std::array<Node, 3> nodes_;
   std::vector<Node> parents_;  // nodes forked at some quantum, waiting for the run's end
   int forks_ = 0;
+  nlohmann::json links_before_fork_;  // a branch's process: the parent's frames up to the branch
 };
 
 
@@ -1021,9 +1062,153 @@ void fork_the_nodes(Coordinator& run, const Scenario& scenario, RunRecord::ForkP
   check_rejected_faults(scenario, "firmware", firmware);
 }
 
-// The lockstep loop to the end of the run (or a stop request). The rig needs nothing from the others:
-// its next quantum is computed while the device and the firmware work on this one.
-void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& record) {
+// What a run runs, copied at its start: a branch's process takes on its branch's inputs in their place
+// (RunBranch), and every part of the run that reads them reads the branch's from then on.
+struct RunInputs {
+  Scenario scenario;
+  RunOptions options;
+  const BranchPlan* plan = nullptr;  // run_branches
+  size_t next_branch = 0;            // the plan's next branch to fork
+  std::optional<size_t> branch;      // in a branch's process: which one it is
+  int report_fd = -1;                // ... and where it reports at its end
+};
+
+// What a branch's process takes over at its quantum besides the nodes: the inputs, the folder, the summary.
+struct BranchSite {
+  RunInputs& inputs;
+  OutputFolder& folder;
+  nlohmann::json& summary;
+};
+
+bool branch_due(const RunInputs& in, int64_t t_ns) {
+  return in.plan && !in.branch && in.next_branch < in.plan->branches.size() && in.plan->branches[in.next_branch].t_ns == t_ns;
+}
+
+// In a branch's process, at its quantum: lets go of the parent's nodes and folder, takes on the branch's
+// inputs, and goes on with the clones that the parent asks its nodes for on this process's behalf (it
+// sends the three Forks up `to_parent`, device first, and reads their clones' pids from `from_parent`).
+void become_branch(Coordinator& run, RunRecord& record, BranchSite& site, int from_parent) {
+  RunInputs& in = site.inputs;
+  const RunBranch& branch = in.plan->branches[*in.branch];
+  run.let_go_after_fork();
+  site.folder.move_after_fork(branch.options.out_dir, branch.options.force);
+  in.scenario = branch.scenario;
+  in.options = branch.options;
+  record.routed = route_faults(in.scenario, in.options.faults);
+  site.summary.update(summary_head(in.scenario, in.options));
+  const std::string rig_frames =
+      in.scenario.record_rig_frames ? std::filesystem::absolute(site.folder.file("rig_frames.bin")).string() : "";
+  RunRecord::ForkPlan plan = plan_forks(record.routed, branch.t_ns, rig_frames,
+                                        std::filesystem::absolute(site.folder.file("nvm.bin")).string());
+  Node* nodes[3] = {&run.device(), &run.rig(), &run.firmware()};
+  hil::v1::Fork* forks[3] = {&plan.device, &plan.rig, &plan.firmware};
+  const std::string input = run.fresh_endpoint("device-input-branch-" + std::to_string(::getpid()));
+  plan.device.set_device_input_endpoint(input);
+  plan.rig.set_device_input_endpoint(input);  // ipc: the endpoint the device's clone binds, exactly
+  std::vector<hil::transport::Link> links;
+  for (int i = 0; i < 3; ++i) {
+    links.push_back(run.listen_for_clone(*nodes[i]));
+    forks[i]->set_harness_endpoint(links.back().endpoint());
+    forks[i]->set_harness_pid(static_cast<uint32_t>(::getpid()));
+    if (!write_branch_record(in.report_fd, 'F', forks[i]->SerializeAsString())) {
+      throw std::runtime_error("the run that forked this branch is gone");
+    }
+  }
+  const auto deadline = Clock::now() + std::chrono::milliseconds(std::llround(in.options.node_timeout_s * 1000)) + 20s;
+  try {
+    for (int i = 0; i < 3; ++i) {
+      const auto pid = read_branch_record(from_parent, deadline);
+      if (!pid || pid->kind != 'P') throw std::runtime_error("the run that forked this branch did not fork its nodes");
+      const hil::v1::Ready ready = run.adopt_clone(*nodes[i], std::move(links[i]), static_cast<pid_t>(std::stol(pid->bytes)));
+      if (i != 1) check_rejected_faults(in.scenario, nodes[i]->name, ready);
+    }
+  } catch (const NodeFailure& e) {
+    throw std::runtime_error("the branch at " + seconds_text(branch.t_ns) + " could not take over the nodes' clones: " + e.what());
+  }
+}
+
+// The forking run's side of a branch: relays the branch's Forks to this run's nodes and their clones'
+// pids back, then waits for the branch's report and its end, within the plan's wall limit.
+BranchEnd serve_branch(Coordinator& run, pid_t pid, int to_branch, int from_branch, double limit_s) {
+  ChildProcess branch = ChildProcess::adopt(pid);  // killed and reaped if this run's nodes fail below
+  const auto deadline = Clock::now() + std::chrono::milliseconds(std::llround(limit_s * 1000));
+  Node* nodes[3] = {&run.device(), &run.rig(), &run.firmware()};
+  size_t forked = 0;
+  BranchEnd end;
+  try {
+    while (auto message = read_branch_record(from_branch, deadline)) {
+      if (message->kind == 'F' && forked < 3) {
+        hil::v1::Fork fork;
+        if (!fork.ParseFromString(message->bytes)) throw std::runtime_error("the branch sent a malformed Fork");
+        const pid_t clone = run.request_fork(*nodes[forked++], std::move(fork));
+        write_branch_record(to_branch, 'P', std::to_string(clone));  // a branch gone by now: its end says why
+      } else if (message->kind == 'R') {
+        end.report = std::move(message->bytes);
+      } else if (message->kind == 'E') {
+        end.failure = std::move(message->bytes);
+      } else {
+        throw std::runtime_error(std::string("the branch sent a message of kind '") + message->kind + "'");
+      }
+    }
+  } catch (const NodeFailure&) {
+    throw;
+  } catch (const std::exception& e) {
+    end.report.reset();
+    end.failure = Clock::now() >= deadline ? "the branch ran longer than its limit of " + format_number(limit_s) +
+                                                 " s (wall) and was killed"
+                                           : e.what();
+    branch.kill_and_reap();
+    return end;
+  }
+  auto status = branch.wait_for(5s);
+  if (!status) status = branch.kill_and_reap();
+  if (!end.report && end.failure.empty()) end.failure = "the branch's harness " + describe_exit(*status) + " before it reported";
+  return end;
+}
+
+// Forks this process at a quantum boundary for branch `index`. In the branch's process: takes on the
+// branch and returns true. In this one: serves the branch until it ends, reports it, returns false.
+bool branch_off(Coordinator& run, RunRecord& record, BranchSite& site, size_t index) {
+  Pipe to_branch, from_branch;
+  std::cout.flush();  // nothing buffered is written twice
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    site.inputs.branch = index;
+    site.inputs.report_fd = std::exchange(from_branch.write, -1);
+    const int from_parent = std::exchange(to_branch.read, -1);
+    to_branch.close_write();
+    from_branch.close_read();
+    become_branch(run, record, site, from_parent);
+    ::close(from_parent);
+    return true;
+  }
+  to_branch.close_read();
+  from_branch.close_write();
+  site.inputs.plan->on_branch_end(index, serve_branch(run, pid, to_branch.write, from_branch.read,
+                                                      site.inputs.plan->branch_wall_limit_s));
+  return false;
+}
+
+// The branches due at record.t_ns, one after the other. False in the forking run once its last branch
+// has ended (nothing is left for it to do); true where the run goes on: in a branch's process, or before
+// a later branch.
+bool branch_here(Coordinator& run, RunRecord& record, BranchSite& site) {
+  RunInputs& in = site.inputs;
+  while (branch_due(in, record.t_ns)) {
+    if (branch_off(run, record, site, in.next_branch++)) return true;
+  }
+  return !in.plan || in.branch || in.next_branch < in.plan->branches.size();
+}
+
+enum class LoopEnd { end_of_run, branches_done };
+
+// The lockstep loop to the end of the run (or a stop request, or a forking run's last branch). The rig
+// needs nothing from the others: its next quantum is computed while the device and the firmware work on
+// this one.
+LoopEnd step_to_the_end(Coordinator& run, RunRecord& record, BranchSite& site) {
+  const Scenario& scenario = site.inputs.scenario;
   const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
   const int64_t quantum_ns = scenario.quantum_ns;
   auto rig_step = [&](int64_t begin, int64_t end) {
@@ -1033,16 +1218,18 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
     run.send(run.rig(), f);
   };
   bool rig_pending = false;  // a RigStep whose answer has not been read yet
-  // The rig runs a quantum ahead, except into a fork: every node is between two quanta then.
+  // The rig runs a quantum ahead, except into a fork or a branch: every node is between two quanta then.
   const int64_t fork_at_ns = record.fork ? record.fork->t_ns : -1;
-  if (record.t_ns < end_ns && record.t_ns != fork_at_ns) {
+  auto forks_at = [&](int64_t t_ns) { return t_ns == fork_at_ns || branch_due(site.inputs, t_ns); };
+  if (record.t_ns < end_ns && !forks_at(record.t_ns)) {
     rig_step(0, std::min(quantum_ns, end_ns));
     rig_pending = true;
   }
   while (record.t_ns < end_ns && !stop_requested) {
     const int64_t t_next = std::min(record.t_ns + quantum_ns, end_ns);
-    if (record.t_ns == fork_at_ns) {
-      fork_the_nodes(run, scenario, *record.fork);
+    if (forks_at(record.t_ns)) {
+      if (record.t_ns == fork_at_ns) fork_the_nodes(run, scenario, *record.fork);
+      if (!branch_here(run, record, site)) return LoopEnd::branches_done;
       rig_step(record.t_ns, t_next);
       rig_pending = true;
     }
@@ -1055,13 +1242,14 @@ void step_to_the_end(Coordinator& run, const Scenario& scenario, RunRecord& reco
       throw NodeFailure(run.rig().name, record.t_ns, "node '" + run.rig().name + "' sent a malformed RigStateBatch: " + problem);
     }
     run.rig().t_reached_ns = t_next;
-    if (t_next < end_ns && t_next != fork_at_ns) {
+    if (t_next < end_ns && !forks_at(t_next)) {
       rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
       rig_pending = true;
     }
     finish_device_and_firmware(run, t_next, rig_frame.rig_state(), record);
   }
   if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
+  return LoopEnd::end_of_run;
 }
 
 // The firmware's last bytes still have to cross the modem and the air.
@@ -1080,21 +1268,23 @@ void drain_the_modem(Coordinator& run, RunRecord& record) {
 }
 
 // Starts the nodes and runs them to the end; a node that fails is returned, not thrown, so that
-// everything up to it is still reported.
-std::optional<NodeFailure> run_the_nodes(const Scenario& scenario, const RunOptions& options, const OutputFolder& folder,
-                                         const NvmFile& nvm_file, RunRecord& record, nlohmann::json& summary) {
+// everything up to it is still reported. A forking run whose last branch has ended stops its nodes there.
+std::optional<NodeFailure> run_the_nodes(const OutputFolder& folder, const NvmFile& nvm_file, RunRecord& record,
+                                         BranchSite& site, LoopEnd& loop_end) {
+  const Scenario& scenario = site.inputs.scenario;
+  const RunOptions& options = site.inputs.options;
   std::optional<NodeFailure> failure;
   Coordinator run(scenario, options);
   try {
     run.start();
-    configure_nodes(run, scenario, options, folder, nvm_file, record, summary);
-    step_to_the_end(run, scenario, record);
-    drain_the_modem(run, record);
+    configure_nodes(run, scenario, options, folder, nvm_file, record, site.summary);
+    loop_end = step_to_the_end(run, record, site);
+    if (loop_end == LoopEnd::end_of_run) drain_the_modem(run, record);
     run.stop_all();
   } catch (const NodeFailure& e) {
     failure.emplace(e);
   }
-  summary["links"] = run.link_report();
+  site.summary["links"] = run.link_report();
   return failure;
 }
 
@@ -1124,7 +1314,11 @@ void check_fork_point(const Scenario& scenario, const RunOptions& options) {
 
 }  // namespace
 
-RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
+namespace {
+
+RunResult run_inputs(RunInputs& inputs) {
+  const Scenario& scenario = inputs.scenario;  // a branch's process gives both its branch's values
+  const RunOptions& options = inputs.options;
   check_fork_point(scenario, options);
   OutputFolder folder(options.out_dir, options.force);
   RunPhases phases;
@@ -1134,7 +1328,13 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   const NvmFile nvm_file(scenario, folder, summary);
   summary.update(summary_head(scenario, options));
   WaveformTraceFile trace_file(options.trace);
-  const std::optional<NodeFailure> failure = run_the_nodes(scenario, options, folder, nvm_file, record, summary);
+  BranchSite site{inputs, folder, summary};
+  LoopEnd loop_end = LoopEnd::end_of_run;
+  const std::optional<NodeFailure> failure = run_the_nodes(folder, nvm_file, record, site, loop_end);
+  if (loop_end == LoopEnd::branches_done) {
+    if (failure) throw *failure;
+    return {};  // a forking run after its last branch: its folder only served the branches' copies
+  }
   if (options.trace) summary["trace"] = trace_file.finish(!failure);
 
   google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> last_received;  // still on the uplink at the end
@@ -1205,6 +1405,100 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   }
   if (failure) throw *failure;
   return result;
+}
+
+// A branch's process ends here, never returning into its parent's caller: it reports (the plan's report,
+// or `error`) and exits.
+[[noreturn]] void end_branch(const RunInputs& in, std::string error) {
+  std::string report;
+  if (error.empty()) {
+    try {
+      report = in.plan->branches[*in.branch].report();
+    } catch (const std::exception& e) {
+      error = std::string("the branch's report failed: ") + e.what();
+    }
+  }
+  const bool sent = error.empty() ? write_branch_record(in.report_fd, 'R', report) : write_branch_record(in.report_fd, 'E', error);
+  ::_exit(sent ? 0 : 3);
+}
+
+// run_inputs, where a branch's process ends instead of returning.
+RunResult run_inputs_to_the_end(RunInputs& inputs) {
+  try {
+    RunResult result = run_inputs(inputs);
+    if (inputs.branch) end_branch(inputs, "");
+    return result;
+  } catch (const NodeFailure&) {
+    if (inputs.branch) end_branch(inputs, "");  // its folder is written: the failure is in it
+    throw;
+  } catch (const std::exception& e) {
+    if (inputs.branch) end_branch(inputs, e.what());
+    throw;
+  }
+}
+
+// A plan that run_branches can keep to the bit (RunBranch's rules); throws std::invalid_argument.
+void check_branch_plan(const Scenario& scenario, const RunOptions& options, const BranchPlan& plan) {
+  auto refuse = [](const std::string& why) { throw std::invalid_argument("run_branches: " + why); };
+  if (options.out_dir.empty()) refuse("the run needs a folder: its branches copy their prefix from it");
+  if (options.fork_nodes_at_ns) refuse("a forking run does not also fork its nodes");
+  const RoutedFaults own = route_faults(scenario, options.faults);
+  if (!own.device.empty() || !own.firmware.empty() || !own.radio.empty() || !own.nodes.empty()) refuse("the run has faults of its own");
+  if (!plan.on_branch_end) refuse("no on_branch_end");
+  int64_t previous_ns = 0;
+  for (size_t i = 0; i < plan.branches.size(); ++i) {
+    const RunBranch& b = plan.branches[i];
+    const std::string name = "branch " + std::to_string(i);
+    const auto latest = branch_point_ns(b.scenario, b.options);
+    if (!latest) refuse(name + " cannot branch (branch_point_ns)");
+    if (b.t_ns <= 0 || b.t_ns > *latest || b.t_ns % scenario.quantum_ns != 0) {
+      refuse(name + " at " + seconds_text(b.t_ns) + ": not a quantum boundary at or before " + seconds_text(*latest));
+    }
+    if (b.t_ns < previous_ns) refuse(name + " is before the branch ahead of it");
+    previous_ns = b.t_ns;
+    if (b.scenario.file != scenario.file || b.scenario.name != scenario.name || b.scenario.seed != scenario.seed ||
+        b.scenario.duration_s != scenario.duration_s || b.scenario.quantum_ns != scenario.quantum_ns) {
+      refuse(name + " is not a branch of this run's scenario (file, name, seed, duration or quantum)");
+    }
+    if (b.options.transport != options.transport || b.options.node_timeout_s != options.node_timeout_s ||
+        b.options.rig_cache_dir != options.rig_cache_dir || b.options.plots != options.plots || b.options.out_dir.empty()) {
+      refuse(name + "'s options differ from the run's beyond its folder, faults and twin");
+    }
+    if (!b.report) refuse(name + " has no report");
+  }
+}
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
+  RunInputs inputs{scenario, options};
+  return run_inputs_to_the_end(inputs);
+}
+
+std::optional<int64_t> branch_point_ns(const Scenario& scenario, const RunOptions& options) {
+  if (options.transport != hil::transport::Kind::ipc || options.trace || !options.node_commands.empty() || options.fork_nodes_at_ns) {
+    return std::nullopt;
+  }
+  const RoutedFaults routed = route_faults(scenario, options.faults);
+  if (!routed.radio.empty()) return std::nullopt;
+  int64_t first_ns = std::numeric_limits<int64_t>::max();
+  for (const auto* faults : {&routed.device, &routed.firmware}) {
+    for (const auto& f : *faults) first_ns = std::min(first_ns, f.start_ns());
+  }
+  for (const auto& f : routed.nodes) first_ns = std::min(first_ns, f.fault.at_t_ns());
+  if (first_ns == std::numeric_limits<int64_t>::max() || first_ns <= 0) return std::nullopt;
+  const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
+  const int64_t t_ns = (std::min(first_ns, end_ns) - 1) / scenario.quantum_ns * scenario.quantum_ns;
+  if (t_ns <= 0) return std::nullopt;
+  return t_ns;
+}
+
+void run_branches(const Scenario& scenario, const RunOptions& options, const BranchPlan& plan) {
+  check_branch_plan(scenario, options, plan);
+  if (plan.branches.empty()) return;
+  RunInputs inputs{scenario, options};
+  inputs.plan = &plan;
+  run_inputs_to_the_end(inputs);
 }
 
 }  // namespace hil::harness

@@ -41,5 +41,7 @@ hil_add_test(pose_from_twin_test SOURCES pose_from_twin_test.cpp LIBS hil_run nl
 # Forking a run's nodes at a quantum (RunOptions::fork_nodes_at_ns): the same bits as without.
 hil_add_test(fork_run_test SOURCES fork_run_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(fork_run_test hil)
+hil_add_test(branch_run_test SOURCES branch_run_test.cpp LIBS hil_run nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
+add_dependencies(branch_run_test hil)
 hil_add_test(fault_run_test SOURCES fault_run_test.cpp LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto TIMEOUT 300)
 add_dependencies(fault_run_test hil)

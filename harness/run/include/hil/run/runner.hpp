@@ -103,4 +103,44 @@ struct RunResult {
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 
+// A branch of a faultless run (docs/fault-injection.md, "Prefix reuse"): at the quantum boundary t_ns the
+// harness forks itself and every node, and the copies go on as run_scenario(scenario, options) would have
+// gone on from t = 0, to the same bits. `scenario` is the run's with faults added, all of which start
+// after t_ns (branch_point_ns gives the latest t_ns); `options` may differ from the run's in out_dir,
+// force, faults (node faults, also after t_ns), pose_twin_dir, scenario_file_label and on_summary.
+struct RunBranch {
+  int64_t t_ns = 0;
+  Scenario scenario;
+  RunOptions options;
+  // Called in the branch's own process once its run has ended and its folder is written (a run that
+  // failed too): what the branch reports to the run that forked it.
+  std::function<std::string()> report;
+};
+
+// How a branch ended: its report, or why there is none (it crashed, took too long, could not start).
+struct BranchEnd {
+  std::optional<std::string> report;
+  std::string failure;
+};
+
+struct BranchPlan {
+  std::vector<RunBranch> branches;  // in the order of their t_ns
+  // Called in the forking run as each branch ends, before the next one starts.
+  std::function<void(size_t index, const BranchEnd& end)> on_branch_end;
+  double branch_wall_limit_s = 600;  // a branch still running after this wall time is killed
+};
+
+// The latest quantum boundary at which a faultless run of `scenario` can branch into it with `options`:
+// before every fault starts. nullopt when it cannot branch: no fault, one within the first quantum, a
+// radio channel fault (the channel takes its faults before its first byte), or a run that cannot fork
+// (not ipc, a waveform trace, a node of one's own).
+std::optional<int64_t> branch_point_ns(const Scenario& scenario, const RunOptions& options);
+
+// Runs `scenario`, which has no faults, to its last branch's t_ns, branching at each: one branch at a
+// time, the run waiting for its end. The run's own folder (`options.out_dir`, required: the branches copy
+// their prefix from it) is removed at the end. Throws std::invalid_argument for a plan that breaks
+// RunBranch's rules, NodeFailure when the run's own nodes fail; the branches that had not ended by then
+// are not reported.
+void run_branches(const Scenario& scenario, const RunOptions& options, const BranchPlan& plan);
+
 }  // namespace hil::harness
