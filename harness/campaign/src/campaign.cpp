@@ -143,7 +143,7 @@ struct Worker {
   pid_t pid = -1;
   int to_worker = -1, from_worker = -1;
   std::string buffer;
-  std::optional<size_t> trial;  // the trial it is running
+  std::vector<size_t> trials;  // the group it runs: its trials not yet reported
 };
 
 Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, const std::filesystem::path& profiles_dir,
@@ -180,12 +180,14 @@ Worker spawn_worker(const std::filesystem::path& exe, const CampaignSpec& spec, 
   return w;
 }
 
-void send_trial(Worker& w, size_t trial) {
-  const std::string line = std::to_string(trial) + "\n";
+void send_trials(Worker& w, const std::vector<size_t>& group) {
+  std::string line;
+  for (size_t k : group) line += (line.empty() ? "" : " ") + std::to_string(k);
+  line += "\n";
   if (::write(w.to_worker, line.data(), line.size()) != static_cast<ssize_t>(line.size())) {
     throw std::runtime_error("cannot send a trial to worker " + std::to_string(w.pid));
   }
-  w.trial = trial;
+  w.trials = group;
 }
 
 void close_worker(Worker& w) {
@@ -205,10 +207,9 @@ std::string describe_status(int status) {
   return "exited with code " + std::to_string(WEXITSTATUS(status));
 }
 
-// The worker died during a trial (a firmware assertion ends an in-process run's process): reaps it and
-// returns the trial's result, "crashed"; the caller starts a fresh worker for the next one.
-nlohmann::json crashed_result(const CampaignSpec& spec, Worker& w) {
-  const size_t trial = *w.trial;
+// Reaps a worker that died (a firmware assertion ends an in-process run's process) and returns its wait
+// status; the caller reports its trials crashed and starts a fresh worker for the next ones.
+int reap_dead_worker(Worker& w) {
   int status = 0;
   ::close(w.to_worker);
   ::close(w.from_worker);
@@ -216,8 +217,12 @@ nlohmann::json crashed_result(const CampaignSpec& spec, Worker& w) {
   while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
   }
   w.pid = -1;
-  w.trial.reset();
   w.buffer.clear();
+  return status;
+}
+
+// The result of a trial whose worker died while running it (`status`): "crashed".
+nlohmann::json crashed_result(const CampaignSpec& spec, size_t trial, int status) {
   if (trial >= spec.total_trials()) return {{"twin", trial - spec.total_trials()}, {"status", "crashed"}, {"error", "worker " + describe_status(status)}};
   if (spec.faults) {
     // An in-process firmware that dies takes its worker with it: the trial's outcome is a crash.
@@ -578,33 +583,57 @@ uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index) {
   return z ^ (z >> 31);
 }
 
-nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir,
-                         Twins twins, NodeStarter* node_starter) {
+namespace {
+
+// A trial's run options: the spec's transport and node timeout, its row's scenario file as the label.
+RunOptions trial_options(const CampaignSpec& spec, NodeStarter* node_starter) {
   RunOptions options;
   if (spec.transport != "inproc") options.node_starter = node_starter;
   options.transport = transport_of(spec.transport);
   options.node_timeout_s = spec.node_timeout_s;
+  return options;
+}
+
+// The head of trial k's result line: its index, row and seed.
+nlohmann::json result_head(const CampaignSpec& spec, size_t trial_index) {
+  const size_t row_index = trial_index / spec.trials;
+  if (row_index >= spec.rows.size()) throw std::out_of_range("trial " + std::to_string(trial_index) + " is not in the campaign");
+  return {{"trial", trial_index}, {"row", spec.rows[row_index].name}, {"seed", seed_of_trial(spec, trial_index)}};
+}
+
+// Trial k's scenario, loaded again with the trial's seed: what the file draws while loading (a locomotion
+// subject, the VICON noise) must come from it too. nullopt when an input file changed (`result` says so).
+std::optional<Scenario> load_trial_scenario(const CampaignSpec& spec, size_t trial_index, nlohmann::json& result) {
+  const size_t row_index = trial_index / spec.trials;
+  const CampaignRow& row = spec.rows[row_index];
+  Scenario scenario = load_scenario(row.scenario_file, spec.profiles_dir, seed_of_trial(spec, trial_index));
+  if (const auto changed = changed_input(spec, row_index, scenario)) {
+    result["status"] = "input_changed";
+    result["error"] = *changed;
+    return std::nullopt;
+  }
+  if (row.duration_s) scenario.duration_s = *row.duration_s;
+  if (spec.displacement_candidates) scenario.displacement_candidates = true;
+  return scenario;
+}
+
+}  // namespace
+
+nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std::filesystem::path& campaign_dir,
+                         Twins twins, NodeStarter* node_starter) {
+  RunOptions options = trial_options(spec, node_starter);
   if (spec.faults && trial_index >= spec.total_trials() && trial_index < spec.total_trials() + spec.rows.size() * spec.faults->seeds) {
     options.plots = false;
     return run_twin_task(spec, trial_index - spec.total_trials(), campaign_dir, options);
   }
-  const size_t row_index = trial_index / spec.trials;
-  if (row_index >= spec.rows.size()) throw std::out_of_range("trial " + std::to_string(trial_index) + " is not in the campaign");
-  const CampaignRow& row = spec.rows[row_index];
+  nlohmann::json result = result_head(spec, trial_index);
+  const CampaignRow& row = spec.rows[trial_index / spec.trials];
   const uint64_t seed = seed_of_trial(spec, trial_index);
-  nlohmann::json result = {{"trial", trial_index}, {"row", row.name}, {"seed", seed}};
   options.scenario_file_label = row.scenario_file.filename().string();
   try {
-    // Loaded again with the trial's seed: what the file draws while loading (a locomotion subject, the
-    // VICON noise) must come from it too.
-    Scenario scenario = load_scenario(row.scenario_file, spec.profiles_dir, seed);
-    if (const auto changed = changed_input(spec, row_index, scenario)) {
-      result["status"] = "input_changed";
-      result["error"] = *changed;
-      return result;
-    }
-    if (row.duration_s) scenario.duration_s = *row.duration_s;
-    if (spec.displacement_candidates) scenario.displacement_candidates = true;
+    std::optional<Scenario> loaded = load_trial_scenario(spec, trial_index, result);
+    if (!loaded) return result;
+    Scenario& scenario = *loaded;
     struct RemovedAtExit {
       std::filesystem::path dir;
       ~RemovedAtExit() {
@@ -654,6 +683,60 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std
   }
   return result;
 }
+
+namespace {
+
+// A worker's group of trials (one line of indices): the fault trials of one twin branch from one run of it
+// (run_fault_trials_of_twin); every other trial runs alone. Each result line goes to `emit` as it is known.
+void run_trial_group(const CampaignSpec& spec, const std::vector<size_t>& trials, const std::filesystem::path& campaign_dir,
+                     NodeStarter* node_starter, const std::function<void(const nlohmann::json&)>& emit_now) {
+  std::optional<nlohmann::json> held;  // the latest result line, emitted when the next one comes
+  auto emit = [&](const nlohmann::json& result) {
+    if (held) emit_now(*held);
+    held = result;
+  };
+  std::vector<FaultTrial> prepared;
+  RunOptions options = trial_options(spec, node_starter);
+  options.plots = false;
+  for (size_t k : trials) {
+    const bool fault_trial = spec.faults && k < spec.total_trials();
+    if (!fault_trial || spec.rows[k / spec.trials].calibration) {
+      emit(run_trial(spec, k, campaign_dir, Twins::shared, node_starter));
+      continue;
+    }
+    nlohmann::json result = result_head(spec, k);
+    options.scenario_file_label = spec.rows[k / spec.trials].scenario_file.filename().string();
+    try {
+      std::optional<Scenario> scenario = load_trial_scenario(spec, k, result);
+      if (!scenario) {
+        emit(result);
+        continue;
+      }
+      prepared.push_back(prepare_fault_trial(spec, k, std::move(*scenario), options, campaign_dir, Twins::shared, result));
+    } catch (const std::exception& e) {
+      result["status"] = "failed";
+      result["error"] = e.what();
+      emit(result);
+    }
+  }
+  // Grouped by twin: each group's trials branch from one run of it.
+  std::map<std::pair<std::string, uint64_t>, std::vector<FaultTrial>> by_twin;
+  for (auto& trial : prepared) {
+    by_twin[{trial.result.value("row", ""), trial.result.value("seed", uint64_t{0})}].push_back(std::move(trial));
+  }
+  size_t branched = 0, shared_runs = 0;
+  for (auto& [twin, group] : by_twin) {
+    options.scenario_file_label = group.front().options.scenario_file_label;
+    const size_t n = run_fault_trials_of_twin(std::move(group), options, emit);
+    branched += n;
+    shared_runs += n > 0 ? 1 : 0;
+  }
+  // The group's counts come before its last result line: the pool has read them when it sees the group done.
+  emit_now({{"prefix_reuse", {{"trials_branched", branched}, {"shared_runs", shared_runs}}}});
+  if (held) emit_now(*held);
+}
+
+}  // namespace
 
 // ---- Shards. ----
 
@@ -707,31 +790,63 @@ std::vector<size_t> trials_of_shard(size_t total, const Shard& shard) {
 
 namespace {
 
-// The worker pool over the pending trials: each result is passed to `record` as it arrives. Stops handing
-// out trials on Ctrl-C or when a worker reports a changed input file (returned, "" when none).
+// The pending tasks in the groups the workers are handed, in the order of their first task. With prefix
+// reuse a fault campaign's trials of one golden twin go together, so that they branch from one run of it
+// (docs/fault-injection.md, "Prefix reuse"): at most 25 a group, and enough groups to keep every worker
+// busy. Every other task is a group of its own.
+std::vector<std::vector<size_t>> group_tasks(const CampaignSpec& spec, const CampaignOptions& options,
+                                             const std::vector<size_t>& pending) {
+  std::vector<std::vector<size_t>> groups;
+  const bool reuse = options.prefix_reuse && spec.faults && options.twins == Twins::shared && spec.transport == "ipc";
+  std::map<size_t, std::vector<size_t>> by_twin;
+  for (size_t k : pending) {
+    if (reuse && k < spec.total_trials()) {
+      by_twin[twin_number_of(spec, k)].push_back(k);
+    } else {
+      groups.push_back({k});
+    }
+  }
+  const size_t jobs = static_cast<size_t>(std::max(1, options.jobs));
+  for (const auto& [twin, trials] : by_twin) {
+    const size_t size = std::max<size_t>(1, std::min<size_t>(25, (trials.size() + jobs - 1) / jobs));
+    for (size_t i = 0; i < trials.size(); i += size) {
+      groups.emplace_back(trials.begin() + static_cast<std::ptrdiff_t>(i),
+                          trials.begin() + static_cast<std::ptrdiff_t>(std::min(trials.size(), i + size)));
+    }
+  }
+  std::sort(groups.begin(), groups.end(), [](const auto& a, const auto& b) { return a.front() < b.front(); });
+  return groups;
+}
+
+// The worker pool over the pending tasks: each result is passed to `record` as it arrives. Stops handing
+// out tasks on Ctrl-C or when a worker reports a changed input file (returned, "" when none).
 struct PoolOutcome {
-  size_t handed_out = 0;
+  bool all_handed_out = true;
   std::string input_changed;
+  size_t trials_branched = 0, shared_runs = 0;  // the workers' prefix reuse (their "prefix_reuse" lines)
 };
 
 PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options, const std::vector<size_t>& pending,
                         const std::function<void(nlohmann::json)>& record) {
+  const std::vector<std::vector<size_t>> groups = group_tasks(spec, options, pending);
   std::vector<Worker> workers;
   PoolOutcome pool;
+  size_t handed_out = 0;
   auto spawn = [&] { return spawn_worker(options.worker_executable, spec, options.profiles_dir, options.out_dir, options.twins,
                                     options.exec_nodes); };
+  auto may_hand_out = [&] { return !campaign_stop && pool.input_changed.empty() && handed_out < groups.size(); };
   auto hand_out = [&](Worker& w) {
-    if (!campaign_stop && pool.input_changed.empty() && pool.handed_out < pending.size()) send_trial(w, pending[pool.handed_out++]);
+    if (may_hand_out()) send_trials(w, groups[handed_out++]);
   };
   try {
-    const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(pending.size())));
-    for (int j = 0; j < jobs && !pending.empty(); ++j) workers.push_back(spawn());
+    const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(groups.size())));
+    for (int j = 0; j < jobs && !groups.empty(); ++j) workers.push_back(spawn());
     for (auto& w : workers) hand_out(w);
     while (true) {
       std::vector<pollfd> fds;
       std::vector<Worker*> owners;
       for (auto& w : workers) {
-        if (w.trial) {
+        if (!w.trials.empty()) {
           fds.push_back({w.from_worker, POLLIN, 0});
           owners.push_back(&w);
         }
@@ -746,21 +861,31 @@ PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options
         const ssize_t got = ::read(w.from_worker, chunk, sizeof chunk);
         if (got > 0) {
           w.buffer.append(chunk, static_cast<size_t>(got));
-          const auto newline = w.buffer.find('\n');
-          if (newline == std::string::npos) continue;
-          nlohmann::json result = nlohmann::json::parse(w.buffer.substr(0, newline));
-          w.buffer.erase(0, newline + 1);
-          w.trial.reset();
-          if (result.value("status", "") == "input_changed") {
-            pool.input_changed = result.value("error", "an input file changed");  // not a result: never recorded
-          } else {
-            record(std::move(result));
+          for (auto newline = w.buffer.find('\n'); newline != std::string::npos; newline = w.buffer.find('\n')) {
+            nlohmann::json result = nlohmann::json::parse(w.buffer.substr(0, newline));
+            w.buffer.erase(0, newline + 1);
+            if (result.contains("prefix_reuse")) {  // a group's counts, not a result
+              pool.trials_branched += result["prefix_reuse"].value("trials_branched", size_t{0});
+              pool.shared_runs += result["prefix_reuse"].value("shared_runs", size_t{0});
+              continue;
+            }
+            // A twin task's line names its twin, not a trial: it is a group of one.
+            const auto done = result.contains("trial") ? std::find(w.trials.begin(), w.trials.end(), result["trial"].get<size_t>())
+                                                       : w.trials.begin();
+            if (done != w.trials.end()) w.trials.erase(done);
+            if (result.value("status", "") == "input_changed") {
+              pool.input_changed = result.value("error", "an input file changed");  // not a result: never recorded
+            } else {
+              record(std::move(result));
+            }
           }
-          hand_out(w);
+          if (w.trials.empty()) hand_out(w);
           continue;
         }
-        record(crashed_result(spec, w));
-        if (!campaign_stop && pool.input_changed.empty() && pool.handed_out < pending.size()) {
+        const int status = reap_dead_worker(w);
+        for (size_t k : w.trials) record(crashed_result(spec, k, status));
+        w.trials.clear();
+        if (may_hand_out()) {
           w = spawn();
           hand_out(w);
         }
@@ -774,6 +899,7 @@ PoolOutcome run_pending(const CampaignSpec& spec, const CampaignOptions& options
     throw;
   }
   for (auto& w : workers) close_worker(w);
+  pool.all_handed_out = handed_out == groups.size();
   return pool;
 }
 
@@ -858,7 +984,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
       progress.trial_done();
     });
     log.close();
-    outcome.interrupted = campaign_stop != 0 && pool.handed_out < pending.size();
+    outcome.interrupted = campaign_stop != 0 && !pool.all_handed_out;
   }
   if (!pool.input_changed.empty()) {
     throw UsageError("campaign stopped: " + pool.input_changed + "; the trials recorded so far are kept, and --resume "
@@ -869,6 +995,13 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
   timing.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   timing.trials_run = outcome.trials_run;
   timing.jobs = options.jobs;
+  timing.prefix_reuse = options.prefix_reuse;
+  timing.trials_branched = pool.trials_branched;
+  timing.shared_prefix_runs = pool.shared_runs;
+  if (options.prefix_reuse) {
+    std::cerr << "campaign: prefix reuse: " << pool.trials_branched << " of " << outcome.trials_run << " trials branched from "
+              << pool.shared_runs << " shared run" << (pool.shared_runs == 1 ? "" : "s") << "\n";
+  }
   rusage children{};
   if (::getrusage(RUSAGE_CHILDREN, &children) == 0) timing.worker_peak_rss_kb = children.ru_maxrss;
   outcome.passed = write_campaign_report(spec, results, mine, dir, timing, outcome.interrupted);
@@ -885,15 +1018,23 @@ int campaign_worker(const CampaignSpec& spec, const std::string& expected_finger
   const bool changed = !expected_fingerprint.empty() && expected_fingerprint != spec.fingerprint;
   // The worker's fork servers: one per node program, for all its trials (ended with the worker).
   NodeStarter node_starter;
+  auto emit = [](const nlohmann::json& result) { std::cout << result.dump() << "\n" << std::flush; };
   std::string line;
   while (std::getline(std::cin, line)) {
-    if (line.empty()) continue;
-    const size_t trial = std::stoul(line);
-    const nlohmann::json result =
-        changed ? nlohmann::json{{"trial", trial}, {"status", "input_changed"},
-                                 {"error", "the spec or an input file of " + spec.file.string() + " changed"}}
-                : run_trial(spec, trial, campaign_dir, twins, exec_nodes ? nullptr : &node_starter);
-    std::cout << result.dump() << "\n" << std::flush;
+    // A line is a group: one trial, or trials of one golden twin that branch from one run of it.
+    std::vector<size_t> trials;
+    std::istringstream indices(line);
+    for (size_t k; indices >> k;) trials.push_back(k);
+    if (trials.empty()) continue;
+    if (changed) {
+      for (size_t k : trials) {
+        emit({{"trial", k}, {"status", "input_changed"}, {"error", "the spec or an input file of " + spec.file.string() + " changed"}});
+      }
+    } else if (trials.size() == 1) {
+      emit(run_trial(spec, trials.front(), campaign_dir, twins, exec_nodes ? nullptr : &node_starter));
+    } else {
+      run_trial_group(spec, trials, campaign_dir, exec_nodes ? nullptr : &node_starter, emit);
+    }
   }
   return 0;
 }

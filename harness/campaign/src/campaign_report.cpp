@@ -40,6 +40,19 @@ std::string format(double x, int precision) {
   return s.str();
 }
 
+nlohmann::json timing_json(const ReportTiming& timing, bool device_rate) {
+  nlohmann::json t = {{"wall_s", timing.wall_s},
+                      {"trials_run", timing.trials_run},
+                      {"jobs", timing.jobs},
+                      {"trials_per_s", static_cast<double>(timing.trials_run) / timing.wall_s},
+                      {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
+  if (device_rate) t["device_s_per_wall_s_per_job"] = timing.device_s_run / timing.wall_s / std::max(1, timing.jobs);
+  if (timing.prefix_reuse) {
+    t["prefix_reuse"] = {{"trials_branched", timing.trials_branched}, {"shared_runs", timing.shared_prefix_runs}};
+  }
+  return t;
+}
+
 TrialCount sort_and_count_trials(std::vector<nlohmann::json>& results, const std::vector<size_t>& expected) {
   std::sort(results.begin(), results.end(),
             [](const auto& a, const auto& b) { return a.at("trial").template get<size_t>() < b.at("trial").template get<size_t>(); });
@@ -336,14 +349,7 @@ bool write_campaign_report(const CampaignSpec& spec, std::vector<nlohmann::json>
       {"rows", rows},
       {"passed", passed}};
   if (!criteria.empty()) summary["pass"] = criteria;
-  if (timing.wall_s > 0) {
-    summary["timing"] = {{"wall_s", timing.wall_s},
-                         {"trials_run", timing.trials_run},
-                         {"jobs", timing.jobs},
-                         {"trials_per_s", static_cast<double>(timing.trials_run) / timing.wall_s},
-                         {"device_s_per_wall_s_per_job", timing.device_s_run / timing.wall_s / std::max(1, timing.jobs)},
-                         {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
-  }
+  if (timing.wall_s > 0) summary["timing"] = timing_json(timing, true);
   write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
   write_file_atomically(dir / "report.md", md.str());
   return passed;

@@ -266,13 +266,7 @@ bool write_fault_campaign_report(const CampaignSpec& spec, std::vector<nlohmann:
       {"failed_trials", failed_trials},
       {"passed", passed}};
   if (!criteria.empty()) summary["pass"] = criteria;
-  if (timing.wall_s > 0) {
-    summary["timing"] = {{"wall_s", timing.wall_s},
-                         {"trials_run", timing.trials_run},
-                         {"jobs", timing.jobs},
-                         {"trials_per_s", static_cast<double>(timing.trials_run) / timing.wall_s},
-                         {"worker_peak_rss_kb", timing.worker_peak_rss_kb}};
-  }
+  if (timing.wall_s > 0) summary["timing"] = timing_json(timing, false);
   write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
   write_file_atomically(dir / "report.md", md.str());
   return passed;

@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <deque>
+#include <iostream>
 #include <memory>
 #include <set>
 
@@ -14,11 +16,6 @@ namespace {
 
 std::string twin_name(const CampaignSpec& spec, size_t row, uint64_t seed) {
   return spec.rows[row].name + "-seed" + std::to_string(seed);
-}
-
-size_t twin_number_of(const CampaignSpec& spec, size_t trial_index) {
-  const size_t row = trial_index / spec.trials, in_row = trial_index % spec.trials;
-  return row * spec.faults->seeds + in_row % spec.faults->seeds;
 }
 
 std::filesystem::path twins_dir(const std::filesystem::path& campaign_dir) {
@@ -93,6 +90,11 @@ std::shared_ptr<const RunOutputs> shared_twin_outputs(const std::filesystem::pat
 
 }  // namespace
 
+size_t twin_number_of(const CampaignSpec& spec, size_t trial_index) {
+  const size_t row = trial_index / spec.trials, in_row = trial_index % spec.trials;
+  return row * spec.faults->seeds + in_row % spec.faults->seeds;
+}
+
 std::vector<size_t> missing_twins(const CampaignSpec& spec, const std::vector<size_t>& trials,
                                   const std::filesystem::path& campaign_dir) {
   std::set<size_t> needed;
@@ -133,8 +135,10 @@ std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, c
   return command;
 }
 
-void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scenario, const RunOptions& options,
-                     const std::filesystem::path& campaign_dir, Twins twins, nlohmann::json& result) {
+FaultTrial prepare_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scenario, const RunOptions& options,
+                               const std::filesystem::path& campaign_dir, Twins twins, nlohmann::json result) {
+  FaultTrial trial;
+  trial.index = trial_index;
   const size_t in_row = trial_index % spec.trials;
   const std::string fault = trial_fault_text(*spec.faults, spec.seed, trial_index, in_row);
   result["fault"] = fault;
@@ -149,9 +153,9 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
   const auto scratch = campaign_dir.empty()
                            ? std::filesystem::temp_directory_path() / ("hil-campaign-trials-" + std::to_string(::getpid()))
                            : campaign_dir / "trials-scratch";
-  const auto run_dir = scratch / ("trial-" + std::to_string(trial_index));
+  trial.run_dir = scratch / ("trial-" + std::to_string(trial_index));
   std::error_code ignored;
-  std::filesystem::remove_all(run_dir, ignored);
+  std::filesystem::remove_all(trial.run_dir, ignored);
 
   const size_t twin_number = twin_number_of(spec, trial_index);
   const auto shared_twin_dir = twin_folder(spec, twin_number, campaign_dir);
@@ -159,32 +163,35 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
   if (twins == Twins::per_trial) std::filesystem::remove_all(twin_dir, ignored);
   if (!std::filesystem::exists(twin_dir / "summary.json")) run_twin_into(golden_twin_of(scenario), twin_dir, options);
   // The naive baseline reads its own twin every time; shared twins are read once per worker.
-  const auto twin = twins == Twins::shared ? shared_twin_outputs(twin_dir)
-                                           : std::make_shared<const RunOutputs>(read_run_outputs(twin_dir));
+  trial.twin = twins == Twins::shared ? shared_twin_outputs(twin_dir)
+                                      : std::make_shared<const RunOutputs>(read_run_outputs(twin_dir));
   if (twins == Twins::per_trial) std::filesystem::remove_all(twin_dir, ignored);
   result["twin"] = "twins/" + shared_twin_dir.filename().string();  // the same line either way
-  std::filesystem::create_directories(run_dir.parent_path());
-  RunOptions faulty = options;
-  faulty.out_dir = run_dir;
-  faulty.force = false;
+  std::filesystem::create_directories(trial.run_dir.parent_path());
+  trial.options = options;
+  trial.options.out_dir = trial.run_dir;
+  trial.options.force = false;
   // A trial whose decoded scans and truth are its twin's has the twin's pose: copied, not recomputed
   // (the naive baseline recomputes it).
-  if (twins == Twins::shared) faulty.pose_twin_dir = twin_dir;
-  try {
-    run_scenario(scenario, faulty);
-  } catch (const NodeFailure&) {
-    // The folder is written (status "failed"): a crash or a hang, classified below.
-  }
-  const RunOutputs mine = read_run_outputs(run_dir);
+  if (twins == Twins::shared) trial.options.pose_twin_dir = twin_dir;
+  trial.scenario = std::move(scenario);
+  trial.result = std::move(result);
+  return trial;
+}
+
+void classify_fault_trial(FaultTrial& trial) {
+  nlohmann::json& result = trial.result;
+  std::error_code ignored;
+  const RunOutputs mine = read_run_outputs(trial.run_dir);
   if (mine.summary.value("status", "") == "fault_not_confirmed") {
     // A fault that never took effect has no outcome: counting it as masked would inflate the coverage.
     result["status"] = "fault_not_confirmed";
     result["error"] = "a node went past the fault's start without confirming it (summary.json fault_errors)";
-    std::filesystem::remove_all(run_dir, ignored);
+    std::filesystem::remove_all(trial.run_dir, ignored);
     return;
   }
-  nlohmann::json outcome = outcome_json(classify_outcome(mine, *twin, earliest_fault_start_s(scenario)));
-  outcome["fault_start_s"] = earliest_fault_start_s(scenario);
+  nlohmann::json outcome = outcome_json(classify_outcome(mine, *trial.twin, earliest_fault_start_s(trial.scenario)));
+  outcome["fault_start_s"] = earliest_fault_start_s(trial.scenario);
   result["outcome"] = outcome;
   result["run_status"] = mine.summary.value("status", "unknown");
   result["device_time_s"] = mine.summary.value("device_time_s", 0.0);
@@ -196,7 +203,85 @@ void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scen
                      {"sequence_gaps", r.value("sequence_gaps", 0)},
                      {"accounted", r.value("accounted", false)}};
   result["status"] = "ok";  // classified: the outcome is the trial's result, a crash among them
-  std::filesystem::remove_all(run_dir, ignored);
+  std::filesystem::remove_all(trial.run_dir, ignored);
+}
+
+void run_whole_fault_trial(FaultTrial& trial) {
+  try {
+    run_scenario(trial.scenario, trial.options);
+  } catch (const NodeFailure&) {
+    // The folder is written (status "failed"): a crash or a hang, classified below.
+  }
+  classify_fault_trial(trial);
+}
+
+void run_fault_trial(const CampaignSpec& spec, size_t trial_index, Scenario scenario, const RunOptions& options,
+                     const std::filesystem::path& campaign_dir, Twins twins, nlohmann::json& result) {
+  FaultTrial trial = prepare_fault_trial(spec, trial_index, std::move(scenario), options, campaign_dir, twins, std::move(result));
+  run_whole_fault_trial(trial);
+  result = std::move(trial.result);
+}
+
+size_t run_fault_trials_of_twin(std::vector<FaultTrial> trials, const RunOptions& options,
+                                const std::function<void(const nlohmann::json&)>& emit) {
+  // Each trial's branch point, the trials that have one in the order of it.
+  std::vector<std::pair<int64_t, size_t>> branch_points;
+  for (size_t i = 0; i < trials.size(); ++i) {
+    if (const auto t_ns = branch_point_ns(trials[i].scenario, trials[i].options)) {
+      branch_points.emplace_back(*t_ns, i);
+    } else {
+      run_whole_fault_trial(trials[i]);
+      emit(trials[i].result);
+    }
+  }
+  if (branch_points.empty()) return 0;
+  std::stable_sort(branch_points.begin(), branch_points.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  BranchPlan plan;
+  std::vector<bool> ended(trials.size(), false);
+  for (const auto& [t_ns, i] : branch_points) {
+    FaultTrial* trial = &trials[i];
+    plan.branches.push_back({t_ns, trial->scenario, trial->options, [trial] {
+                               classify_fault_trial(*trial);  // in the branch's process, its folder written
+                               return trial->result.dump();
+                             }});
+  }
+  size_t branched = 0;
+  plan.on_branch_end = [&](size_t index, const BranchEnd& end) {
+    FaultTrial& trial = trials[branch_points[index].second];
+    ended[branch_points[index].second] = true;
+    ++branched;
+    if (end.report) {
+      emit(nlohmann::json::parse(*end.report));
+      return;
+    }
+    std::error_code ignored;
+    std::filesystem::remove_all(trial.run_dir, ignored);
+    nlohmann::json result = trial.result;
+    result["status"] = "failed";
+    result["error"] = "the trial's branch failed: " + end.failure;
+    emit(result);
+  };
+  const Scenario& first = trials[branch_points.front().second].scenario;
+  plan.branch_wall_limit_s = 60 + 10 * (first.duration_s + options.node_timeout_s);
+  // The twin's run that the trials branch from, in a folder of its own that it removes.
+  RunOptions shared = options;
+  shared.out_dir = trials.front().run_dir.parent_path() /
+                   ("prefix-trial-" + std::to_string(trials[branch_points.front().second].index));
+  shared.force = true;
+  shared.pose_twin_dir.clear();
+  try {
+    run_branches(golden_twin_of(first), shared, plan);
+  } catch (const std::exception& e) {
+    std::cerr << "campaign: the run shared by " << branch_points.size() << " trials failed (" << e.what()
+              << "); the trials it had not ended run whole\n";
+    for (const auto& [t_ns, i] : branch_points) {
+      if (ended[i]) continue;
+      run_whole_fault_trial(trials[i]);
+      emit(trials[i].result);
+    }
+  }
+  return branched;
 }
 
 }  // namespace hil::harness

@@ -35,4 +35,9 @@ struct TrialCount {
 };
 TrialCount sort_and_count_trials(std::vector<nlohmann::json>& results, const std::vector<std::size_t>& expected);
 
+struct ReportTiming;  // hil/campaign/campaign_report.hpp
+// summary.json's "timing" block; null for a report without timing (a merge). `device_rate` adds the
+// device seconds per wall second per job (the paper's tables).
+nlohmann::json timing_json(const ReportTiming& timing, bool device_rate);
+
 }  // namespace hil::harness

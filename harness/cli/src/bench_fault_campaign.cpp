@@ -105,7 +105,8 @@ nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::s
       {"per_trial_exec_nodes", "one per trial, nodes executed", {"--twin-per-trial", "--exec-nodes"}},
       {"per_trial", "one per trial (naive)", {"--twin-per-trial"}},
       {"shared", "one per seed, shared", {}},
-      {"shared_exec_nodes", "shared, nodes executed", {"--exec-nodes"}}};
+      {"shared_exec_nodes", "shared, nodes executed", {"--exec-nodes"}},
+      {"shared_prefix_reuse", "shared, prefix reuse", {"--prefix-reuse"}}};
   std::cout << "\nfault campaign " << spec_file << (shard.empty() ? "" : ", shard " + shard) << ", -j" << jobs << "\n"
             << std::left << std::setw(34) << "golden twins" << std::right << std::setw(10) << "trials" << std::setw(12)
             << "wall s" << std::setw(12) << "cpu s" << std::setw(14) << "cpu s/trial" << "\n";
@@ -128,9 +129,14 @@ nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::s
   const double saving = runs["per_trial"].cpu_s / runs["shared"].cpu_s;
   const double fork_saving = runs["shared_exec_nodes"].cpu_s / runs["shared"].cpu_s;
   const double all_saving = runs["per_trial_exec_nodes"].cpu_s / runs["shared"].cpu_s;
+  const double prefix_saving = runs["shared"].cpu_s / runs["shared_prefix_reuse"].cpu_s;
+  const double naive_over_prefix = runs["per_trial"].cpu_s / runs["shared_prefix_reuse"].cpu_s;
   std::cout << "CPU seconds, naive / shared: " << std::setprecision(2) << saving << "x; nodes executed / from fork servers: "
-            << fork_saving << "x; naive with nodes executed / shared: " << all_saving << "x; outcomes "
+            << fork_saving << "x; naive with nodes executed / shared: " << all_saving << "x; shared / prefix reuse: "
+            << prefix_saving << "x; naive / prefix reuse: " << naive_over_prefix << "x; outcomes "
             << (same ? "identical" : "DIFFERENT") << " trial for trial\n";
+  figures["cpu_ratio_shared_over_prefix_reuse"] = prefix_saving;
+  figures["cpu_ratio_naive_over_prefix_reuse"] = naive_over_prefix;
   figures["cpu_ratio_naive_over_shared"] = saving;
   figures["cpu_ratio_exec_nodes_over_fork_servers"] = fork_saving;
   figures["cpu_ratio_naive_exec_nodes_over_shared"] = all_saving;

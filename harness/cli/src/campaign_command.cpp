@@ -16,7 +16,7 @@ namespace {
 struct CampaignArgs {
   std::string spec_file, out_dir, shard, profiles_dir, fingerprint;
   int jobs = 1;
-  bool resume = false, force = false, twin_per_trial = false, exec_nodes = false;
+  bool resume = false, force = false, twin_per_trial = false, exec_nodes = false, prefix_reuse = false;
 };
 
 hil::harness::CampaignOptions campaign_options(const CampaignArgs& args, const hil::harness::CampaignSpec& spec) {
@@ -39,6 +39,7 @@ hil::harness::CampaignOptions campaign_options(const CampaignArgs& args, const h
   options.progress_bar = ::isatty(STDERR_FILENO) != 0;
   options.twins = args.twin_per_trial ? hil::harness::Twins::per_trial : hil::harness::Twins::shared;
   options.exec_nodes = args.exec_nodes;
+  options.prefix_reuse = args.prefix_reuse;
   return options;
 }
 
@@ -71,6 +72,10 @@ Command add_campaign_command(CLI::App& hil) {
   p->add_flag("--exec-nodes", args->exec_nodes,
               "start every node process by exec instead of cloning it from a fork server per node program "
               "(the same bits, slower; docs/protocol.md)");
+  p->add_flag("--prefix-reuse", args->prefix_reuse,
+              "fault campaigns over ipc: the trials of a golden twin branch from one run of it at their faults "
+              "instead of each running from t = 0 (the same outcomes; it pays for long trials, "
+              "docs/fault-injection.md \"Prefix reuse\")");
   return {p, [args] { return campaign(*args); }};
 }
 

@@ -161,6 +161,42 @@ TEST(FaultCampaign, NodesFromForkServersGiveTheSameResultsAsExecutedNodes) {
   EXPECT_GT(crashes, 0u) << "the spec should hold a node crash, to show one is seen in a cloned node";
 }
 
+// Prefix reuse (docs/fault-injection.md, "Prefix reuse"): the trials of a golden twin branch from one run
+// of it at their faults, over every kind of the shipped spec. The same result lines as trials run from
+// t = 0, with two workers and with one, and every trial that can branch did.
+TEST(FaultCampaign, PrefixReuseGivesTheSameResultsAsTrialsFromTheStart) {
+  const auto d = scratch("faults-prefix-reuse");
+  std::filesystem::create_directories(d);
+  std::string spec = read_file(kScenarios + "/campaigns/faults_all_kinds.yaml");
+  spec.replace(spec.find("trials: 1000"), 12, "trials: 30");
+  spec.replace(spec.find("seeds: 10"), 9, "seeds: 2");
+  spec.replace(spec.find("../rotation_60deg_1hz_battery.yaml"), 34, kScenarios + "/rotation_60deg_1hz_battery.yaml");
+  const auto file = d / "faults_all_kinds_30.yaml";
+  std::ofstream(file) << spec;
+  auto campaign = [&](const std::string& name, const std::string& flags) {
+    const auto out = d / name;
+    const auto r = hil_command("campaign " + file.string() + " --out " + out.string() + " " + flags, out);
+    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
+    return out;
+  };
+  const auto whole = results_by_trial(campaign("whole", "-j2"));
+  const auto reuse_dir = campaign("reuse-j2", "-j2 --prefix-reuse");
+  ASSERT_EQ(whole.size(), 30u);
+  EXPECT_EQ(results_by_trial(reuse_dir), whole);
+  EXPECT_EQ(results_by_trial(campaign("reuse-j1", "-j1 --prefix-reuse")), whole);
+  // Every trial branches but those with a radio fault (the channel takes its faults before its first
+  // byte) and those whose fault starts within the first quantum (0.25 s).
+  size_t can_branch = 0;
+  for (const auto& [k, r] : whole) {
+    const bool radio = r["fault_kind"].get<std::string>().rfind("radio_", 0) == 0;
+    can_branch += !radio && r["outcome"]["fault_start_s"].get<double>() > 0.25 ? 1 : 0;
+  }
+  const auto summary = nlohmann::json::parse(read_file(reuse_dir / "summary.json"));
+  EXPECT_GT(can_branch, 20u);
+  EXPECT_EQ(summary["timing"]["prefix_reuse"]["trials_branched"], can_branch) << summary["timing"].dump();
+  EXPECT_FALSE(std::filesystem::exists(reuse_dir / "trials-scratch"));
+}
+
 TEST(FaultCampaign, ATrialRerunsAloneFromItsCommandWithTheSameOutcome) {
   const auto results = results_by_trial(two_workers());
   // One trial of each class the campaign found.

@@ -128,6 +128,9 @@ struct CampaignOptions {
   bool progress_bar = false;                // a terminal: one redrawn line; otherwise plain lines
   Twins twins = Twins::shared;              // a fault campaign's golden twins
   bool exec_nodes = false;                  // every node process executed anew, not cloned by a fork server
+  // A fault campaign's trials of one golden twin branch from one run of it at their faults' quanta
+  // (--prefix-reuse, docs/fault-injection.md "Prefix reuse"); false: every trial runs from t = 0.
+  bool prefix_reuse = false;
 };
 
 struct CampaignOutcome {

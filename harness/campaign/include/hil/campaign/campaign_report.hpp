@@ -23,6 +23,8 @@ struct ReportTiming {
   int jobs = 1;
   long worker_peak_rss_kb = 0;  // the largest worker's peak resident set (getrusage of the children)
   size_t duplicates_dropped = 0;  // result lines of a trial already recorded (two campaigns in a folder)
+  bool prefix_reuse = false;      // --prefix-reuse: trials ran as branches of shared runs
+  size_t trials_branched = 0, shared_prefix_runs = 0;
 };
 
 // Writes the report of `results` (any order) for the trials `expected`. Returns whether every pass
