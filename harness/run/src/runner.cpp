@@ -1312,10 +1312,6 @@ void check_fork_point(const Scenario& scenario, const RunOptions& options) {
   for (const auto& f : routed.nodes) check(f.fault.at_t_ns(), "the " + f.node + " node's fault");
 }
 
-}  // namespace
-
-namespace {
-
 RunResult run_inputs(RunInputs& inputs) {
   const Scenario& scenario = inputs.scenario;  // a branch's process gives both its branch's values
   const RunOptions& options = inputs.options;
