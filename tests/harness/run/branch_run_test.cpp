@@ -7,49 +7,20 @@
 #include <chrono>
 #include <thread>
 
-#include "../process_table.hpp"
-#include "../run_helpers.hpp"
-#include "hil/run/fault_section.hpp"
+#include "fork_helpers.hpp"
 #include "hil/run/runner.hpp"
 
 namespace {
 
+using hil::test::expect_no_node_left;
+using hil::test::expect_same_data_files;
 using hil::test::read_file;
 using hil::test::scratch;
 
-const std::filesystem::path kSource = HIL_SOURCE_DIR;
-const std::vector<std::string> kDataFiles = {"samples.csv", "truth.csv", "radio.bin", "radio.pcapng", "pose.csv", "nvm.bin"};
-
-hil::harness::Scenario scenario(const std::vector<std::string>& faults = {}) {
-  auto s = hil::harness::load_scenario(kSource / "scenarios/rotation_60deg_1hz.yaml", kSource / "virtual-device/profiles", 5);
-  s.duration_s = 2;
-  std::vector<hil::harness::ScenarioFault> options;
-  for (const auto& f : faults) options.push_back(hil::harness::parse_fault_option(f));
-  if (!options.empty()) hil::harness::add_faults(s, options);
-  return s;
-}
+hil::harness::Scenario scenario(const std::vector<std::string>& faults = {}) { return hil::test::fork_scenario(faults); }
 
 hil::harness::RunOptions options(const std::filesystem::path& dir, hil::transport::Kind transport = hil::transport::Kind::ipc) {
-  hil::harness::RunOptions o;
-  o.transport = transport;
-  o.out_dir = dir;
-  o.plots = false;
-  o.node_bin_dir = HIL_BIN_DIR;
-  o.node_timeout_s = 20;
-  return o;
-}
-
-void expect_same_data_files(const std::filesystem::path& a, const std::filesystem::path& b) {
-  for (const auto& name : kDataFiles) {
-    ASSERT_TRUE(std::filesystem::exists(a / name)) << a / name;
-    EXPECT_TRUE(read_file(a / name) == read_file(b / name)) << name << " differs between " << a << " and " << b;
-  }
-}
-
-void expect_no_node_left() {
-  for (const auto& child : hil::test::children_of(::getpid())) {
-    EXPECT_NE(child.comm.rfind("hil-", 0), 0u) << "left behind: " << child.comm << " (pid " << child.pid << ")";
-  }
+  return hil::test::fork_run_options(dir, transport);
 }
 
 nlohmann::json summary_of(const std::filesystem::path& dir) { return nlohmann::json::parse(read_file(dir / "summary.json")); }
