@@ -1000,7 +1000,11 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, const CampaignOptions& op
   timing.shared_prefix_runs = pool.shared_runs;
   if (options.prefix_reuse) {
     std::cerr << "campaign: prefix reuse: " << pool.trials_branched << " of " << outcome.trials_run << " trials branched from "
-              << pool.shared_runs << " shared run" << (pool.shared_runs == 1 ? "" : "s") << "\n";
+              << pool.shared_runs << " shared run" << (pool.shared_runs == 1 ? "" : "s");
+    if (!spec.faults) std::cerr << " (only a fault campaign's trials branch)";
+    else if (spec.transport != "ipc") std::cerr << " (trials branch over ipc only; the spec's transport is " << spec.transport << ")";
+    else if (options.twins != Twins::shared) std::cerr << " (not with --twin-per-trial)";
+    std::cerr << "\n";
   }
   rusage children{};
   if (::getrusage(RUSAGE_CHILDREN, &children) == 0) timing.worker_peak_rss_kb = children.ru_maxrss;
