@@ -221,8 +221,8 @@ nlohmann::json compare_pose(const DecodedScans& scans, const TruthPoses& truth, 
   return s;
 }
 
-PoseOutputs::PoseOutputs(const std::filesystem::path& pose_csv)
-    : csv_file_(pose_csv), angle_truth_(3), angle_estimated_(3), position_truth_(3), position_estimated_(3) {
+PoseOutputs::PoseOutputs(const std::filesystem::path& pose_csv, bool plot)
+    : csv_file_(pose_csv), plot_(plot), angle_truth_(3), angle_estimated_(3), position_truth_(3), position_estimated_(3) {
   if (pose_csv.empty()) return;
   csv_ = CsvWriter(pose_csv, {"t_s", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg", "true_x_m", "true_y_m",
                               "true_z_m", "true_roll_deg", "true_pitch_deg", "true_yaw_deg", "angle_error_deg",
@@ -234,14 +234,16 @@ void PoseOutputs::add(const ComparedPose& c) {
   const double t = e.t_s;
   const double estimated_deg[3] = {e.angles.roll_rad * kDeg, e.angles.pitch_rad * kDeg, e.angles.yaw_rad * kDeg};
   const double true_deg[3] = {c.true_angles.roll_rad * kDeg, c.true_angles.pitch_rad * kDeg, c.true_angles.yaw_rad * kDeg};
-  for (int a = 0; a < 3; ++a) {
-    angle_truth_[a].add(t, true_deg[a]);
-    angle_estimated_[a].add(t, estimated_deg[a]);
-    position_truth_[a].add(t, c.truth.position_m[a]);
-    position_estimated_[a].add(t, e.position_m[a]);
+  if (plot_) {
+    for (int a = 0; a < 3; ++a) {
+      angle_truth_[a].add(t, true_deg[a]);
+      angle_estimated_[a].add(t, estimated_deg[a]);
+      position_truth_[a].add(t, c.truth.position_m[a]);
+      position_estimated_[a].add(t, e.position_m[a]);
+    }
+    angle_error_.add(t, c.angle_error_deg);
+    displacement_error_.add(t, c.displacement_error_m);
   }
-  angle_error_.add(t, c.angle_error_deg);
-  displacement_error_.add(t, c.displacement_error_m);
   if (!csv_.is_open()) return;
   csv_.add(t);
   for (int a = 0; a < 3; ++a) csv_.add(e.position_m[a]);
@@ -264,6 +266,7 @@ void PoseOutputs::abandon_csv() {
 }
 
 void PoseOutputs::write_plot(const std::filesystem::path& svg, const std::string& title) const {
+  if (!plot_) throw std::logic_error("PoseOutputs::write_plot: made without a plot");
   std::vector<PlotPanel> panels;
   const char* angle_names[3] = {"roll", "pitch", "yaw"};
   for (int a = 0; a < 3; ++a) {

@@ -57,8 +57,8 @@ nlohmann::json status_json(const StatusPayload& s) {
           {"sample_crc32", s.sample_crc32}};
 }
 
-Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv)
-    : scans_(1 + kRadioChannels), truth_(1 + kRadioChannels) {
+Receiver::Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv, bool plot)
+    : scans_(1 + kRadioChannels), truth_(1 + kRadioChannels), plot_(plot) {
   channels_.reserve(profile.channels_size());
   std::vector<const hil::v1::AnalogChannel*> by_mux(7, nullptr);
   for (const auto& c : profile.channels()) by_mux[c.mux_input()] = &c;
@@ -99,7 +99,7 @@ void Receiver::add_truth(const hil::v1::RigStateBatch& batch, uint32_t index) {
       value = batch.temperature_c(i);
     }
     record[1 + m] = value;
-    channel.truth_plot.add(record[0] + filter_lag_s_, value);
+    if (plot_) channel.truth_plot.add(record[0] + filter_lag_s_, value);
   }
   if (truth_.size() == 0) truth_first_t_s_ = record[0];
   truth_last_t_s_ = record[0];
@@ -191,7 +191,7 @@ void Receiver::on_packets() {
       }
       for (size_t m = 0; m < channels_.size(); ++m) {
         const double value = display_value(m, codes[m]);
-        channels_[m].decoded_plot.add(t_s, value);
+        if (plot_) channels_[m].decoded_plot.add(t_s, value);
         if (csv_.is_open()) csv_.add(value);
       }
       if (csv_.is_open()) csv_.end_row();
@@ -311,6 +311,7 @@ void Receiver::for_each_scan(const std::function<void(double t_s, const double* 
 }
 
 void Receiver::write_plot(const std::filesystem::path& file, const std::string& title) const {
+  if (!plot_) throw std::logic_error("Receiver::write_plot: made without a plot");
   std::vector<PlotPanel> panels;
   for (const auto& c : channels_) {
     const std::string unit = c.unit == "m_s2" ? "m/s²" : c.unit == "deg_s" ? "deg/s" : "°C";

@@ -592,7 +592,7 @@ void report_pose(const Scenario& scenario, const Receiver& receiver, const Truth
     }
     // pose.csv is written row by row as the reconstruction goes (nothing of the trajectory is held);
     // a reconstruction that does not reach its end removes it.
-    outputs.emplace(folder.enabled() ? folder.file("pose.csv") : std::filesystem::path());
+    outputs.emplace(folder.enabled() ? folder.file("pose.csv") : std::filesystem::path(), plots);
     const auto reconstruction_start = Clock::now();
     // The decoded scans go from the receiver's scratch file to the reconstruction's, never held whole.
     const DecodedScans scans = [&](const DecodedScanVisitor& visit) { receiver.for_each_decoded_scan(visit); };
@@ -895,7 +895,7 @@ struct RunRecord {
   RunRecord(const Scenario& scenario, const RunOptions& options, const OutputFolder& folder)
       : routed(route_faults(scenario, options.faults)),
         faults(scenario),
-        receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path()),
+        receiver(scenario.profile, folder.enabled() ? folder.file("samples.csv") : std::filesystem::path(), options.plots),
         truth(folder),
         rig_outputs(scenario, folder.enabled() && scenario.vicon ? folder.file("vicon.csv") : std::filesystem::path()),
         uart(folder),

@@ -103,8 +103,8 @@ nlohmann::json compare_pose(const DecodedScans& scans, const TruthPoses& truth, 
 // through bounded decimators (a long run's plot costs what a short one's does).
 class PoseOutputs {
  public:
-  // pose_csv empty: the plot only.
-  explicit PoseOutputs(const std::filesystem::path& pose_csv);
+  // pose_csv empty: the plot only; without `plot`, no plot (nothing is decimated).
+  explicit PoseOutputs(const std::filesystem::path& pose_csv, bool plot = true);
   void add(const ComparedPose& pose);
   // Closes pose.csv (throws when a write failed).
   void close_csv();
@@ -116,6 +116,7 @@ class PoseOutputs {
  private:
   std::filesystem::path csv_file_;
   CsvWriter csv_;
+  bool plot_ = true;
   // Per axis: truth and reconstructed angle, truth and reconstructed position; then the two errors.
   std::vector<SeriesDecimator> angle_truth_, angle_estimated_, position_truth_, position_estimated_;
   SeriesDecimator angle_error_, displacement_error_;

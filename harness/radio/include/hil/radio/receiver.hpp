@@ -22,8 +22,9 @@ namespace hil::harness {
 
 class Receiver {
  public:
-  // samples_csv empty: decode and compare, write nothing.
-  Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv);
+  // samples_csv empty: decode and compare, write nothing. Without `plot`, nothing is decimated for
+  // channels.svg, and write_plot may not be called.
+  Receiver(const hil::v1::DeviceProfile& profile, const std::filesystem::path& samples_csv, bool plot = true);
 
   // One truth sample (the harness passes them at the truth rate) for the comparison.
   void add_truth(const hil::v1::RigStateBatch& batch, uint32_t index);
@@ -90,6 +91,7 @@ class Receiver {
   double truth_first_t_s_ = 0, truth_last_t_s_ = 0;
   CsvWriter csv_;
   double filter_lag_s_;
+  bool plot_ = true;
   uint64_t sample_packets_ = 0, status_packets_ = 0;
   std::optional<StatusPayload> last_status_;
   void on_status(const DecodedPacket& packet, const StatusPayload& status);
