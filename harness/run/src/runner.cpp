@@ -922,6 +922,14 @@ struct RunRecord {
     hil::v1::Fork rig, device, firmware;
   };
   std::optional<ForkPlan> fork;
+  std::optional<hil::v1::RigStateBatch> truth_pending;  // the rig's last batch, until its quantum is complete
+
+  void record_truth_pending() {
+    if (!truth_pending) return;
+    truth.record(*truth_pending, receiver);
+    rig_outputs.record(*truth_pending);
+    truth_pending.reset();
+  }
 
   // The radio channel's confirmations due by now.
   void take_radio_fault_reports() {
@@ -1015,10 +1023,9 @@ void send_device_step(Coordinator& run, int64_t t_next, RunRecord& record) {
 }
 
 // The rest of the quantum once the device has its frame: its answer, then the firmware's quantum. The
-// harness's own work (the rig's truth, the uplink, the receiver) is done while the firmware computes, not
-// between one node's answer and the next one's frame. The truth of a quantum is recorded once the device
-// has answered it: a device that fails in it loses it whatever the timing of the rig's answer was.
-void finish_device_and_firmware(Coordinator& run, int64_t t_next, const hil::v1::RigStateBatch& rig_state, RunRecord& record) {
+// harness's own work (the uplink, the receiver) is done while the firmware computes, not between one
+// node's answer and the next one's frame.
+void finish_device_and_firmware(Coordinator& run, int64_t t_next, RunRecord& record) {
   google::protobuf::RepeatedPtrField<hil::v1::RadioChunk> received;
   hil::v1::Frame device_reply = run.await(run.device(), hil::v1::Frame::kDeviceOutput);
   run.device().t_reached_ns = t_next;
@@ -1034,8 +1041,6 @@ void finish_device_and_firmware(Coordinator& run, int64_t t_next, const hil::v1:
   fstep->mutable_uart_rx()->Swap(device_out->mutable_uart_rx());
   record.last_device.Swap(device_out);
   run.send(run.firmware(), firmware_frame);
-  record.truth.record(rig_state, record.receiver);
-  record.rig_outputs.record(rig_state);
   // The modem's bytes of this step come from the firmware's UART bytes of the previous quantum: later
   // steps bring none before this one's start. The acknowledgements go into the next quantum's downlink.
   record.link.uplink(record.last_device.radio(), record.t_ns, received);
@@ -1234,8 +1239,8 @@ LoopEnd step_to_the_end(Coordinator& run, RunRecord& record, BranchSite& site) {
       rig_pending = true;
     }
     send_device_step(run, t_next, record);
-    // While the device computes: the rig's answer (its sensor inputs went straight to the device) and
-    // its next quantum.
+    // While the device computes: the rig's answer (its sensor inputs went straight to the device), its
+    // next quantum, and the truth of the quantum before.
     hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
     rig_pending = false;
     if (const std::string problem = hil::transport::rig_batch_shape_problem(rig_frame.rig_state()); !problem.empty()) {
@@ -1246,8 +1251,15 @@ LoopEnd step_to_the_end(Coordinator& run, RunRecord& record, BranchSite& site) {
       rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
       rig_pending = true;
     }
-    finish_device_and_firmware(run, t_next, rig_frame.rig_state(), record);
+    // The quantum before this one is complete (every node answered it): its truth is recorded while the
+    // device computes this one. A quantum that a node fails in records none, whatever the order in
+    // which the answers came.
+    record.record_truth_pending();
+    record.truth_pending.emplace();
+    record.truth_pending->Swap(rig_frame.mutable_rig_state());
+    finish_device_and_firmware(run, t_next, record);
   }
+  record.record_truth_pending();
   if (rig_pending) run.await(run.rig(), hil::v1::Frame::kRigState);  // an interrupted run: the rig ran ahead
   return LoopEnd::end_of_run;
 }
