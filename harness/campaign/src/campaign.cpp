@@ -585,7 +585,7 @@ uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index) {
 
 namespace {
 
-// A trial's run options: the spec's transport and node timeout, its row's scenario file as the label.
+// A trial's run options: the spec's transport and node timeout, and the worker's node starter.
 RunOptions trial_options(const CampaignSpec& spec, NodeStarter* node_starter) {
   RunOptions options;
   if (spec.transport != "inproc") options.node_starter = node_starter;

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "hil/faults/golden_twin.hpp"
+#include "hil/report/output_folder.hpp"
 #include "hil/run/fault_section.hpp"
 
 namespace hil::harness {
@@ -257,6 +258,7 @@ size_t run_fault_trials_of_twin(std::vector<FaultTrial> trials, const RunOptions
     }
     std::error_code ignored;
     std::filesystem::remove_all(trial.run_dir, ignored);
+    remove_stale_partials(trial.run_dir.parent_path());  // the folder a killed branch was writing
     nlohmann::json result = trial.result;
     result["status"] = "failed";
     result["error"] = "the trial's branch failed: " + end.failure;
