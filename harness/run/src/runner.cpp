@@ -1239,8 +1239,11 @@ LoopEnd step_to_the_end(Coordinator& run, RunRecord& record, BranchSite& site) {
       rig_pending = true;
     }
     send_device_step(run, t_next, record);
-    // While the device computes: the rig's answer (its sensor inputs went straight to the device), its
-    // next quantum, and the truth of the quantum before.
+    // While the device computes: the truth of the quantum before, which is complete (every node answered
+    // it), then the rig's answer (its sensor inputs went straight to the device) and its next quantum. The
+    // truth goes first: a node that fails in this quantum can end the wait for the rig's answer, and a
+    // quantum's truth is in the files or not whatever the order in which the answers came.
+    record.record_truth_pending();
     hil::v1::Frame rig_frame = run.await(run.rig(), hil::v1::Frame::kRigState);
     rig_pending = false;
     if (const std::string problem = hil::transport::rig_batch_shape_problem(rig_frame.rig_state()); !problem.empty()) {
@@ -1251,10 +1254,6 @@ LoopEnd step_to_the_end(Coordinator& run, RunRecord& record, BranchSite& site) {
       rig_step(t_next, std::min(t_next + quantum_ns, end_ns));
       rig_pending = true;
     }
-    // The quantum before this one is complete (every node answered it): its truth is recorded while the
-    // device computes this one. A quantum that a node fails in records none, whatever the order in
-    // which the answers came.
-    record.record_truth_pending();
     record.truth_pending.emplace();
     record.truth_pending->Swap(rig_frame.mutable_rig_state());
     finish_device_and_firmware(run, t_next, record);
