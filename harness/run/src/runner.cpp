@@ -13,7 +13,6 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -1125,7 +1124,7 @@ void become_branch(Coordinator& run, RunRecord& record, BranchSite& site, int fr
       const auto pid = read_branch_record(from_parent, deadline);
       if (!pid || pid->kind != 'P') throw std::runtime_error("the run that forked this branch did not fork its nodes");
       const hil::v1::Ready ready = run.adopt_clone(*nodes[i], std::move(links[i]), static_cast<pid_t>(std::stol(pid->bytes)));
-      if (i != 1) check_rejected_faults(in.scenario, nodes[i]->name, ready);
+      if (nodes[i] != &run.rig()) check_rejected_faults(in.scenario, nodes[i]->name, ready);  // the rig takes none
     }
   } catch (const NodeFailure& e) {
     throw std::runtime_error("the branch at " + seconds_text(branch.t_ns) + " could not take over the nodes' clones: " + e.what());
@@ -1299,6 +1298,26 @@ std::optional<NodeFailure> run_the_nodes(const OutputFolder& folder, const NvmFi
   return failure;
 }
 
+// The earliest of the faults the nodes apply (the device's, the firmware's, a node's crash or hang), its
+// start and its name in words; nullopt when there is none. What a fork or a branch must come before.
+struct NodeFaultStart {
+  int64_t start_ns = 0;
+  std::string what;
+};
+std::optional<NodeFaultStart> earliest_node_fault(const RoutedFaults& routed) {
+  std::optional<NodeFaultStart> first;
+  auto consider = [&](int64_t start_ns, auto&& what) {
+    if (!first || start_ns < first->start_ns) first = NodeFaultStart{start_ns, what()};
+  };
+  for (const auto* faults : {&routed.device, &routed.firmware}) {
+    for (const auto& f : *faults) {
+      consider(f.start_ns(), [&] { return "fault " + std::to_string(f.id()) + " (" + hil::v1::Fault::Kind_Name(f.kind()) + ")"; });
+    }
+  }
+  for (const auto& f : routed.nodes) consider(f.fault.at_t_ns(), [&] { return "the " + f.node + " node's fault"; });
+  return first;
+}
+
 // RunOptions::fork_nodes_at_ns must be a quantum boundary inside the run, before every fault a node
 // applies (a device fault at the fork's instant would act on its grid point, the quantum before it).
 void check_fork_point(const Scenario& scenario, const RunOptions& options) {
@@ -1311,16 +1330,10 @@ void check_fork_point(const Scenario& scenario, const RunOptions& options) {
     throw UsageError("fork time " + seconds_text(t_ns) + ": must be a multiple of the quantum (" +
                      seconds_text(scenario.quantum_ns) + ") inside the run (0, " + seconds_text(end_ns) + ")");
   }
-  const RoutedFaults routed = route_faults(scenario, options.faults);
-  auto check = [&](int64_t start_ns, const std::string& what) {
-    if (start_ns <= t_ns) {
-      throw UsageError(what + " starts at " + seconds_text(start_ns) + ", not after the fork at " + seconds_text(t_ns));
-    }
-  };
-  for (const auto* faults : {&routed.device, &routed.firmware}) {
-    for (const auto& f : *faults) check(f.start_ns(), "fault " + std::to_string(f.id()) + " (" + hil::v1::Fault::Kind_Name(f.kind()) + ")");
+  const auto first = earliest_node_fault(route_faults(scenario, options.faults));
+  if (first && first->start_ns <= t_ns) {
+    throw UsageError(first->what + " starts at " + seconds_text(first->start_ns) + ", not after the fork at " + seconds_text(t_ns));
   }
-  for (const auto& f : routed.nodes) check(f.fault.at_t_ns(), "the " + f.node + " node's fault");
 }
 
 RunResult run_inputs(RunInputs& inputs) {
@@ -1488,14 +1501,10 @@ std::optional<int64_t> branch_point_ns(const Scenario& scenario, const RunOption
   }
   const RoutedFaults routed = route_faults(scenario, options.faults);
   if (!routed.radio.empty()) return std::nullopt;
-  int64_t first_ns = std::numeric_limits<int64_t>::max();
-  for (const auto* faults : {&routed.device, &routed.firmware}) {
-    for (const auto& f : *faults) first_ns = std::min(first_ns, f.start_ns());
-  }
-  for (const auto& f : routed.nodes) first_ns = std::min(first_ns, f.fault.at_t_ns());
-  if (first_ns == std::numeric_limits<int64_t>::max() || first_ns <= 0) return std::nullopt;
+  const auto first = earliest_node_fault(routed);
+  if (!first || first->start_ns <= 0) return std::nullopt;
   const int64_t end_ns = static_cast<int64_t>(std::llround(scenario.duration_s * 1e9));
-  const int64_t t_ns = (std::min(first_ns, end_ns) - 1) / scenario.quantum_ns * scenario.quantum_ns;
+  const int64_t t_ns = (std::min(first->start_ns, end_ns) - 1) / scenario.quantum_ns * scenario.quantum_ns;
   if (t_ns <= 0) return std::nullopt;
   return t_ns;
 }
