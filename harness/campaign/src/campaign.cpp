@@ -719,18 +719,13 @@ void run_trial_group(const CampaignSpec& spec, const std::vector<size_t>& trials
       emit(result);
     }
   }
-  // Grouped by twin: each group's trials branch from one run of it.
-  std::map<std::pair<std::string, uint64_t>, std::vector<FaultTrial>> by_twin;
-  for (auto& trial : prepared) {
-    by_twin[{trial.result.value("row", ""), trial.result.value("seed", uint64_t{0})}].push_back(std::move(trial));
+  // The pool's group is one twin's trials: they branch from one run of it.
+  size_t branched = 0;
+  if (!prepared.empty()) {
+    options.scenario_file_label = prepared.front().options.scenario_file_label;
+    branched = run_fault_trials_of_twin(std::move(prepared), options, emit);
   }
-  size_t branched = 0, shared_runs = 0;
-  for (auto& [twin, group] : by_twin) {
-    options.scenario_file_label = group.front().options.scenario_file_label;
-    const size_t n = run_fault_trials_of_twin(std::move(group), options, emit);
-    branched += n;
-    shared_runs += n > 0 ? 1 : 0;
-  }
+  const size_t shared_runs = branched > 0 ? 1 : 0;
   // The group's counts come before its last result line: the pool has read them when it sees the group done.
   emit_now({{"prefix_reuse", {{"trials_branched", branched}, {"shared_runs", shared_runs}}}});
   if (held) emit_now(*held);
