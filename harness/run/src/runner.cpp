@@ -111,6 +111,9 @@ std::filesystem::path own_bin_dir() {
   return ec ? std::filesystem::path(".") : exe.parent_path();
 }
 
+// How long a node that died a quantum ahead of the others may go unnamed while they still answer.
+constexpr auto kAheadNodeGrace = std::chrono::seconds(2);
+
 // One node of the run, as seen by the harness.
 struct Node {
   std::string name;
@@ -120,6 +123,7 @@ struct Node {
   std::thread thread;                   // in-process nodes
   int64_t t_reached_ns = 0;
   bool stopping = false;  // sent Stop: its exit is expected from now on
+  std::optional<Clock::time_point> seen_ended;  // when its exit was first seen while it was ahead
 };
 
 class Coordinator {
@@ -385,10 +389,21 @@ class Coordinator {
   // Throws a NodeFailure for `node`, or else for any other node not yet told to stop, whose process has
   // ended: a node that died while the harness waits on another (the device waits on the rig's inputs)
   // is named, not the one that waits on it.
+  //
+  // A node that has already answered the quantum `node` works on (the rig, a quantum ahead) gave `node`
+  // everything it needs: its death is named when its own answer is awaited, so that the quanta a failed
+  // run records do not depend on which exit the harness saw first. Should `node` still wait on it after
+  // all (a message lost with the dying process), it is named once kAheadNodeGrace has passed.
   void check_alive(Node& node) {
     check_exited(node);
     for (auto& other : nodes_) {
-      if (&other != &node && !other.stopping) check_exited(other);
+      if (&other == &node || other.stopping) continue;
+      if (other.t_reached_ns > node.t_reached_ns && other.process) {
+        if (!other.process->poll()) continue;
+        if (!other.seen_ended) other.seen_ended = Clock::now();
+        if (Clock::now() - *other.seen_ended < kAheadNodeGrace) continue;
+      }
+      check_exited(other);
     }
   }
 
