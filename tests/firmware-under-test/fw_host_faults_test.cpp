@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -29,6 +30,7 @@
 extern "C" {
 #include "fw_fault_flags.h"
 #include "fw_nvm.h"
+#include "fw_packet.h"
 #include "hal.h"
 }
 
@@ -238,6 +240,22 @@ TEST(FwHostFaults, RestoringThePowerOnRamZeroesTheBssObjects) {
   EXPECT_FALSE(ram.resolve("firmware.bss", &error).empty());
   EXPECT_GE(hil::firmware_host::target_bytes(ram.resolve("firmware.ram", &error)),
             hil::firmware_host::target_bytes(ram.resolve("firmware.bss", &error)));
+}
+
+TEST(FwHostFaults, ARunStartsFromThePowerOnRamWhateverTheRunBeforeLeftInIt) {
+  run_node({}, 20 * kMs);  // this process has run the firmware: its RAM is no longer the loader's
+  const auto& ram = hil::firmware_host::FirmwareRam::this_process();
+  for (const auto& o : ram.objects()) std::memset(o.address, 0xA5, o.size_bytes);
+  // Slot 0's padding between its codes and its time: no field, so no reset of the firmware writes it.
+  static_assert(offsetof(fw_scan_t, t_ns) > sizeof(fw_scan_t::codes), "fw_scan_t has padding after its codes");
+  Fault flip = fault(0, Fault::KIND_RAM_BIT_FLIP, "scan_ring", 1 * kMs);
+  flip.set_offset(offsetof(fw_scan_t, t_ns) - 1);
+  flip.set_bit(0);
+  const NodeRun run = run_node({flip}, 20 * kMs);
+  const auto* on = applied_of(run, 0, false);
+  ASSERT_NE(on, nullptr);
+  EXPECT_EQ(on->old_value(), 0u) << "the byte a fresh process would hold at power-on";
+  EXPECT_EQ(on->new_value(), 1u);
 }
 
 TEST(FwHostFaults, ABatterySagShowsInTheStatusPacketsBatteryField) {

@@ -120,13 +120,13 @@ void FaultInjector::load(const google::protobuf::RepeatedPtrField<Fault>& faults
                          google::protobuf::RepeatedPtrField<hil::v1::FaultRejected>* rejected) {
   targets_ = std::move(targets);
   faults_.clear();
-  ram_.reset();
+  ram_ = nullptr;
   const bool needs_ram = std::any_of(faults.begin(), faults.end(), [](const Fault& f) {
     return f.kind() == Fault::KIND_BROWN_OUT || f.kind() == Fault::KIND_RAM_BIT_FLIP;
   });
   if (needs_ram) {
     try {
-      ram_ = FirmwareRam::of_this_process();
+      ram_ = &FirmwareRam::this_process();
     } catch (const std::exception& e) {
       ram_error_ = std::string("the firmware's RAM cannot be found: ") + e.what();
     }

@@ -138,6 +138,11 @@ FirmwareRam FirmwareRam::of_this_process() {
   return ram;
 }
 
+const FirmwareRam& FirmwareRam::this_process() {
+  static const FirmwareRam ram = of_this_process();
+  return ram;
+}
+
 std::vector<const FirmwareObject*> FirmwareRam::resolve(const std::string& target, std::string* error) const {
   std::vector<const FirmwareObject*> found;
   if (target == "firmware.data" || target == "firmware.bss" || target == "firmware.ram") {

@@ -169,6 +169,21 @@ void attach(hil::transport::Link link, std::string node_name, hil::transport::Co
 }
 
 int run_firmware() {
+  // A power-on: the startup code zeroes .bss and copies .data. The loader did that for a process that
+  // has not run the firmware yet; one that runs it again (in-process runs, one after another) restores
+  // it here, so that no byte of an earlier run (a struct's padding, a static no reset writes) is left.
+  // (One firmware RAM per process: in-process runs never overlap.)
+  static bool has_run = false;
+  if (has_run) {
+    try {
+      FirmwareRam::this_process().restore_power_on();
+    } catch (const std::exception& e) {
+      std::cerr << board.name << ": cannot restore the firmware's power-on RAM: " << e.what() << "\n";
+      board.link.reset();
+      return HAL_ERR_IO;
+    }
+  }
+  has_run = true;
   // A watchdog or software reset comes back here (hal_wait_for_event / hal_reset longjmp, from a point
   // where no C++ object is alive) and the firmware boots again, as the MCU would.
   setjmp(restart_point);

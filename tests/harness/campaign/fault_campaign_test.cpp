@@ -119,17 +119,22 @@ std::filesystem::path ipc_spec(const std::filesystem::path& d) {
   return file;
 }
 
-// The spec on ipc (the firmware in its own process): the same outcomes trial for trial.
-TEST(FaultCampaign, IpcGivesTheSameOutcomesAsInproc) {
+// The spec on ipc (the firmware in its own process): the same result lines trial for trial, what each
+// fault found where it struck included (a worker runs its inproc trials in one process, one after
+// another), but for the transport in the reproduction command.
+TEST(FaultCampaign, IpcGivesTheSameResultsAsInproc) {
   const auto d = scratch("faults-ipc");
   const auto r = hil_command("campaign " + ipc_spec(d).string() + " --out " + (d / "out").string() + " -j2", d / "out");
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.err;
-  const auto ipc = results_by_trial(d / "out"), inproc = results_by_trial(two_workers());
+  auto ipc = results_by_trial(d / "out"), inproc = results_by_trial(two_workers());
   ASSERT_EQ(ipc.size(), inproc.size());
-  for (const auto& [k, a] : inproc) {
-    EXPECT_EQ(ipc.at(k)["fault"], a["fault"]) << k;
-    EXPECT_EQ(ipc.at(k)["seed"], a["seed"]) << k;
-    EXPECT_EQ(ipc.at(k)["outcome"], a["outcome"]) << k;
+  for (auto& [k, a] : inproc) {
+    auto& b = ipc.at(k);
+    EXPECT_NE(a["reproduce"].get<std::string>().find("--transport inproc"), std::string::npos) << k;
+    EXPECT_NE(b["reproduce"].get<std::string>().find("--transport ipc"), std::string::npos) << k;
+    a.erase("reproduce");
+    b.erase("reproduce");
+    EXPECT_EQ(b, a) << k;
   }
 }
 

@@ -100,7 +100,7 @@ class FaultInjector {
   void update_next_edge();
 
   Targets targets_;
-  std::optional<FirmwareRam> ram_;
+  const FirmwareRam* ram_ = nullptr;  // read when a fault needs it
   std::string ram_error_;
   std::vector<Active> faults_;
   std::int64_t next_edge_ns_ = kNeverNs;

@@ -31,6 +31,9 @@ class FirmwareRam {
   // Reads the running executable's symbol table (/proc/self/exe). Throws std::runtime_error naming
   // what is missing (no symbol table, not ELF64, no firmware object).
   static FirmwareRam of_this_process();
+  // The same, read once per process (the objects do not move); throws as of_this_process, and tries
+  // again at the next call after a failure.
+  static const FirmwareRam& this_process();
 
   // Objects in a fixed order (source file, then name): a region's byte offsets mean the same object
   // and byte in every executable that links the firmware, whatever the linker's placement.
