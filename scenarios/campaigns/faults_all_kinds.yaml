@@ -1,7 +1,7 @@
 # Every fault kind of docs/fault-injection.md on the paper's device (the 60°, 1-Hz rotation of Table II),
 # 1,000 trials of 4 s on 10 seeds: each trial draws a kind by weight, then its target, start time, duration
-# and parameters; each is classified against its seed's golden twin. Over ipc: a node crash needs the
-# node in its own process. Ranges: a sensor's parameters span its input range (gyro ±5.2 rad/s ≈ ±300 deg/s,
+# and parameters; each is classified against its seed's golden twin. Over ipc: the firmware in its own
+# executable, as a user runs it (inproc gives the same result lines, its node crashes run over ipc). Ranges: a sensor's parameters span its input range (gyro ±5.2 rad/s ≈ ±300 deg/s,
 # accelerometer ±2 g); the times fall anywhere in the run after the firmware's first status packet.
 name: faults_all_kinds
 title: "Every fault kind on the paper's device, 4 s, 1000 trials"

@@ -585,10 +585,11 @@ uint64_t trial_seed(uint64_t campaign_seed, uint64_t trial_index) {
 
 namespace {
 
-// A trial's run options: the spec's transport and node timeout, and the worker's node starter.
+// A trial's run options: the spec's transport and node timeout, and the worker's node starter (which
+// an inproc run does not use: only its node-crash trials, over ipc, start processes).
 RunOptions trial_options(const CampaignSpec& spec, NodeStarter* node_starter) {
   RunOptions options;
-  if (spec.transport != "inproc") options.node_starter = node_starter;
+  options.node_starter = node_starter;
   options.transport = transport_of(spec.transport);
   options.node_timeout_s = spec.node_timeout_s;
   return options;

@@ -140,17 +140,23 @@ TEST(FaultCampaign, IpcGivesTheSameResultsAsInproc) {
 
 // Node processes cloned by the workers' fork servers against executed anew: the same result lines, and
 // the node crashes of the spec still classed by their signal.
-TEST(FaultCampaign, NodesFromForkServersGiveTheSameResultsAsExecutedNodes) {
-  const auto d = scratch("faults-fork-servers");
+// Node crashes, RAM flips and SAR bits, 8 trials of 1 s on `transport`, written into `d`.
+std::filesystem::path nodes_spec(const std::filesystem::path& d, const std::string& transport) {
   std::filesystem::create_directories(d);
-  const auto spec = d / "faults_nodes.yaml";
-  std::ofstream(spec) << "name: faults_nodes\ntitle: nodes, RAM and ADC faults over ipc\nseed: 7\ntrials: 8\n"
-                         "duration_s: 1.0\ntransport: ipc\nnode_timeout_s: 2\n"
+  const auto spec = d / ("faults_nodes_" + transport + ".yaml");
+  std::ofstream(spec) << "name: faults_nodes\ntitle: nodes, RAM and ADC faults\nseed: 7\ntrials: 8\n"
+                         "duration_s: 1.0\ntransport: " + transport + "\nnode_timeout_s: 2\n"
                          "rows:\n  - name: rotation\n    scenario: " + kScenarios + "/rotation_60deg_1hz.yaml\n"
                          "faults:\n  seeds: 2\n  draw:\n"
                          "    - {kind: node_crash, weight: 2, target: [rig, device, firmware], start_s: {uniform: [0.3, 0.8]}}\n"
                          "    - {kind: ram_bit_flip, target: scan_ring, start_s: {uniform: [0.3, 0.8]}, offset: random, bit: {range: [0, 7]}}\n"
                          "    - {kind: adc_sar_bit_stuck_1, target: adc, bit: {range: [0, 11]}, start_s: {uniform: [0.3, 0.8]}}\n";
+  return spec;
+}
+
+TEST(FaultCampaign, NodesFromForkServersGiveTheSameResultsAsExecutedNodes) {
+  const auto d = scratch("faults-fork-servers");
+  const auto spec = nodes_spec(d, "ipc");
   const auto cloned = hil_command("campaign " + spec.string() + " --out " + (d / "cloned").string() + " -j2", d / "cloned");
   ASSERT_TRUE(cloned.exit_code == 0 || cloned.exit_code == 1) << cloned.err;
   const auto executed =
@@ -164,6 +170,33 @@ TEST(FaultCampaign, NodesFromForkServersGiveTheSameResultsAsExecutedNodes) {
     crashes += r["outcome"]["class"] == "crash" ? 1 : 0;
   }
   EXPECT_GT(crashes, 0u) << "the spec should hold a node crash, to show one is seen in a cloned node";
+}
+
+// An inproc campaign runs its node-crash trials over ipc (a crash needs the node in its own process), and
+// says so in their reproduction commands; every other trial stays in one process. The result lines are
+// those of the same spec over ipc.
+TEST(FaultCampaign, AnInprocCampaignRunsItsNodeCrashesOverIpcWithTheSameResults) {
+  const auto d = scratch("faults-inproc-crashes");
+  const auto in_one = hil_command("campaign " + nodes_spec(d, "inproc").string() + " --out " + (d / "inproc").string() + " -j2",
+                                  d / "inproc");
+  ASSERT_TRUE(in_one.exit_code == 0 || in_one.exit_code == 1) << in_one.err;
+  const auto over_ipc = hil_command("campaign " + nodes_spec(d, "ipc").string() + " --out " + (d / "ipc").string() + " -j2",
+                                    d / "ipc");
+  ASSERT_TRUE(over_ipc.exit_code == 0 || over_ipc.exit_code == 1) << over_ipc.err;
+  auto a = results_by_trial(d / "inproc"), b = results_by_trial(d / "ipc");
+  ASSERT_EQ(a.size(), b.size());
+  size_t crashes = 0;
+  for (auto& [k, r] : a) {
+    const bool crash = r["fault_kind"] == "node_crash";
+    crashes += crash ? 1 : 0;
+    const std::string command = r["reproduce"];
+    EXPECT_NE(command.find(crash ? "--transport ipc" : "--transport inproc"), std::string::npos) << command;
+    r.erase("reproduce");
+    b.at(k).erase("reproduce");
+    EXPECT_EQ(r, b.at(k)) << "trial " << k;
+    if (crash) EXPECT_NE(r["outcome"]["reason"].get<std::string>().find("a node died"), std::string::npos) << r;
+  }
+  EXPECT_GT(crashes, 0u) << "the spec should hold a node crash";
 }
 
 // Prefix reuse (docs/fault-injection.md, "Prefix reuse"): the trials of a golden twin branch from one run
