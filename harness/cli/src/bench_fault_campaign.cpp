@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "hil/report/child_process.hpp"
 #include "hil/report/file_io.hpp"
 #include "hil/run/run_phases.hpp"
@@ -72,6 +74,24 @@ std::vector<std::string> campaign_argv(const std::string& spec_file, const std::
   return argv;
 }
 
+// The spec with `transport: inproc`, written into `dir` with its rows' scenarios made absolute; empty
+// when the spec is inproc already.
+std::string inproc_copy_of(const std::string& spec_file, const std::filesystem::path& dir) {
+  YAML::Node spec = YAML::LoadFile(spec_file);
+  if (!spec["transport"] || spec["transport"].as<std::string>() == "inproc") return "";
+  spec["transport"] = "inproc";
+  const auto spec_dir = std::filesystem::absolute(spec_file).parent_path();
+  for (auto row : spec["rows"]) {
+    if (row["scenario"]) row["scenario"] = (spec_dir / row["scenario"].as<std::string>()).lexically_normal().string();
+  }
+  YAML::Emitter out;
+  out << spec;
+  std::filesystem::create_directories(dir);
+  const auto copy = dir / ("inproc-" + std::filesystem::path(spec_file).filename().string());
+  hil::harness::write_file_atomically(copy, std::string(out.c_str()) + "\n");
+  return copy.string();
+}
+
 }  // namespace
 
 nlohmann::json campaign_rate_figures(const std::string& spec_file, const std::string& shard, int jobs,
@@ -97,16 +117,23 @@ nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::s
                                       const std::filesystem::path& scratch) {
   // The naive baseline, the campaign's way, and the campaign's way with every node executed anew (what
   // the workers' fork servers save).
+  // The same spec in one process (its node crashes over ipc), when it is not inproc already.
   struct Variant {
     std::string name, label;
     std::vector<std::string> flags;
+    bool inproc = false;
   };
-  const std::vector<Variant> variants = {
+  const std::string inproc_spec = inproc_copy_of(spec_file, scratch);
+  std::vector<Variant> variants = {
       {"per_trial_exec_nodes", "one per trial, nodes executed", {"--twin-per-trial", "--exec-nodes"}},
       {"per_trial", "one per trial (naive)", {"--twin-per-trial"}},
       {"shared", "one per seed, shared", {}},
       {"shared_exec_nodes", "shared, nodes executed", {"--exec-nodes"}},
       {"shared_prefix_reuse", "shared, prefix reuse", {"--prefix-reuse"}}};
+  if (!inproc_spec.empty()) {
+    variants.push_back({"per_trial_inproc", "one per trial, inproc", {"--twin-per-trial"}, true});
+    variants.push_back({"shared_inproc", "shared, inproc", {}, true});
+  }
   std::cout << "\nfault campaign " << spec_file << (shard.empty() ? "" : ", shard " + shard) << ", -j" << jobs << "\n"
             << std::left << std::setw(34) << "golden twins" << std::right << std::setw(10) << "trials" << std::setw(12)
             << "wall s" << std::setw(12) << "cpu s" << std::setw(14) << "cpu s/trial" << "\n";
@@ -114,7 +141,7 @@ nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::s
   std::map<std::string, CampaignFigures> runs;
   for (const Variant& v : variants) {
     const auto out = scratch / ("faults-" + v.name);
-    auto argv = campaign_argv(spec_file, shard, jobs, out);
+    auto argv = campaign_argv(v.inproc ? inproc_spec : spec_file, shard, jobs, out);
     argv.insert(argv.end(), v.flags.begin(), v.flags.end());
     const CampaignFigures f = run_campaign(argv, out);
     const double trials = static_cast<double>(f.outcomes.size());
@@ -133,8 +160,16 @@ nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::s
   const double naive_over_prefix = runs["per_trial"].cpu_s / runs["shared_prefix_reuse"].cpu_s;
   std::cout << "CPU seconds, naive / shared: " << std::setprecision(2) << saving << "x; nodes executed / from fork servers: "
             << fork_saving << "x; naive with nodes executed / shared: " << all_saving << "x; shared / prefix reuse: "
-            << prefix_saving << "x; naive / prefix reuse: " << naive_over_prefix << "x; outcomes "
-            << (same ? "identical" : "DIFFERENT") << " trial for trial\n";
+            << prefix_saving << "x; naive / prefix reuse: " << naive_over_prefix << "x";
+  if (runs.count("shared_inproc")) {
+    const double inproc_saving = runs["per_trial_inproc"].cpu_s / runs["shared_inproc"].cpu_s;
+    const double naive_over_inproc = runs["per_trial"].cpu_s / runs["shared_inproc"].cpu_s;
+    std::cout << "; inproc naive / shared: " << inproc_saving << "x; naive (spec's transport) / shared inproc: "
+              << naive_over_inproc << "x";
+    figures["cpu_ratio_inproc_naive_over_shared"] = inproc_saving;
+    figures["cpu_ratio_naive_over_shared_inproc"] = naive_over_inproc;
+  }
+  std::cout << "; outcomes " << (same ? "identical" : "DIFFERENT") << " trial for trial\n";
   figures["cpu_ratio_shared_over_prefix_reuse"] = prefix_saving;
   figures["cpu_ratio_naive_over_prefix_reuse"] = naive_over_prefix;
   figures["cpu_ratio_naive_over_shared"] = saving;
