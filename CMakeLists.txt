@@ -18,10 +18,6 @@ endif()
 # Every executable lands in build/bin/ (DESIGN.md: outputs).
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# Every symbol bound when a program starts, not at its first call: a fork server's clones (campaign
-# trials, prefix branches) then inherit a bound table instead of each resolving and copying it again.
-add_link_options(LINKER:-z,now)
-
 option(HIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(HIL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
