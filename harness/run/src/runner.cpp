@@ -1092,11 +1092,13 @@ struct RunInputs {
   int report_fd = -1;                // ... and where it reports at its end
 };
 
-// What a branch's process takes over at its quantum besides the nodes: the inputs, the folder, the summary.
+// What a branch's process takes over at its quantum besides the nodes: the inputs, the folder, the summary,
+// and the clocks of the run's phases.
 struct BranchSite {
   RunInputs& inputs;
   OutputFolder& folder;
   nlohmann::json& summary;
+  RunPhases& phases;
 };
 
 bool branch_due(const RunInputs& in, int64_t t_ns) {
@@ -1115,6 +1117,11 @@ void become_branch(Coordinator& run, RunRecord& record, BranchSite& site, int fr
   in.options = branch.options;
   record.routed = route_faults(in.scenario, in.options.faults);
   site.summary.update(summary_head(in.scenario, in.options));
+  // The branch's figures are its own: its wall and CPU clocks start here (a forked process's CPU count
+  // starts at zero), its real-time factors count the device seconds from here.
+  site.phases = RunPhases{};
+  site.phases.device_start_ns = branch.t_ns;
+  site.summary["branched_at_s"] = static_cast<double>(branch.t_ns) * 1e-9;
   const std::string rig_frames =
       in.scenario.record_rig_frames ? std::filesystem::absolute(site.folder.file("rig_frames.bin")).string() : "";
   RunRecord::ForkPlan plan = plan_forks(record.routed, branch.t_ns, rig_frames,
@@ -1357,13 +1364,12 @@ RunResult run_inputs(RunInputs& inputs) {
   check_fork_point(scenario, options);
   OutputFolder folder(options.out_dir, options.force);
   RunPhases phases;
-  const auto wall_start = phases.start;
   RunRecord record(scenario, options, folder);
   nlohmann::json summary;
   const NvmFile nvm_file(scenario, folder, summary);
   summary.update(summary_head(scenario, options));
   WaveformTraceFile trace_file(options.trace);
-  BranchSite site{inputs, folder, summary};
+  BranchSite site{inputs, folder, summary, phases};
   LoopEnd loop_end = LoopEnd::end_of_run;
   const std::optional<NodeFailure> failure = run_the_nodes(folder, nvm_file, record, site, loop_end);
   if (loop_end == LoopEnd::branches_done) {
@@ -1385,13 +1391,13 @@ RunResult run_inputs(RunInputs& inputs) {
 
   phases.loop_end = Clock::now();
   phases.loop_cpu_s = process_cpu_s() - phases.cpu_start_s;
-  const double wall_s = std::chrono::duration<double>(phases.loop_end - wall_start).count();
+  const double wall_s = std::chrono::duration<double>(phases.loop_end - phases.start).count();
   if (options.progress) {
     *options.progress << "hil run: analysis started (" << record.receiver.decoded_scans() << " decoded scans)" << std::endl;
   }
   summary["device_time_s"] = static_cast<double>(record.t_ns) * 1e-9;
   summary["wall_time_s"] = wall_s;
-  summary["realtime_factor"] = wall_s > 0 ? static_cast<double>(record.t_ns) * 1e-9 / wall_s : 0.0;
+  summary["realtime_factor"] = wall_s > 0 ? static_cast<double>(record.t_ns - phases.device_start_ns) * 1e-9 / wall_s : 0.0;
   record.uart.report(record.receiver.counters(), summary);
   record.link.report(record.receiver.counters(), summary);
   // A receiver that accepted other packets than the channel delivered intact is a defect of the run.

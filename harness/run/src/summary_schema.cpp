@@ -16,6 +16,7 @@ const std::vector<SummaryPath>& summary_schema() {
       {"adc_errors.offset_lsb", SummaryValue::number},
       {"adc_errors.reference_error", SummaryValue::number},
       {"adc_errors.rng_stream", SummaryValue::number},
+      {"branched_at_s", SummaryValue::number},
       {"chain_errors[].amplifier_gain_error", SummaryValue::number},
       {"chain_errors[].amplifier_offset_v", SummaryValue::number},
       {"chain_errors[].filter_cutoff_hz", SummaryValue::number},

@@ -83,6 +83,12 @@ TEST(BranchRun, EveryBranchWritesItsPlainRunsFilesByteForByte) {
       EXPECT_EQ(a.value(key, nlohmann::json()), c.value(key, nlohmann::json())) << "branch " << i << ": " << key;
     }
     if (crash) EXPECT_EQ(hil::harness::without_node_pid(c["error"]["what"]), plain_error);
+    // Its figures are its own, from its branch point: none counts the shared run's prefix.
+    EXPECT_FALSE(a.contains("branched_at_s"));
+    EXPECT_EQ(c.value("branched_at_s", -1.0), static_cast<double>(b.t_ns) * 1e-9) << "branch " << i;
+    EXPECT_GE(c["phases"]["loop_cpu_s"].get<double>(), 0.0) << "branch " << i;
+    EXPECT_LE(c["phases"]["total_cpu_s"].get<double>(), a["phases"]["total_cpu_s"].get<double>() + 0.5) << "branch " << i;
+    EXPECT_GT(c["phases"]["total_cpu_s"].get<double>(), 0.0) << "branch " << i;
   }
   expect_no_node_left();
 }

@@ -23,13 +23,15 @@ struct RunPhases {
   Clock::time_point loop_end;            // nodes started, stepped to the end and stopped; data files closed
   double loop_cpu_s = 0;                 // processor seconds to loop_end: the harness, in-process nodes,
                                          // and node processes (reaped by then)
+  int64_t device_start_ns = 0;           // the device time the clocks start at: 0, or a branch's quantum
   double reconstruction_s = 0;           // the pose reconstruction and its comparison with the truth
   double pose_outputs_s = 0;             // pose.csv, pose.svg, pose.png
 };
 
 // Adds "phases" {loop_s, reconstruction_s, pose_outputs_s, other_analysis_and_outputs_s, total_s,
 // loop_cpu_s, total_cpu_s} and
-// "run_wall_time_s", "run_realtime_factor" to the summary; `now` ends the run's clock.
+// "run_wall_time_s", "run_realtime_factor" (over the device seconds from device_start_ns) to the summary;
+// `now` ends the run's clock.
 void report_phases(const RunPhases& phases, int64_t device_time_ns, RunPhases::Clock::time_point now,
                    nlohmann::json& summary);
 
