@@ -590,6 +590,7 @@ namespace {
 RunOptions trial_options(const CampaignSpec& spec, NodeStarter* node_starter) {
   RunOptions options;
   options.node_starter = node_starter;
+  options.plots = false;  // a trial's figures are in its result line; nothing draws its plots
   options.transport = transport_of(spec.transport);
   options.node_timeout_s = spec.node_timeout_s;
   return options;
@@ -624,7 +625,6 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std
                          Twins twins, NodeStarter* node_starter) {
   RunOptions options = trial_options(spec, node_starter);
   if (spec.faults && trial_index >= spec.total_trials() && trial_index < spec.total_trials() + spec.rows.size() * spec.faults->seeds) {
-    options.plots = false;
     return run_twin_task(spec, trial_index - spec.total_trials(), campaign_dir, options);
   }
   nlohmann::json result = result_head(spec, trial_index);
@@ -644,7 +644,6 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std
     } calibration_dir;
     if (row.calibration) calibration_dir.dir = calibrate_trial_unit(*row.calibration, spec.profiles_dir, seed, trial_index, scenario, result);
     if (spec.faults) {
-      options.plots = false;
       run_fault_trial(spec, trial_index, std::move(scenario), options, campaign_dir, twins, result);
       return result;
     }
@@ -698,7 +697,6 @@ void run_trial_group(const CampaignSpec& spec, const std::vector<size_t>& trials
   };
   std::vector<FaultTrial> prepared;
   RunOptions options = trial_options(spec, node_starter);
-  options.plots = false;
   for (size_t k : trials) {
     const bool fault_trial = spec.faults && k < spec.total_trials();
     if (!fault_trial || spec.rows[k / spec.trials].calibration) {
