@@ -234,7 +234,7 @@ nlohmann::json crashed_result(const CampaignSpec& spec, size_t trial, int status
             {"run_status", "failed"},
             {"fault", fault},
             {"fault_kind", fault.substr(5, fault.find(',') - 5)},
-            {"reproduce", reproduction_command(spec, trial, fault)},
+            {"reproduce", reproduction_command(spec, trial, fault, trial_transport(spec, fault))},
             {"outcome", {{"class", "crash"}, {"reason", "the worker running the trial " + describe_status(status)},
                          {"detection_latency_s", nullptr}, {"first_alarm", nullptr}}}};
   }
@@ -647,6 +647,8 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std
       run_fault_trial(spec, trial_index, std::move(scenario), options, campaign_dir, twins, result);
       return result;
     }
+    // A node crash of the row's own scenario needs the node in its own process (the same bits).
+    if (trial_transport(spec, scenario) != spec.transport) options.transport = hil::transport::Kind::ipc;
     const RunResult run = run_scenario(scenario, options);
     const auto& s = run.summary;
     result["status"] = s.value("status", "unknown");

@@ -121,18 +121,28 @@ nlohmann::json run_twin_task(const CampaignSpec& spec, size_t twin_number, const
   return answer;
 }
 
-std::string trial_transport(const CampaignSpec& spec, const std::string& fault_text) {
-  const bool crashes_a_node = fault_text.rfind("kind=node_crash,", 0) == 0;
-  return spec.transport == "inproc" && crashes_a_node ? "ipc" : spec.transport;
+bool crashes_a_node(const Scenario& scenario) {
+  return std::any_of(scenario.faults.begin(), scenario.faults.end(),
+                     [](const ScenarioFault& f) { return f.kind == "node_crash"; });
 }
 
-std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, const std::string& fault_text) {
+std::string trial_transport(const CampaignSpec& spec, const Scenario& scenario) {
+  return spec.transport == "inproc" && crashes_a_node(scenario) ? "ipc" : spec.transport;
+}
+
+std::string trial_transport(const CampaignSpec& spec, const std::string& fault_text) {
+  const bool drawn_crash = fault_text.rfind("kind=node_crash,", 0) == 0;
+  return spec.transport == "inproc" && drawn_crash ? "ipc" : spec.transport;
+}
+
+std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, const std::string& fault_text,
+                                 const std::string& transport) {
   const size_t row_index = trial_index / spec.trials;
   const CampaignRow& row = spec.rows[row_index];
   const uint64_t seed = seed_of_trial(spec, trial_index);
   std::string command = "hil run " + row.scenario_file.lexically_normal().string() + " --seed " + std::to_string(seed);
   if (row.duration_s) command += " --duration " + format_number(*row.duration_s);
-  command += " --transport " + trial_transport(spec, fault_text);
+  command += " --transport " + transport;
   if (spec.node_timeout_s != 10.0) command += " --node-timeout-s " + format_number(spec.node_timeout_s);
   // A folder per trial: two trials of one seed rerun one after the other must not meet in the default
   // runs/<scenario>-seed<N>.
@@ -152,8 +162,9 @@ FaultTrial prepare_fault_trial(const CampaignSpec& spec, size_t trial_index, Sce
   result["seed_index"] = in_row % spec.faults->seeds;
   result["fault_draw"] = spec.faults->exhaustive ? nlohmann::json({{"exhaustive_index", in_row / spec.faults->seeds}})
                                                  : nlohmann::json({{"stream", fault_draw_stream(trial_index)}});
-  result["reproduce"] = reproduction_command(spec, trial_index, fault);
   add_fault_text(scenario, fault);
+  const std::string transport = trial_transport(spec, scenario);
+  result["reproduce"] = reproduction_command(spec, trial_index, fault, transport);
 
   // The faulty run's folder (and a twin of its own) lives only until it is classified.
   const auto scratch = campaign_dir.empty()
@@ -175,7 +186,7 @@ FaultTrial prepare_fault_trial(const CampaignSpec& spec, size_t trial_index, Sce
   result["twin"] = "twins/" + shared_twin_dir.filename().string();  // the same line either way
   std::filesystem::create_directories(trial.run_dir.parent_path());
   trial.options = options;
-  if (trial_transport(spec, fault) == "ipc") trial.options.transport = hil::transport::Kind::ipc;
+  if (transport != spec.transport) trial.options.transport = hil::transport::Kind::ipc;
   trial.options.out_dir = trial.run_dir;
   trial.options.force = false;
   // A trial whose decoded scans and truth are its twin's has the twin's pose: copied, not recomputed

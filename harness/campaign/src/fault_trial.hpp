@@ -59,12 +59,18 @@ void classify_fault_trial(FaultTrial& trial);
 size_t run_fault_trials_of_twin(std::vector<FaultTrial> trials, const RunOptions& options,
                               const std::function<void(const nlohmann::json&)>& emit);
 
-// The transport trial k runs on: the spec's, but ipc for a node crash in an inproc campaign (a crash
-// needs the node in its own process; ipc gives the same result lines as inproc).
+// Whether a scenario's faults crash a node (node_crash), which needs the node in its own process.
+bool crashes_a_node(const Scenario& scenario);
+
+// The transport a trial runs on: the spec's, but ipc in an inproc campaign for a trial whose scenario, its
+// drawn fault included, crashes a node (ipc gives the same result lines as inproc). The second form knows
+// only the drawn fault's text.
+std::string trial_transport(const CampaignSpec& spec, const Scenario& scenario);
 std::string trial_transport(const CampaignSpec& spec, const std::string& fault_text);
 
-// The command that reruns trial k alone, with its outcome against a twin it computes (or reuses) in
-// runs/twin-<row>-seed<N>.
-std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, const std::string& fault_text);
+// The command that reruns trial k alone over `transport`, with its outcome against a twin it computes
+// (or reuses) in runs/twin-<row>-seed<N>.
+std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, const std::string& fault_text,
+                                 const std::string& transport);
 
 }  // namespace hil::harness

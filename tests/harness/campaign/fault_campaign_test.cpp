@@ -172,6 +172,37 @@ TEST(FaultCampaign, NodesFromForkServersGiveTheSameResultsAsExecutedNodes) {
   EXPECT_GT(crashes, 0u) << "the spec should hold a node crash, to show one is seen in a cloned node";
 }
 
+// A row whose own scenario crashes a node: in an inproc campaign its trials run over ipc too, the node
+// named in the outcome (not the worker), with the result lines of the same spec over ipc.
+TEST(FaultCampaign, ARowThatCrashesANodeRunsOverIpcInAnInprocCampaign) {
+  const auto d = scratch("faults-row-crash");
+  std::filesystem::create_directories(d);
+  std::ofstream(d / "rotation_rig_crash.yaml") << read_file(kScenarios + "/rotation_60deg_1hz.yaml")
+                                               << "\nfaults:\n  - {kind: node_crash, target: rig, start_s: 0.9}\n";
+  auto spec_on = [&](const std::string& transport) {
+    const auto spec = d / ("row_crash_" + transport + ".yaml");
+    std::ofstream(spec) << "name: row_crash\ntitle: a row that crashes the rig\nseed: 3\ntrials: 2\nduration_s: 1.0\n"
+                           "transport: " + transport + "\nnode_timeout_s: 2\n"
+                           "rows:\n  - name: rotation\n    scenario: " + (d / "rotation_rig_crash.yaml").string() + "\n"
+                           "faults:\n  seeds: 1\n  draw:\n"
+                           "    - {kind: sensor_offset_step, target: gyro_z, start_s: {uniform: [0.2, 0.5]}, value: 0.3}\n";
+    return spec;
+  };
+  const auto in_one = hil_command("campaign " + spec_on("inproc").string() + " --out " + (d / "inproc").string(), d / "inproc");
+  ASSERT_TRUE(in_one.exit_code == 0 || in_one.exit_code == 1) << in_one.err;
+  const auto over_ipc = hil_command("campaign " + spec_on("ipc").string() + " --out " + (d / "ipc").string(), d / "ipc");
+  ASSERT_TRUE(over_ipc.exit_code == 0 || over_ipc.exit_code == 1) << over_ipc.err;
+  auto a = results_by_trial(d / "inproc"), b = results_by_trial(d / "ipc");
+  ASSERT_EQ(a.size(), 2u);
+  for (auto& [k, r] : a) {
+    EXPECT_NE(r["reproduce"].get<std::string>().find("--transport ipc"), std::string::npos) << r;
+    EXPECT_NE(r["outcome"]["reason"].get<std::string>().find("a node died: node 'rig'"), std::string::npos) << r;
+    r.erase("reproduce");
+    b.at(k).erase("reproduce");
+    EXPECT_EQ(r, b.at(k)) << "trial " << k;
+  }
+}
+
 // An inproc campaign runs its node-crash trials over ipc (a crash needs the node in its own process), and
 // says so in their reproduction commands; every other trial stays in one process. The result lines are
 // those of the same spec over ipc.
