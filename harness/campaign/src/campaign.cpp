@@ -227,14 +227,17 @@ nlohmann::json crashed_result(const CampaignSpec& spec, size_t trial, int status
   if (spec.faults) {
     // An in-process firmware that dies takes its worker with it: the trial's outcome is a crash.
     const std::string fault = trial_fault_text(*spec.faults, spec.seed, trial, trial % spec.trials);
+    const std::string kind = fault.substr(5, fault.find(',') - 5);  // "kind=K,..."
     return {{"trial", trial},
             {"row", spec.rows[trial / spec.trials].name},
             {"seed", seed_of_trial(spec, trial)},
             {"status", "ok"},
             {"run_status", "failed"},
             {"fault", fault},
-            {"fault_kind", fault.substr(5, fault.find(',') - 5)},
-            {"reproduce", reproduction_command(spec, trial, fault, trial_transport(spec, fault))},
+            {"fault_kind", kind},
+            // Whether its row's own scenario crashes a node is not known without loading it: a worker
+            // dies in an in-process trial, which such a row's is not.
+            {"reproduce", reproduction_command(spec, trial, fault, trial_transport(spec, kind == "node_crash"))},
             {"outcome", {{"class", "crash"}, {"reason", "the worker running the trial " + describe_status(status)},
                          {"detection_latency_s", nullptr}, {"first_alarm", nullptr}}}};
   }
@@ -648,7 +651,7 @@ nlohmann::json run_trial(const CampaignSpec& spec, size_t trial_index, const std
       return result;
     }
     // A node crash of the row's own scenario needs the node in its own process (the same bits).
-    if (trial_transport(spec, scenario) != spec.transport) options.transport = hil::transport::Kind::ipc;
+    options.transport = transport_of(trial_transport(spec, crashes_a_node(scenario)));
     const RunResult run = run_scenario(scenario, options);
     const auto& s = run.summary;
     result["status"] = s.value("status", "unknown");

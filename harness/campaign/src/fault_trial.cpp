@@ -126,13 +126,8 @@ bool crashes_a_node(const Scenario& scenario) {
                      [](const ScenarioFault& f) { return f.kind == "node_crash"; });
 }
 
-std::string trial_transport(const CampaignSpec& spec, const Scenario& scenario) {
-  return spec.transport == "inproc" && crashes_a_node(scenario) ? "ipc" : spec.transport;
-}
-
-std::string trial_transport(const CampaignSpec& spec, const std::string& fault_text) {
-  const bool drawn_crash = fault_text.rfind("kind=node_crash,", 0) == 0;
-  return spec.transport == "inproc" && drawn_crash ? "ipc" : spec.transport;
+std::string trial_transport(const CampaignSpec& spec, bool crashes_a_node) {
+  return spec.transport == "inproc" && crashes_a_node ? "ipc" : spec.transport;
 }
 
 std::string reproduction_command(const CampaignSpec& spec, size_t trial_index, const std::string& fault_text,
@@ -163,7 +158,7 @@ FaultTrial prepare_fault_trial(const CampaignSpec& spec, size_t trial_index, Sce
   result["fault_draw"] = spec.faults->exhaustive ? nlohmann::json({{"exhaustive_index", in_row / spec.faults->seeds}})
                                                  : nlohmann::json({{"stream", fault_draw_stream(trial_index)}});
   add_fault_text(scenario, fault);
-  const std::string transport = trial_transport(spec, scenario);
+  const std::string transport = trial_transport(spec, crashes_a_node(scenario));
   result["reproduce"] = reproduction_command(spec, trial_index, fault, transport);
 
   // The faulty run's folder (and a twin of its own) lives only until it is classified.

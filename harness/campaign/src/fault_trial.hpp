@@ -62,11 +62,9 @@ size_t run_fault_trials_of_twin(std::vector<FaultTrial> trials, const RunOptions
 // Whether a scenario's faults crash a node (node_crash), which needs the node in its own process.
 bool crashes_a_node(const Scenario& scenario);
 
-// The transport a trial runs on: the spec's, but ipc in an inproc campaign for a trial whose scenario, its
-// drawn fault included, crashes a node (ipc gives the same result lines as inproc). The second form knows
-// only the drawn fault's text.
-std::string trial_transport(const CampaignSpec& spec, const Scenario& scenario);
-std::string trial_transport(const CampaignSpec& spec, const std::string& fault_text);
+// The transport a trial runs on: the spec's, but ipc in an inproc campaign for a trial that crashes a
+// node (its scenario's faults, the drawn one included; ipc gives the same result lines as inproc).
+std::string trial_transport(const CampaignSpec& spec, bool crashes_a_node);
 
 // The command that reruns trial k alone over `transport`, with its outcome against a twin it computes
 // (or reuses) in runs/twin-<row>-seed<N>.
