@@ -116,8 +116,8 @@ nlohmann::json campaign_rate_figures(const std::string& spec_file, const std::st
 nlohmann::json fault_campaign_figures(const std::string& spec_file, const std::string& shard, int jobs,
                                       const std::filesystem::path& scratch) {
   // The naive baseline, the campaign's way, and the campaign's way with every node executed anew (what
-  // the workers' fork servers save).
-  // The same spec in one process (its node crashes over ipc), when it is not inproc already.
+  // the workers' fork servers save); then both ways with the spec in one process (its node crashes over
+  // ipc), when it is not inproc already.
   struct Variant {
     std::string name, label;
     std::vector<std::string> flags;

@@ -27,8 +27,7 @@ void report_phases(const RunPhases& phases, int64_t device_time_ns, RunPhases::C
                        {"loop_cpu_s", phases.loop_cpu_s},
                        {"total_cpu_s", process_cpu_s() - phases.cpu_start_s}};
   summary["run_wall_time_s"] = total_s;
-  const double device_s = static_cast<double>(device_time_ns - phases.device_start_ns) * 1e-9;
-  summary["run_realtime_factor"] = total_s > 0 ? device_s / total_s : 0.0;
+  summary["run_realtime_factor"] = total_s > 0 ? phases.device_s(device_time_ns) / total_s : 0.0;
 }
 
 }  // namespace hil::harness

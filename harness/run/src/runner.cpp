@@ -1397,7 +1397,7 @@ RunResult run_inputs(RunInputs& inputs) {
   }
   summary["device_time_s"] = static_cast<double>(record.t_ns) * 1e-9;
   summary["wall_time_s"] = wall_s;
-  summary["realtime_factor"] = wall_s > 0 ? static_cast<double>(record.t_ns - phases.device_start_ns) * 1e-9 / wall_s : 0.0;
+  summary["realtime_factor"] = wall_s > 0 ? phases.device_s(record.t_ns) / wall_s : 0.0;
   record.uart.report(record.receiver.counters(), summary);
   record.link.report(record.receiver.counters(), summary);
   // A receiver that accepted other packets than the channel delivered intact is a defect of the run.

@@ -26,6 +26,9 @@ struct RunPhases {
   int64_t device_start_ns = 0;           // the device time the clocks start at: 0, or a branch's quantum
   double reconstruction_s = 0;           // the pose reconstruction and its comparison with the truth
   double pose_outputs_s = 0;             // pose.csv, pose.svg, pose.png
+
+  // The device seconds from device_start_ns to `t_ns`: what the real-time factors count.
+  double device_s(int64_t t_ns) const { return static_cast<double>(t_ns - device_start_ns) * 1e-9; }
 };
 
 // Adds "phases" {loop_s, reconstruction_s, pose_outputs_s, other_analysis_and_outputs_s, total_s,
